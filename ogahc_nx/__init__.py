@@ -1,0 +1,6 @@
+"""ogahc_nx — skills and bottlenecks in RL state-transition graphs (OGAHC) on NetworkX."""
+__version__ = "0.1.0"
+
+from .transition_graph import *  # noqa: F401,F403
+from .weights import *  # noqa: F401,F403
+from .linkage import *  # noqa: F401,F403

@@ -1,0 +1,223 @@
+r"""The sample transition graph of Section 3.1.
+
+A sample transition graph is an :class:`networkx.DiGraph` whose nodes are the visited
+states and whose edges are the observed one-step transitions. The counts of the paper are
+stored as attributes:
+
+* node attribute ``"action_counts"``: ``{a: N(s, a)}``,
+* edge attribute ``"action_counts"``: ``{a: N(s, a, s')}``,
+* graph attribute ``"actions"``: the set of actions seen (or declared).
+"""
+from collections import Counter
+from collections.abc import Hashable
+from numbers import Integral
+
+import networkx as nx
+import numpy as np
+
+__all__ = ["transition_graph", "add_transitions"]
+
+#: Integer key ranges up to this size are counted with ``np.bincount``; larger ones sort.
+_BINCOUNT_LIMIT = 1 << 24
+
+
+def transition_graph(transitions, *, actions=None):
+    r"""Build the sample transition graph from observed transitions.
+
+    Parameters
+    ----------
+    transitions : iterable of tuples or numpy array
+        Each item is ``(s, a, s_next)`` or ``(s, a, r, s_next)`` (the reward is ignored:
+        skills are task independent). States and actions may be any hashable objects.
+        An integer array of shape ``(n, 3)`` or ``(n, 4)`` takes a vectorised path.
+    actions : iterable, optional
+        The full action set :math:`A`. Actions never tried are still part of
+        ``G.graph["actions"]`` (smoothing gives them pseudo counts). By default the set of
+        actions seen.
+
+    Returns
+    -------
+    G : networkx.DiGraph
+        Nodes carry ``"action_counts"`` ``{a: N(s, a)}``, edges ``"action_counts"``
+        ``{a: N(s, a, s')}``, ``G.graph["actions"]`` is a set. States only ever observed as
+        successors are nodes with empty action counts.
+
+    Raises
+    ------
+    ValueError
+        If there are no transitions or a transition has the wrong length.
+    TypeError
+        If a state or action is not hashable.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2), (1, "l", 0), (1, "r", 2)])
+    >>> G.nodes[1]["action_counts"]
+    {'r': 2, 'l': 1}
+    >>> G.edges[1, 2]["action_counts"]
+    {'r': 2}
+    >>> sorted(G.graph["actions"])
+    ['l', 'r']
+    >>> G.nodes[2]["action_counts"]  # only ever a successor
+    {}
+    """
+    G = nx.DiGraph()
+    G.graph["actions"] = set()
+    if actions is not None:
+        G.graph["actions"].update(_check_actions(actions))
+    n = add_transitions(G, transitions)
+    if n == 0:
+        raise ValueError("transitions is empty: a transition graph needs at least one (s, a, s_next)")
+    return G
+
+
+def add_transitions(G, transitions):
+    r"""Add observed transitions to a sample transition graph in place.
+
+    This is the UPDATE step of Algorithm 2: counts are added to ``G``'s attributes.
+
+    Parameters
+    ----------
+    G : networkx.DiGraph
+        A sample transition graph (e.g. from :func:`transition_graph`, or empty).
+    transitions : iterable of tuples or numpy array
+        As for :func:`transition_graph`. An integer numpy array of shape ``(n, 3)``
+        (columns ``s, a, s_next``) or ``(n, 4)`` (``s, a, r, s_next``) is counted in a
+        vectorised pass (``np.bincount`` or ``np.unique``), so that millions of rows ingest
+        in about a second; its states and actions become Python ints.
+
+    Returns
+    -------
+    n : int
+        The number of transitions added.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([(0, 1, 1)])
+    >>> ox.add_transitions(G, np.array([[0, 1, 1], [1, 0, 0], [0, 1, 1]]))
+    3
+    >>> G.nodes[0]["action_counts"], G.edges[0, 1]["action_counts"]
+    ({1: 3}, {1: 3})
+    """
+    if not isinstance(G, nx.DiGraph):
+        raise TypeError(f"G must be a networkx.DiGraph, got {type(G).__name__}")
+    G.graph.setdefault("actions", set())
+    if isinstance(transitions, np.ndarray):
+        counts = _count_array(transitions)
+    else:
+        counts = _count_iterable(transitions)
+    return _add_counts(G, counts)
+
+
+def _check_actions(actions):
+    actions = list(actions)
+    for a in actions:
+        if not isinstance(a, Hashable):
+            raise TypeError(f"actions must be hashable, got {a!r}")
+    return actions
+
+
+def _count_iterable(transitions):
+    """Count ``(s, a, s')`` triples of an iterable of 3- or 4-tuples."""
+    try:
+        iterator = iter(transitions)
+    except TypeError:
+        raise TypeError(
+            f"transitions must be an iterable of (s, a, s_next) tuples, got {type(transitions).__name__}"
+        ) from None
+    counts = Counter()
+    for i, t in enumerate(iterator):
+        try:
+            length = len(t)
+        except TypeError:
+            raise TypeError(f"transition {i} is {t!r}, not a (s, a, s_next) tuple") from None
+        if length == 3:
+            key = (t[0], t[1], t[2])
+        elif length == 4:
+            key = (t[0], t[1], t[3])
+        else:
+            raise ValueError(
+                f"transition {i} has length {length}; expected (s, a, s_next) or (s, a, r, s_next)"
+            )
+        try:
+            counts[key] += 1
+        except TypeError:
+            bad = next(x for x in key if not isinstance(x, Hashable))
+            raise TypeError(f"transition {i}: states and actions must be hashable, got {bad!r}") from None
+    return counts
+
+
+def _count_array(arr):
+    """Vectorised counting of an integer ``(n, 3)`` or ``(n, 4)`` array."""
+    if arr.ndim != 2 or arr.shape[1] not in (3, 4):
+        raise ValueError(
+            f"a transitions array must have shape (n, 3) or (n, 4), got shape {arr.shape}"
+        )
+    if not np.issubdtype(arr.dtype, np.integer):
+        if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
+            return _count_iterable(arr.tolist())
+        raise TypeError(
+            f"a transitions array must hold integers for the vectorised path, got dtype {arr.dtype}; "
+            "pass a list of tuples for other state types"
+        )
+    if arr.shape[0] == 0:
+        return Counter()
+    cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
+    s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
+    smin = min(int(s.min()), int(t.min()))
+    amin = int(a.min())
+    n_s = max(int(s.max()), int(t.max())) - smin + 1
+    n_a = int(a.max()) - amin + 1
+    span = n_s * n_a * n_s
+    if span >= 2**62:
+        uniq, cnt = np.unique(cols.astype(np.int64), axis=0, return_counts=True)
+        triples = uniq
+    else:
+        key = ((s - smin) * n_a + (a - amin)) * n_s + (t - smin)
+        if span <= max(_BINCOUNT_LIMIT, 4 * len(key)):
+            binned = np.bincount(key, minlength=0)
+            uniq_key = np.flatnonzero(binned)
+            cnt = binned[uniq_key]
+        else:
+            uniq_key, cnt = np.unique(key, return_counts=True)
+        t_u = uniq_key % n_s + smin
+        rest = uniq_key // n_s
+        triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
+    return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
+
+
+def _add_counts(G, counts):
+    """Add a ``{(s, a, s'): n}`` mapping to the graph's attributes; return the total."""
+    actions = G.graph["actions"]
+    succ = G.succ
+    total = 0
+    for (s, a, t), n in counts.items():
+        if s not in G:
+            G.add_node(s, action_counts={})
+        if t not in G:
+            G.add_node(t, action_counts={})
+        node_counts = G.nodes[s].setdefault("action_counts", {})
+        node_counts[a] = node_counts.get(a, 0) + n
+        if t in succ[s]:
+            edge_counts = succ[s][t].setdefault("action_counts", {})
+            edge_counts[a] = edge_counts.get(a, 0) + n
+        else:
+            G.add_edge(s, t, action_counts={a: n})
+        actions.add(a)
+        total += n
+    return total
+
+
+def is_count(x):
+    """True for a finite, non-negative real number (int or float, not bool)."""
+    if isinstance(x, bool):
+        return False
+    if isinstance(x, Integral):
+        return x >= 0
+    try:
+        return bool(np.isfinite(x)) and x >= 0
+    except TypeError:
+        return False
