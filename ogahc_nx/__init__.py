@@ -7,3 +7,6 @@ from .linkage import *  # noqa: F401,F403
 from .partitions import *  # noqa: F401,F403
 from .bottlenecks import *  # noqa: F401,F403
 from .skills import *  # noqa: F401,F403
+from .constraints import *  # noqa: F401,F403
+from .agglomerative import *  # noqa: F401,F403
+from .accordance import *  # noqa: F401,F403

@@ -1,0 +1,50 @@
+"""Admissibility constraints for constrained agglomerative clustering (Sections 3.3, 3.4).
+
+Algorithm 1 takes a constraint set C of predicates ``c(p1, p2) -> bool``; a pair of
+clusters may merge only if every predicate holds. Algorithm 2 adds, for every pair of
+clusters (pA, pB) of the previous partition, the predicate "the merged cluster does not
+meet both pA and pB". Written as |P|² closures this is slow; :class:`PartitionConstraint`
+is the same rule in structured form: each cluster remembers the one earlier cluster it
+meets, and a pair is admissible iff the two remembered clusters agree (or one is unset).
+"""
+from .partitions import check_partition
+
+__all__ = ["PartitionConstraint"]
+
+
+class PartitionConstraint:
+    """Cannot-link rule: a merged cluster may intersect at most one cluster of ``partition``.
+
+    Equivalent to Algorithm 2's constraints ``(p1 ∪ p2) ∩ pA = ∅ ∨ (p1 ∪ p2) ∩ pB = ∅``
+    for all pairs ``pA ≠ pB`` of ``partition``. Nodes not in ``partition`` (states first
+    visited since) are unconstrained. Nodes of ``partition`` that are not in the graph
+    being clustered are ignored.
+
+    Parameters
+    ----------
+    partition : iterable of sets of nodes
+        The earlier partition.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2), (2, "l", 1), (1, "l", 0)])
+    >>> ox.agglomerative_clustering(G, n_clusters=1)
+    [frozenset({0, 1, 2})]
+    >>> keep = ox.PartitionConstraint([{0, 1}, {2}])
+    >>> ox.agglomerative_clustering(G, n_clusters=1, constraints=keep)
+    [frozenset({0, 1}), frozenset({2})]
+    """
+
+    def __init__(self, partition):
+        self.partition = check_partition(partition, name="PartitionConstraint partition")
+        self.labels = {v: i for i, c in enumerate(self.partition) for v in c}
+
+    def __call__(self, p1, p2):
+        """The predicate form: True if ``p1 ∪ p2`` meets at most one earlier cluster."""
+        met = {self.labels[v] for v in p1 if v in self.labels}
+        met.update(self.labels[v] for v in p2 if v in self.labels)
+        return len(met) <= 1
+
+    def __repr__(self):
+        return f"PartitionConstraint({len(self.partition)} clusters, {len(self.labels)} nodes)"

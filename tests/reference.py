@@ -1,0 +1,77 @@
+"""Obviously-correct references for the fast paths (used by the tests only)."""
+from itertools import combinations
+
+import ogahc_nx as ox
+
+
+def literal_algorithm_1(G, constraints=(), *, criterion="ncut", weights=None, psi=None, n_clusters=None):
+    """Algorithm 1 of the paper, transcribed literally: rescan all pairs after every merge.
+
+    Ties are broken as documented for the fast implementation: by the canonical ranks of
+    the two clusters' first nodes.
+    """
+    rank = {v: i for i, v in enumerate(ox.canonical_order(G))}
+    P = [frozenset([v]) for v in G]
+
+    def connected(p1, p2):
+        return any(G.has_edge(u, v) or G.has_edge(v, u) for u in p1 for v in p2)
+
+    C = list(constraints) + [connected]
+    while True:
+        if n_clusters is not None and len(P) <= n_clusters:
+            break
+        M = [(p1, p2) for p1, p2 in combinations(P, 2) if all(c(p1, p2) for c in C)]
+        if not M:
+            break
+
+        def key(pair):
+            k1, k2 = sorted(min(rank[v] for v in p) for p in pair)
+            return (ox.linkage(G, pair[0], pair[1], criterion=criterion, weights=weights), k1, k2)
+
+        best = min(M, key=key)
+        if psi is not None and key(best)[0] > psi:
+            break
+        P = [p for p in P if p not in best] + [best[0] | best[1]]
+    return sorted(P, key=lambda p: min(rank[v] for v in p))
+
+
+def random_transitions(rng, n_states, n_actions=3, n_transitions=None, p_jump=0.15):
+    """A random walk on a ring of states with random local jumps and random actions."""
+    if n_transitions is None:
+        n_transitions = 6 * n_states
+    out = []
+    s = 0
+    for _ in range(n_transitions):
+        a = int(rng.integers(n_actions))
+        if rng.random() < p_jump:
+            t = int(rng.integers(n_states))
+        else:
+            t = int((s + rng.integers(-2, 3)) % n_states)
+        out.append((s, a, t))
+        s = t if rng.random() > 0.05 else int(rng.integers(n_states))
+    return out
+
+
+def grid_rooms(width=5, height=5, n_rooms=2, repeats=2):
+    """Deterministic transitions of side-by-side square rooms joined by one-cell doors.
+
+    Returns (transitions, rooms, doors) with states (x, y), every action of every cell
+    tried ``repeats`` times.
+    """
+    cells = set()
+    for r in range(n_rooms):
+        for x in range(width):
+            for y in range(height):
+                cells.add((r * (width + 1) + x, y))
+    doors = {(r * (width + 1) - 1, height // 2) for r in range(1, n_rooms)}
+    cells |= doors
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    transitions = []
+    for s in sorted(cells):
+        for a in moves:
+            t = (s[0] + a[0], s[1] + a[1])
+            t = t if t in cells else s
+            transitions += [(s, a, t)] * repeats
+    rooms = [frozenset(c for c in cells if r * (width + 1) <= c[0] < r * (width + 1) + width)
+             for r in range(n_rooms)]
+    return transitions, rooms, doors

@@ -1,0 +1,65 @@
+import itertools
+import random
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ogahc_nx as ox
+
+
+def brute_accordance(P1, P2, S):
+    lab1 = {v: i for i, c in enumerate(P1) for v in c}
+    lab2 = {v: i for i, c in enumerate(P2) for v in c}
+    agree = sum((lab1[s] == lab1[t]) == (lab2[s] == lab2[t]) for s in S for t in S)
+    return agree / len(S) ** 2
+
+
+labelings = st.lists(st.integers(0, 5), min_size=1, max_size=40)
+
+
+@settings(max_examples=80, deadline=None)
+@given(labelings, st.randoms())
+def test_matches_brute_force(labels, rnd):
+    n = len(labels)
+    other = [rnd.randrange(4) for _ in range(n)]
+    P1 = [{i for i in range(n) if labels[i] == k} for k in set(labels)]
+    P2 = [{i for i in range(n) if other[i] == k} for k in set(other)]
+    assert ox.accordance(P1, P2) == pytest.approx(brute_accordance(P1, P2, range(n)))
+    assert ox.accordance(P1, P1) == 1.0
+    assert ox.accordance(P1, P2) == pytest.approx(ox.accordance(P2, P1))
+
+
+def test_missing_nodes():
+    P1, P2 = [{0, 1}], [{0, 1}]
+    S = [0, 1, 2, 3]
+    # singleton: 2 and 3 are singletons in both -> identical partitions
+    assert ox.accordance(P1, P2, S) == 1.0
+    # cluster: in P1 {2, 3} form one extra cluster, in P2 too -> identical
+    assert ox.accordance(P1, P2, S, missing="cluster") == 1.0
+    assert ox.accordance(P1, [{0, 1}, {2}], S, missing="cluster") == pytest.approx(
+        brute_accordance([{0, 1}, {2, 3}], [{0, 1}, {2}, {3}], S)
+    )
+    with pytest.raises(ValueError, match=r"P1 does not contain nodes \[2, 3\]"):
+        ox.accordance(P1, P2, S, missing="error")
+
+
+def test_bad_partitions():
+    with pytest.raises(ValueError, match="not a partition"):
+        ox.accordance([{0, 1}, {1}], [{0, 1}])
+    with pytest.raises(ValueError, match="missing must be"):
+        ox.accordance([{0}], [{0}], missing="drop")
+    with pytest.raises(ValueError, match="at least one node"):
+        ox.accordance([], [])
+
+
+def test_large_is_fast_enough_to_be_linear():
+    n = 200_000
+    rnd = random.Random(0)
+    lab = [rnd.randrange(50) for _ in range(n)]
+    P1 = [set() for _ in range(50)]
+    for i, k in enumerate(lab):
+        P1[k].add(i)
+    P2 = [set(range(0, n, 2)), set(range(1, n, 2))]
+    acc = ox.accordance([c for c in P1 if c], P2)
+    assert 0 < acc < 1

@@ -1,0 +1,82 @@
+import math
+
+import pytest
+
+import ogahc_nx as ox
+
+
+@pytest.fixture
+def G():
+    # 0 <-> 1 (action a), 1 -> 2 (b, 1 of 2 tries; the other stays in 1), 2 -> 2 (a).
+    return ox.transition_graph([(0, "a", 1), (1, "a", 0), (1, "b", 2), (1, "b", 1), (2, "a", 2)])
+
+
+def test_connectivity_mass_by_hand(G):
+    assert ox.connectivity_mass(G, {0}, {1}, weights="uniform") == 1
+    assert ox.connectivity_mass(G, {1}, {2}, weights="off_policy") == pytest.approx(0.5)
+    assert ox.connectivity_mass(G, {1}, {2}, weights="on_policy") == 1
+    # c({1}, V) off-policy = N(1,a,0)/N(1,a) + (N(1,b,1) + N(1,b,2))/N(1,b) = 2 tried actions.
+    assert ox.connectivity_mass(G, {1}, G, weights="off_policy") == pytest.approx(2.0)
+    assert ox.connectivity_mass(G, {2}, {0, 1}, weights="off_policy") == 0
+
+
+def test_ncut_by_hand(G):
+    # A = {0, 1}, B = {2}: c(A,B) = 0.5, c(B,A) = 0, c(A,V) = 1 + 2 = 3, c(B,V) = 1.
+    expected = -(0.5 / (3 + 0) + 0.5 / (1 + 0.5))
+    assert ox.linkage(G, {0, 1}, {2}) == pytest.approx(expected)
+    # On-policy: c(A,B) = 1, c(A,V) = 1 + 3 = 4, c(B,V) = 1.
+    assert ox.linkage(G, {0, 1}, {2}, weights="on_policy") == pytest.approx(-(1 / 4 + 1 / 2))
+
+
+def test_m_by_hand(G):
+    # min(2, 1) log(max(2, 1)) / (c(A,B) + c(B,A)) with uniform weights: log 2 / 1.
+    assert ox.linkage(G, {0, 1}, {2}, criterion="m") == pytest.approx(math.log(2))
+    assert ox.linkage(G, {0}, {1}, criterion="m") == 0.0  # log(1) = 0 for singletons
+    assert ox.linkage(G, {0}, {2}, criterion="m") == 0.0  # not connected, numerator 0
+    assert ox.linkage(G, {0, 1}, {2}, criterion="m", weights="off_policy") == pytest.approx(math.log(2) / 0.5)
+
+
+def test_m_unconnected_larger_sets_is_infinite():
+    G = ox.transition_graph([(0, "a", 1), (1, "a", 0), (2, "a", 3), (3, "a", 2)])
+    assert ox.linkage(G, {0, 1}, {2, 3}, criterion="m") == math.inf
+    assert ox.linkage(G, {0, 1}, {2, 3}) == 0.0
+
+
+def test_on_vs_off_policy_under_biased_sampling():
+    # Two deterministic actions from 0: 'stay' (self-loop) and 'go' (to 1). A biased policy
+    # tries 'stay' 99 times. On-policy weights see almost no connection to 1; off-policy
+    # weights see the environment: 'go' reaches 1 with probability 1.
+    biased = ox.transition_graph([(0, "stay", 0)] * 99 + [(0, "go", 1), (1, "back", 0)])
+    fair = ox.transition_graph([(0, "stay", 0)] * 5 + [(0, "go", 1)] * 5 + [(1, "back", 0)])
+    on_b = ox.linkage(biased, {0}, {1}, weights="on_policy")
+    on_f = ox.linkage(fair, {0}, {1}, weights="on_policy")
+    assert on_b > on_f + 0.3  # on-policy: the bias looks like a bottleneck
+    assert ox.linkage(biased, {0}, {1}) == pytest.approx(ox.linkage(fair, {0}, {1}))
+
+
+def test_ncut_range():
+    G = ox.transition_graph([(0, "a", 1), (1, "a", 0)])
+    assert ox.linkage(G, {0}, {1}) == -2.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, exc, match",
+    [
+        ({"criterion": "mannor"}, ValueError, "unknown criterion 'mannor'"),
+        ({"weights": "offpolicy"}, ValueError, "unknown weight scheme"),
+    ],
+)
+def test_bad_arguments(G, kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        ox.linkage(G, {0}, {1}, **kwargs)
+
+
+def test_bad_sets(G):
+    with pytest.raises(ValueError, match="disjoint"):
+        ox.linkage(G, {0, 1}, {1})
+    with pytest.raises(ValueError, match="not in G"):
+        ox.linkage(G, {0}, {9})
+    with pytest.raises(ValueError, match="non-empty"):
+        ox.linkage(G, set(), {1})
+    with pytest.raises(TypeError, match="iterable"):
+        ox.connectivity_mass(G, 3, {1})
