@@ -902,6 +902,9 @@ def _local_codes(values):
     return uniques.tolist(), inverse.reshape(-1).astype(np.int64)
 
 
+_CODER_KIND_NAMES = {"int": "integers", "float": "floats", "bool": "booleans", "str": "strings"}
+
+
 class _ValueCoder:
     """Codes one column to int64: integers are their own codes, other values get ids."""
 
@@ -927,6 +930,9 @@ class _ValueCoder:
 
     def encode(self, chunk, column, *, allow_missing=False):
         values, missing = _to_numpy(chunk, column, allow_missing=allow_missing)
+        if missing is not None and missing.all():
+            # Only missing values (allowed where they are dropped): no type to check.
+            return np.zeros(len(missing), dtype=np.int64), missing
         kind = {"i": "int", "u": "int", "f": "float", "b": "bool", "O": "str"}[values.dtype.kind]
         if kind == "str" and not isinstance(values, _StringColumn):
             for i, v in enumerate(values):
@@ -938,7 +944,7 @@ class _ValueCoder:
             raise chunk.error(
                 0, column,
                 f"holds {_KIND_NAMES[values.dtype.kind]} but column {self.column!r} holds "
-                f"{self.kind}s up to here; a column must keep one type",
+                f"{_CODER_KIND_NAMES[self.kind]} up to here; a column must keep one type",
             )
         if kind == "int":
             codes = values
