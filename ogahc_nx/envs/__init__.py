@@ -1,0 +1,63 @@
+r"""Environments of the paper's experiments.
+
+* :class:`ClusterGridMDP` — the random cluster-grid MDPs of Section 4, with
+  :func:`sample_trajectory` for ε-greedy sample transitions;
+* :class:`FourRoomMaze` — the multi-task four-room maze of Section 5.
+
+Both are pure NumPy. Their Gymnasium versions :class:`ClusterGridEnv` and
+:class:`FourRoomMazeEnv` (ids ``ogahc_nx/ClusterGrid-v0`` and
+``ogahc_nx/FourRoomMaze-v0``) need the ``gym`` extra; they are loaded on first access,
+and the ids are registered on ``import ogahc_nx.envs`` whenever Gymnasium is installed.
+"""
+import importlib.util
+
+from .cluster_grid import *  # noqa: F401,F403
+from .four_room import *  # noqa: F401,F403
+from .trajectories import *  # noqa: F401,F403
+from . import cluster_grid as _cluster_grid, four_room as _four_room, trajectories as _trajectories
+
+__all__ = _cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__ + ["register_envs"]
+
+#: Gymnasium ids and entry points of the environments.
+GYMNASIUM_ENVS = {
+    "ogahc_nx/ClusterGrid-v0": "ogahc_nx.envs.gym_envs:ClusterGridEnv",
+    "ogahc_nx/FourRoomMaze-v0": "ogahc_nx.envs.gym_envs:FourRoomMazeEnv",
+}
+
+_GYM_CLASSES = ("ClusterGridEnv", "FourRoomMazeEnv")
+
+
+def __getattr__(name):
+    if name in _GYM_CLASSES:
+        try:
+            from . import gym_envs
+        except ImportError as err:
+            raise ImportError(
+                f"ogahc_nx.envs.{name} needs Gymnasium: install the extra with "
+                "`pip install ogahc_nx[gym]`"
+            ) from err
+        return getattr(gym_envs, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def register_envs():
+    """Register the Gymnasium ids (idempotent); needs the ``gym`` extra.
+
+    Called on ``import ogahc_nx.envs`` when Gymnasium is installed.
+
+    Raises
+    ------
+    ImportError
+        If Gymnasium is not installed.
+    """
+    try:
+        from gymnasium.envs.registration import register, registry
+    except ImportError as err:
+        raise ImportError("registering the environments needs Gymnasium: `pip install ogahc_nx[gym]`") from err
+    for env_id, entry_point in GYMNASIUM_ENVS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry_point)
+
+
+if importlib.util.find_spec("gymnasium") is not None:
+    register_envs()
