@@ -32,7 +32,8 @@ def read_maze_layout(layout=None):
     ----------
     layout : str, os.PathLike or None, default None
         ``None`` for the packaged 23 × 23 four-room maze; a string containing a newline
-        is the layout text itself; any other string or path-like is a file to read.
+        (or a blank string) is the layout text itself; any other string or path-like is
+        a file to read.
         Trailing whitespace of each line and trailing blank lines are ignored.
 
     Returns
@@ -62,7 +63,7 @@ def read_maze_layout(layout=None):
     """
     if layout is None:
         text = resources.files("ogahc_nx").joinpath("data", _PACKAGED_LAYOUT).read_text(encoding="utf-8")
-    elif isinstance(layout, str) and "\n" in layout:
+    elif isinstance(layout, str) and ("\n" in layout or not layout.strip()):
         text = layout
     elif isinstance(layout, (str, os.PathLike)):
         with open(layout, encoding="utf-8") as f:
