@@ -1,0 +1,252 @@
+from io import BytesIO
+from types import SimpleNamespace
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import networkx as nx  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_rgb  # noqa: E402
+
+import ogahc_nx as ox  # noqa: E402
+from ogahc_nx.draw import draw_dendrogram, draw_online, draw_partition, grid_positions  # noqa: E402
+
+MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+def grid_world(cells):
+    cells = set(cells)
+    moves = []
+    for r, c in sorted(cells):
+        for a, (dr, dc) in enumerate(MOVES):
+            nxt = (r + dr, c + dc)
+            moves.append(((r, c), a, nxt if nxt in cells else (r, c)))
+    return ox.transition_graph(moves)
+
+
+DOOR = (2, 5)
+ROOM_A = frozenset((r, c) for r in range(5) for c in range(5))
+ROOM_B = frozenset((r, c) for r in range(5) for c in range(6, 11))
+THREE = [ROOM_B, frozenset([DOOR]), ROOM_A]
+
+
+@pytest.fixture
+def two_rooms():
+    return grid_world(ROOM_A | ROOM_B | {DOOR})
+
+
+def collection(ax, gid):
+    found = [c for c in ax.collections if c.get_gid() == gid]
+    assert len(found) <= 1
+    return found[0] if found else None
+
+
+def render(fig):
+    buf = BytesIO()
+    fig.savefig(buf, format="png", dpi=60)
+    buf.seek(0)
+    return mpimg.imread(buf)[..., :3]
+
+
+def has_colour(img, rgb, tol=2.5 / 255):
+    return bool((np.abs(img - np.asarray(rgb)) <= tol).all(axis=-1).any())
+
+
+def test_draw_partition_colours_rings_and_stars(two_rooms):
+    maxima = [((2, 4), 0.5), ((2, 6), 0.5)]
+    ax = draw_partition(two_rooms, THREE, coords="rowcol", betweenness=maxima)
+    states = collection(ax, "ogahc_nx.states")
+    face = states.get_facecolors()
+    assert len(face) == len(two_rooms)
+    colours = {tuple(np.round(c[:3], 6)) for c in face}
+    assert len(colours) == 3
+    # boundary states {(2, 4), DOOR, (2, 6)} have a black ring, others none
+    rings = states.get_edgecolors()[:, 3] > 0
+    assert rings.sum() == 3
+    stars = collection(ax, "ogahc_nx.betweenness")
+    assert sorted(map(tuple, stars.get_offsets())) == [(4.0, 2.0), (6.0, 2.0)]
+    # every cluster colour is really painted, the figure is not blank
+    img = render(ax.figure)
+    assert img.std() > 0.05
+    for c in colours:
+        assert has_colour(img, c)
+    assert ax.get_xlabel() == "column" and ax.get_ylabel() == "row"
+    assert ax.yaxis_inverted()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    # clusters in the canonical order of their first state: (0, 0), (0, 6), (2, 5)
+    assert labels == ["cluster 2", "cluster 0", "cluster 1", "boundary state",
+                      "betweenness maximum"]
+    assert ax.get_title() == "3 clusters, 3 boundary states\n2 betweenness maxima"
+
+
+def test_colours_do_not_depend_on_partition_order(two_rooms):
+    def colour_of(ax):
+        states = collection(ax, "ogahc_nx.states")
+        offsets = [tuple(o) for o in states.get_offsets()]
+        return {o: tuple(f) for o, f in zip(offsets, states.get_facecolors())}
+
+    a = colour_of(draw_partition(two_rooms, THREE))
+    b = colour_of(draw_partition(two_rooms, THREE[::-1]))
+    assert a == b
+    # default palette is tab10 in order: the cluster holding the smallest state first
+    assert a[(0.0, 0.0)][:3] == pytest.approx(to_rgb("tab:blue"))
+
+
+def test_grid_positions_and_coords(two_rooms):
+    ax = draw_partition(two_rooms, THREE)
+    offsets = {tuple(o) for o in collection(ax, "ogahc_nx.states").get_offsets()}
+    assert offsets == {(float(r), float(c)) for r, c in two_rooms}
+    assert ax.get_xlabel() == "x" and not ax.yaxis_inverted()
+    assert grid_positions([(0, 1)], "rowcol") == {(0, 1): (1, 0)}
+    assert grid_positions([(0, 1, 2)]) is None and grid_positions([(0, "a")]) is None
+
+
+def test_edges_follow_weights():
+    moves = [(0, "a", 1)] * 9 + [(1, "a", 0)] + [(1, "b", 2), (2, "b", 1)]
+    G = ox.transition_graph(moves)
+    pos = {0: (0, 0), 1: (1, 0), 2: (2, 0)}
+    ax = draw_partition(G, [{0, 1}, {2}], pos=pos, weights="on_policy")
+    lines = collection(ax, "ogahc_nx.edges")
+    width = {tuple(sorted(np.asarray(seg)[:, 0])): w
+             for seg, w in zip(lines.get_segments(), lines.get_linewidths())}
+    assert set(width) == {(0.0, 1.0), (1.0, 2.0)}  # undirected: one line per pair
+    assert width[0.0, 1.0] > width[1.0, 2.0]  # 10 observed transitions against 2
+    ax = draw_partition(G, [{0, 1}, {2}], pos=pos, weights=None)
+    assert len(set(collection(ax, "ogahc_nx.edges").get_linewidths())) == 1
+
+
+def test_layout_for_non_grid_states_and_callables():
+    G = ox.transition_graph([("a", 0, "b"), ("b", 0, "c"), ("c", 0, "a"), ("c", 1, "d")])
+    ax = draw_partition(G, [{"a", "b", "c"}], legend=True)
+    assert not ax.axison
+    assert len(collection(ax, "ogahc_nx.states").get_offsets()) == 4
+    assert "unclustered" in [t.get_text() for t in ax.get_legend().get_texts()]
+    ax = draw_partition(G, [{"a"}, {"b"}, {"c", "d"}], pos=nx.circular_layout)
+    expected = nx.circular_layout(G.to_undirected())
+    got = collection(ax, "ogahc_nx.states").get_offsets()
+    assert np.allclose(got[0], expected["a"])
+    fig, ax2 = plt.subplots()
+    assert draw_partition(G, [{"a"}], ax=ax2, title="") is ax2 and ax2.get_title() == ""
+
+
+def test_many_clusters_get_distinct_colours():
+    G = grid_world([(0, c) for c in range(25)])
+    part = [{(0, c)} for c in range(25)]
+    face = collection(draw_partition(G, part, legend=False), "ogahc_nx.states").get_facecolors()
+    assert len({tuple(c) for c in face}) == 25
+    face = collection(draw_partition(G, part[:3], cmap="Set2"), "ogahc_nx.states").get_facecolors()
+    assert {tuple(np.round(c[:3], 4)) for c in face[:3]} == {
+        tuple(np.round(to_rgb(c), 4)) for c in matplotlib.colormaps["Set2"].colors[:3]
+    }
+
+
+def test_draw_partition_bad_arguments(two_rooms):
+    with pytest.raises(nx.NetworkXError, match="not in G"):
+        draw_partition(two_rooms, [ROOM_A | {(9, 9)}])
+    with pytest.raises(ValueError, match="coords"):
+        draw_partition(two_rooms, THREE, coords="yx")
+    with pytest.raises(ValueError, match="pos has no position"):
+        draw_partition(two_rooms, THREE, pos={(0, 0): (0, 0)})
+    with pytest.raises(TypeError, match="pos"):
+        draw_partition(two_rooms, THREE, pos="grid")
+    with pytest.raises(ValueError, match="cmap"):
+        draw_partition(two_rooms, THREE, cmap="no-such-map")
+    with pytest.raises(ValueError, match="weight scheme"):
+        draw_partition(two_rooms, THREE, weights="heavy")
+    with pytest.raises(ValueError, match="betweenness"):
+        draw_partition(two_rooms, THREE, betweenness={(9, 9): 1.0})
+    with pytest.raises(TypeError, match="networkx graph"):
+        draw_partition({1: 2}, [{1}])
+
+
+def test_draw_online_shares_positions(two_rooms):
+    rec = SimpleNamespace
+    history = [
+        rec(n_transitions=100, partition=[ROOM_A], seconds=0.01),
+        rec(n_transitions=200, partition=[ROOM_A, {DOOR}], seconds=0.02),
+        rec(n_transitions=300, partition=[ROOM_A, {DOOR}, ROOM_B], seconds=0.03),
+        rec(n_transitions=400, partition=[ROOM_A | {DOOR}, ROOM_B], seconds=0.04),
+    ]
+    fig = draw_online(history, two_rooms, max_panels=3, coords="rowcol", show_seconds=False)
+    assert len(fig.axes) == 3
+    assert [ax.get_title() for ax in fig.axes] == [
+        "100 transitions, 1 cluster", "300 transitions, 3 clusters", "400 transitions, 2 clusters"
+    ]
+    offsets = [collection(ax, "ogahc_nx.states").get_offsets() for ax in fig.axes]
+    assert all(np.array_equal(offsets[0], o) for o in offsets)
+    counts = [len({tuple(c) for c in collection(ax, "ogahc_nx.states").get_facecolors()})
+              for ax in fig.axes]
+    assert counts == [2, 3, 2]  # the first panel: one cluster plus "not yet clustered"
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "not yet clustered", "boundary state"
+    ]
+    assert render(fig).std() > 0.05
+
+
+def test_draw_online_bad_history():
+    with pytest.raises(ValueError, match="empty"):
+        draw_online([])
+    with pytest.raises(TypeError, match="partition"):
+        draw_online([SimpleNamespace(n_transitions=1)])
+    with pytest.raises(ValueError, match="max_panels"):
+        draw_online([SimpleNamespace(partition=[{1}])], max_panels=0)
+    fig = draw_online(SimpleNamespace(history=[{"partition": [{1, 2}], "n_transitions": 5}]))
+    assert fig.axes[0].get_title() == "5 transitions, 1 cluster"
+
+
+Z_INF = np.array([[0, 1, 1.0, 2], [2, 3, 2.0, 2], [4, 5, np.inf, 4]])
+
+
+def test_dendrogram_inf_level_and_cut():
+    hierarchy = SimpleNamespace(Z=Z_INF, leaves=["a", "b", "c", "d"])
+    ax = draw_dendrogram(hierarchy, cut=1.5)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["a", "b", "c", "d"]
+    inf_links = collection(ax, "ogahc_nx.inf_links")
+    ys = np.concatenate([np.asarray(s)[:, 1] for s in inf_links.get_segments()])
+    assert ys.max() == pytest.approx(2.3)  # 15% above the largest finite height
+    assert ax.get_yticklabels()[-1].get_text() == "∞"
+    assert [line.get_ydata()[0] for line in ax.get_lines()] == [1.5]
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "joined at ∞ (not connected)", "cut at 1.5"
+    ]
+    assert ax.get_ylabel() == "merge height"
+    assert render(ax.figure).std() > 0.02
+
+
+def test_dendrogram_finite_without_labels():
+    rng = np.random.default_rng(0)
+    from scipy.cluster.hierarchy import linkage
+
+    Z = linkage(rng.normal(size=(100, 2)), "average")
+    ax = draw_dendrogram(Z, title="")
+    assert ax.get_xticks().size == 0  # more than 80 leaves: no labels by default
+    assert collection(ax, "ogahc_nx.inf_links") is None
+    assert ax.get_legend() is None and ax.get_title() == ""
+
+
+@pytest.mark.parametrize(
+    "Z, kwargs, match",
+    [
+        (np.zeros((2, 3)), {}, "shape"),
+        (np.array([[0, 1, np.nan, 2]]), {}, "NaN"),
+        (np.array([[0, 1, -1.0, 2]]), {}, "negative"),
+        (np.array([[0, 5, 1.0, 2]]), {}, "does not exist"),
+        (np.array([[0, 1, 1.0, 2], [0, 2, 1.0, 2]]), {}, "already merged"),
+        ("abc", {}, "numeric"),
+        (Z_INF, {"labels": ["a"]}, "labels"),
+        (Z_INF, {"cut": -1}, "cut"),
+    ],
+)
+def test_dendrogram_bad_arguments(Z, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        draw_dendrogram(Z, **kwargs)
