@@ -384,9 +384,11 @@ def draw_dendrogram(
 
     Parameters
     ----------
-    Z : array of shape (n - 1, 4), or an object with attributes ``Z`` (and ``leaves``)
-        A SciPy linkage matrix ``[i, j, height, size]`` (row k creates cluster n + k),
-        e.g. the hierarchy of :func:`ogahc_nx.agglomerative_clustering`. Rows at height
+    Z : array of shape (n - 1, 4), or a hierarchy object
+        A SciPy linkage matrix ``[i, j, height, size]`` (row k creates cluster n + k), or
+        an object with an attribute ``Z`` or a method ``linkage_matrix()`` returning one
+        (and optionally ``leaves``, the node of each leaf id), such as
+        :class:`ogahc_nx.Agglomeration`. Rows at height
         ``inf`` join clusters that are never connected; they are drawn dashed, at a level
         15% of the largest finite height above it, marked "∞" on the height axis.
     ax : matplotlib.axes.Axes, optional
@@ -438,9 +440,9 @@ def draw_dendrogram(
     from scipy.cluster.hierarchy import dendrogram, is_valid_linkage
 
     leaves = None
-    if hasattr(Z, "Z"):
+    if hasattr(Z, "Z") or callable(getattr(Z, "linkage_matrix", None)):
         leaves = getattr(Z, "leaves", None)
-        Z = Z.Z
+        Z = Z.Z if hasattr(Z, "Z") else Z.linkage_matrix()
     try:
         Z = np.array(Z, dtype=float)
     except (TypeError, ValueError):

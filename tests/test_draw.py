@@ -223,6 +223,13 @@ def test_dendrogram_inf_level_and_cut():
     assert render(ax.figure).std() > 0.02
 
 
+def test_dendrogram_from_linkage_matrix_method():
+    hierarchy = SimpleNamespace(linkage_matrix=lambda: Z_INF, leaves=[(0, 0), (0, 1), 2, 3])
+    ax = draw_dendrogram(hierarchy)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["(0, 0)", "(0, 1)", "2", "3"]
+    assert ax.get_title() == "Dendrogram (4 leaves)"
+
+
 def test_dendrogram_finite_without_labels():
     rng = np.random.default_rng(0)
     from scipy.cluster.hierarchy import linkage
