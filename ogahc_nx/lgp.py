@@ -43,6 +43,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.csgraph
+import scipy.sparse.linalg
 
 from .partitions import canonical_order
 
@@ -150,15 +151,35 @@ def _bisect(N):
         return labels == largest, 0.0
     deg = W.sum(axis=1)
     d_isqrt = 1.0 / np.sqrt(deg)
-    L = np.eye(n) - d_isqrt[:, None] * W * d_isqrt[None, :]
-    _, vecs = scipy.linalg.eigh(L, subset_by_index=[1, 1])
-    y = vecs[:, 0] * d_isqrt
+    y = _fiedler(W, d_isqrt) * d_isqrt
     order = np.argsort(y, kind="stable")
     ncuts = _prefix_ncuts(N[np.ix_(order, order)])
     k = int(np.argmin(ncuts)) + 1  # A = order[:k]
     mask = np.zeros(n, dtype=bool)
     mask[order[:k]] = True
     return mask, float(ncuts[k - 1])
+
+
+#: Graphs with more nodes than this use a sparse shift-invert Lanczos eigensolver.
+_DENSE_LIMIT = 100
+
+
+def _fiedler(W, d_isqrt):
+    """Eigenvector of the second-smallest eigenvalue of the normalized Laplacian of W."""
+    n = W.shape[0]
+    if n > _DENSE_LIMIT:
+        A = scipy.sparse.csc_array(W)
+        A = scipy.sparse.diags_array(d_isqrt) @ A @ scipy.sparse.diags_array(d_isqrt)
+        L = (scipy.sparse.identity(n, format="csc") - A).tocsc()
+        v0 = np.linspace(1.0, 2.0, n)  # a fixed start vector: deterministic results
+        try:
+            vals, vecs = scipy.sparse.linalg.eigsh(L, k=2, sigma=-1e-3, which="LM", v0=v0)
+            return vecs[:, np.argsort(vals)[1]]
+        except (scipy.sparse.linalg.ArpackError, RuntimeError):
+            pass  # fall back to the dense solver
+    L = np.eye(n) - d_isqrt[:, None] * W * d_isqrt[None, :]
+    _, vecs = scipy.linalg.eigh(L, subset_by_index=[1, 1])
+    return vecs[:, 0]
 
 
 def _prefix_ncuts(P):

@@ -1,0 +1,354 @@
+r"""The two-level agent of Section 5, learning by 1-step intra-option Q-learning.
+
+Lower level: the skills (:class:`~ogahc_nx.agents.options.SkillOption`, made from skill
+prototypes) and the *prototype option* :math:`o_0`, which may be invoked in every state,
+terminates in every state with probability :math:`\beta_0 = 0.01` and learns from the
+external reward. Upper level: a greedy policy over the options available in the current
+state; it never picks a primitive action itself (the action space is *abstracted*, not
+augmented).
+
+The task :math:`k` is part of the state of the upper level and of the prototype option
+(both learn from the task's external reward); skills see the environment state
+:math:`s` only, so they transfer between tasks.
+
+Update rules
+------------
+After every primitive transition :math:`(s, a, r, s')` in task :math:`k` (``done``:
+:math:`s'` ended the episode), with step size :math:`\alpha` and discount
+:math:`\gamma`, all of the following are applied, every target computed from the values
+before the transition:
+
+*Prototype option* (Q-learning on the external reward):
+
+.. math::
+    Q_0(k, s, a) \leftarrow Q_0(k, s, a)
+        + \alpha \left[ r + \gamma \max_{a'} Q_0(k, s', a') - Q_0(k, s, a) \right]
+
+with the bracketed max replaced by 0 when ``done``.
+
+*Skills* (intra-option: every skill :math:`o` with :math:`s \in I_o` learns from the
+transition, whichever option took it), with the pseudo reward
+:math:`r_o = R_o(s, a, r, s') = r` if :math:`s'` is in the skill's region, else
+:math:`r + r_p`:
+
+.. math::
+    Q_o(s, a) \leftarrow Q_o(s, a) + \alpha \left[ r_o
+        + \gamma \, (1 - \beta_o(s')) \max_{a'} Q_o(s', a') - Q_o(s, a) \right]
+
+(:math:`\beta_o(s') = 0` for :math:`s' \in I_o`, else 1). The end of an episode does not
+cut the skill's bootstrap: it belongs to the task, which skills ignore.
+
+*Upper level* (intra-option Q-learning of option values, Precup 2000; Sutton, Precup &
+Singh 1999): every option :math:`o` available in :math:`s` whose greedy policy is
+consistent with :math:`a` (:math:`a \in \arg\max_{a'} Q_o(s, a')`, which always holds for
+the executing option) is updated as
+
+.. math::
+    Q_U(k, s, o) &\leftarrow Q_U(k, s, o)
+        + \alpha \left[ r + \gamma \, U(k, s', o) - Q_U(k, s, o) \right], \\
+    U(k, s', o) &= (1 - \beta_o(s')) \, Q_U(k, s', o)
+        + \beta_o(s') \max_{o' : s' \in I_{o'}} Q_U(k, s', o'),
+
+and :math:`U = 0` when ``done``.
+
+Action values start at ``q_init`` (0: optimistic for rewards of -1 per step); policies
+are greedy with ties broken uniformly at random, which with optimistic values is the
+only exploration. The paper's settings are :math:`\gamma = 0.99`, :math:`\alpha = 1`,
+:math:`r_p = -100`, :math:`\beta_0 = 0.01`.
+"""
+from collections.abc import Mapping
+from numbers import Integral, Real
+
+import numpy as np
+from networkx.utils import create_py_random_state
+
+from .options import SkillOption
+
+__all__ = ["HierarchicalAgent", "PROTOTYPE_OPTION"]
+
+#: Index of the prototype option among the agent's options.
+PROTOTYPE_OPTION = 0
+
+
+class HierarchicalAgent:
+    r"""Two-level agent: upper level over options, skills and a prototype option below.
+
+    Parameters
+    ----------
+    n_states : int
+        States are the integers ``0 .. n_states - 1``.
+    n_actions : int
+        Primitive actions are ``0 .. n_actions - 1``.
+    n_tasks : int, default 1
+        Tasks are ``0 .. n_tasks - 1`` (a state dimension of the upper level and the
+        prototype option).
+    gamma : float, default 0.99
+    alpha : float, default 1.0
+    beta : float, default 0.01
+        Termination probability of the prototype option in every state.
+    q_init : float, default 0.0
+        Initial value of every action and option value, also of options added later.
+    seed : int, random.Random or None
+        Tie-breaking and prototype-option terminations.
+
+    Attributes
+    ----------
+    skills : list of SkillOption
+        Option ``i + 1`` is ``skills[i]``; option 0 is the prototype option. Skills are
+        only ever added or changed.
+
+    Examples
+    --------
+    A chain 0 - 1 - 2 with actions left (0) and right (1); the goal is state 2:
+
+    >>> from ogahc_nx.agents import HierarchicalAgent
+    >>> next_state = [[0, 1], [0, 2], [2, 2]]
+    >>> agent = HierarchicalAgent(3, 2, seed=1)
+    >>> lengths = [agent.run_episode(next_state, 0, 0, 2)[1] for _ in range(10)]
+    >>> lengths[-1]  # greedy and optimal after a few episodes
+    2
+    >>> agent.prototype_q[0].round(2).tolist()
+    [[-2.97, -1.99], [-1.99, -1.0], [0.0, 0.0]]
+    """
+
+    def __init__(
+        self, n_states, n_actions, n_tasks=1, *, gamma=0.99, alpha=1.0, beta=0.01, q_init=0.0, seed=None
+    ):
+        self.n_states = _check_int("n_states", n_states, 1)
+        self.n_actions = _check_int("n_actions", n_actions, 1)
+        self.n_tasks = _check_int("n_tasks", n_tasks, 1)
+        self.gamma = _check_real("gamma", gamma, 0.0, 1.0)
+        self.alpha = _check_real("alpha", alpha, 0.0, 1.0, open_low=True)
+        self.beta = _check_real("beta", beta, 0.0, 1.0)
+        self.q_init = _check_real("q_init", q_init, -np.inf, np.inf)
+        self.rng = create_py_random_state(seed)
+        n = self.n_states * self.n_tasks
+        self._qp = [[self.q_init] * self.n_actions for _ in range(n)]
+        self._qu = [[self.q_init] for _ in range(n)]
+        self._avail = [[PROTOTYPE_OPTION] for _ in range(self.n_states)]
+        self.skills = []
+        self._by_key = {}
+
+    # ------------------------------------------------------------------ options
+    @property
+    def n_options(self):
+        """Number of options, the prototype option included."""
+        return 1 + len(self.skills)
+
+    def set_skills(self, skills):
+        """Add new skills and update changed ones; skills not mentioned are kept.
+
+        Parameters
+        ----------
+        skills : mapping
+            ``{key: SkillPrototype}``; a key seen before updates that skill's prototype
+            (its action values and option values are kept), a new key adds an option
+            whose values start at ``q_init``.
+
+        Returns
+        -------
+        int
+            The number of options added.
+        """
+        if not isinstance(skills, Mapping):
+            raise TypeError(f"skills must be a mapping {{key: SkillPrototype}}, got {type(skills).__name__}")
+        added = changed = 0
+        for key, prototype in skills.items():
+            option = self._by_key.get(key)
+            if option is None:
+                option = SkillOption(key, prototype, self.n_states, self.n_actions, q_init=self.q_init)
+                self._by_key[key] = option
+                self.skills.append(option)
+                added += 1
+            elif option.prototype is not prototype:
+                option.set_prototype(prototype)
+                changed += 1
+        if added:
+            q_init = self.q_init
+            for row in self._qu:
+                row.extend([q_init] * added)
+        if added or changed:
+            avail = [[PROTOTYPE_OPTION] for _ in range(self.n_states)]
+            for i, option in enumerate(self.skills, start=1):
+                for s, inside in enumerate(option.initiation):
+                    if inside:
+                        avail[s].append(i)
+            self._avail = avail
+        return added
+
+    def available_options(self, s):
+        """Options that may be invoked in state ``s`` (0 is the prototype option)."""
+        return list(self._avail[s])
+
+    # ------------------------------------------------------------------ acting
+    def choose_option(self, task, s):
+        """Greedy upper-level choice among the options available in ``s``."""
+        q = self._qu[task * self.n_states + s]
+        avail = self._avail[s]
+        if len(avail) == 1:
+            return avail[0]
+        values = [q[o] for o in avail]
+        return avail[_greedy(values, self.rng.random)]
+
+    def choose_action(self, task, s, option):
+        """Greedy action of ``option`` in ``s``."""
+        row = self._qp[task * self.n_states + s] if option == 0 else self.skills[option - 1].q[s]
+        return _greedy(row, self.rng.random)
+
+    def terminates(self, option, s_next):
+        r"""Sample whether ``option`` terminates in ``s_next`` (:math:`\beta_o(s')`)."""
+        if option == 0:
+            return self.rng.random() < self.beta
+        return not self.skills[option - 1].initiation[s_next]
+
+    # ------------------------------------------------------------------ learning
+    def learn(self, task, s, a, r, s_next, done):
+        r"""Apply all intra-option updates for one transition (module docstring).
+
+        Parameters
+        ----------
+        task : int
+        s, a, s_next : int
+            State, action and successor state.
+        r : float
+            External reward.
+        done : bool
+            Whether ``s_next`` ended the episode.
+
+        Examples
+        --------
+        One update by hand: :math:`\alpha = 0.5`, :math:`\gamma = 0.9`, reward -1 from
+        state 0 to state 1, all values 0, so every target is -1:
+
+        >>> from ogahc_nx.agents import HierarchicalAgent
+        >>> agent = HierarchicalAgent(3, 2, alpha=0.5, gamma=0.9)
+        >>> agent.learn(0, 0, 1, -1.0, 1, False)
+        >>> agent.prototype_q[0, 0].tolist(), agent.upper_q[0, 0].tolist()
+        ([0.0, -0.5], [-0.5])
+        """
+        n = self.n_states
+        ks = task * n + s
+        ks2 = task * n + s_next
+        gamma, alpha = self.gamma, self.alpha
+        qu = self._qu[ks]
+        qu2 = self._qu[ks2]
+        if ks2 == ks:
+            qu2 = qu2[:]
+        qp = self._qp
+        row = qp[ks]
+        consistent = row[a] >= max(row)
+        if done:
+            row[a] += alpha * (r - row[a])
+            vmax2 = 0.0
+        else:
+            row[a] += alpha * (r + gamma * max(qp[ks2]) - row[a])
+            avail2 = self._avail[s_next]
+            vmax2 = max([qu2[o] for o in avail2]) if len(avail2) > 1 else qu2[0]
+        if consistent:
+            u = 0.0 if done else (1.0 - self.beta) * qu2[0] + self.beta * vmax2
+            qu[0] += alpha * (r + gamma * u - qu[0])
+        avail = self._avail[s]
+        if len(avail) > 1:
+            skills = self.skills
+            for o in avail[1:]:
+                skill = skills[o - 1]
+                q = skill.q
+                row = q[s]
+                consistent = row[a] >= max(row)
+                cont = skill.initiation[s_next]
+                r_o = r if skill.region[s_next] else r + skill.r_p
+                if cont:
+                    row[a] += alpha * (r_o + gamma * max(q[s_next]) - row[a])
+                else:
+                    row[a] += alpha * (r_o - row[a])
+                if consistent:
+                    u = 0.0 if done else (qu2[o] if cont else vmax2)
+                    qu[o] += alpha * (r + gamma * u - qu[o])
+
+    def run_episode(self, next_state, task, start, goal, *, reward=-1.0, max_steps=100_000, discovery=None):
+        """Act and learn for one episode in a deterministic environment.
+
+        Parameters
+        ----------
+        next_state : sequence of sequences of int
+            ``next_state[s][a]``: the successor of ``s`` under ``a`` (a list of lists is
+            fastest; a numpy array works too).
+        task, start, goal : int
+            The episode ends when ``goal`` is reached (or after ``max_steps`` steps).
+        reward : float, default -1.0
+            The external reward of every step.
+        max_steps : int, default 100000
+        discovery : SkillDiscovery, optional
+            Fed every transition; when it reports new or changed skills they are given to
+            :meth:`set_skills` at once.
+
+        Returns
+        -------
+        total_reward : float
+        n_steps : int
+        """
+        rng = self.rng.random
+        learn = self.learn
+        observe = discovery.observe if discovery is not None else None
+        beta = self.beta
+        n = self.n_states
+        qp = self._qp
+        s = start
+        o = self.choose_option(task, s)
+        total = 0.0
+        steps = 0
+        base = task * n
+        while True:
+            row = qp[base + s] if o == 0 else self.skills[o - 1].q[s]
+            a = _greedy(row, rng)
+            s_next = next_state[s][a]
+            done = s_next == goal
+            learn(task, s, a, reward, s_next, done)
+            total += reward
+            steps += 1
+            if observe is not None and observe(s, a, s_next, done):
+                self.set_skills(discovery.skills)
+            if done or steps >= max_steps:
+                return total, steps
+            if o == 0:
+                if rng() < beta:
+                    o = self.choose_option(task, s_next)
+            elif not self.skills[o - 1].initiation[s_next]:
+                o = self.choose_option(task, s_next)
+            s = s_next
+
+    # ------------------------------------------------------------------ values
+    @property
+    def prototype_q(self):
+        """Prototype option's action values, shape ``(n_tasks, n_states, n_actions)``."""
+        return np.array(self._qp, dtype=np.float64).reshape(self.n_tasks, self.n_states, self.n_actions)
+
+    @property
+    def upper_q(self):
+        """Option values, shape ``(n_tasks, n_states, n_options)`` (a copy)."""
+        return np.array(self._qu, dtype=np.float64).reshape(self.n_tasks, self.n_states, self.n_options)
+
+
+def _greedy(values, random):
+    """Index of a maximal value, ties broken uniformly with ``random()``."""
+    m = max(values)
+    if values.count(m) == 1:
+        return values.index(m)
+    ties = [i for i, v in enumerate(values) if v == m]
+    return ties[int(random() * len(ties))]
+
+
+def _check_int(name, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _check_real(name, value, low, high, *, open_low=False):
+    ok = isinstance(value, Real) and not isinstance(value, bool) and low <= value <= high
+    if ok and open_low and value == low:
+        ok = False
+    if not ok:
+        bracket = "(" if open_low else "["
+        raise ValueError(f"{name} must be a real number in {bracket}{low}, {high}], got {value!r}")
+    return float(value)

@@ -1,0 +1,104 @@
+r"""Options over integer states: skills made from skill prototypes.
+
+A skill prototype (:class:`ogahc_nx.SkillPrototype`) fixes an option's initiation set
+:math:`I_o`, termination :math:`\beta_o` and pseudo reward :math:`R_o`; the option's
+policy :math:`\pi_o` is learnt. :class:`SkillOption` holds the prototype as lookup tables
+over the state indices ``0 .. n_states - 1`` together with the skill's action values
+:math:`Q_o(s, a)`, so that the agent's inner loop does no set or graph work.
+
+When a re-clustering changes a skill's prototype, :meth:`SkillOption.set_prototype`
+swaps the tables and keeps the learnt action values: a skill changes, it never restarts
+or disappears.
+"""
+from numbers import Integral
+
+import numpy as np
+
+__all__ = ["SkillOption"]
+
+
+class SkillOption:
+    r"""A skill: a skill prototype over integer states plus its action values.
+
+    Parameters
+    ----------
+    key : hashable
+        The skill's stable identity (given by the discovery strategy).
+    prototype : SkillPrototype
+        Its states must be integers in ``range(n_states)``; others are ignored.
+    n_states, n_actions : int
+    q_init : float, default 0.0
+        Initial action value (0 is optimistic for rewards of -1 per step).
+
+    Attributes
+    ----------
+    initiation : list of bool
+        ``initiation[s]``: :math:`s \in I_o`; :math:`\beta_o(s) = 0` there and 1 elsewhere.
+    region : list of bool
+        ``region[s]``: leaving the region costs the penalty :math:`r_p`.
+    q : list of lists
+        ``q[s][a]`` = :math:`Q_o(s, a)` (plain lists: fast scalar access).
+
+    Examples
+    --------
+    >>> from ogahc_nx.skills import SkillPrototype
+    >>> from ogahc_nx.agents.options import SkillOption
+    >>> p = SkillPrototype("terminal", (0,), frozenset({0, 1}), frozenset({2}),
+    ...                    frozenset({0, 1, 2}), -100.0, 2)
+    >>> o = SkillOption("to-2", p, n_states=4, n_actions=2)
+    >>> o.initiation, o.region
+    ([True, True, False, False], [True, True, True, False])
+    >>> o.termination(1), o.termination(2)
+    (0.0, 1.0)
+    >>> o.pseudo_reward(-1.0, 2), o.pseudo_reward(-1.0, 3)
+    (-1.0, -101.0)
+    >>> o.q_values.shape
+    (4, 2)
+    """
+
+    __slots__ = ("key", "prototype", "initiation", "region", "r_p", "q", "n_states", "n_actions")
+
+    def __init__(self, key, prototype, n_states, n_actions, *, q_init=0.0):
+        self.key = key
+        self.n_states = _check_count("n_states", n_states)
+        self.n_actions = _check_count("n_actions", n_actions)
+        self.q = [[float(q_init)] * self.n_actions for _ in range(self.n_states)]
+        self.set_prototype(prototype)
+
+    def set_prototype(self, prototype):
+        """Use a new prototype (after a re-clustering); the action values are kept."""
+        n = self.n_states
+        self.prototype = prototype
+        self.initiation = _mask(prototype.initiation_set, n)
+        self.region = _mask(prototype.region, n)
+        self.r_p = float(prototype.r_p)
+
+    def termination(self, s):
+        r""":math:`\beta_o(s)`: 0 in the initiation set, 1 elsewhere."""
+        return 0.0 if self.initiation[s] else 1.0
+
+    def pseudo_reward(self, r, s_next):
+        r""":math:`R_o`: the reward ``r``, plus :math:`r_p` when ``s_next`` leaves the region."""
+        return r if self.region[s_next] else r + self.r_p
+
+    @property
+    def q_values(self):
+        """The action values as a ``(n_states, n_actions)`` float64 array (a copy)."""
+        return np.array(self.q, dtype=np.float64)
+
+    def __repr__(self):
+        return f"SkillOption({self.key!r}, |I|={sum(self.initiation)})"
+
+
+def _mask(states, n):
+    mask = [False] * n
+    for s in states:
+        if isinstance(s, Integral) and 0 <= s < n:
+            mask[s] = True
+    return mask
+
+
+def _check_count(name, value):
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
