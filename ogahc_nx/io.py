@@ -27,14 +27,13 @@ import csv
 import json
 import math
 import os
-from collections import Counter
 from collections.abc import Hashable, Mapping
 from numbers import Integral, Real
 
 import networkx as nx
 import numpy as np
 
-from .transition_graph import _add_counts, _count_array, add_transitions
+from .transition_graph import _add_counts, add_transitions
 
 __all__ = [
     "TransitionFileError",
@@ -45,7 +44,7 @@ __all__ = [
 ]
 
 #: Default number of rows per chunk.
-DEFAULT_CHUNK_SIZE = 1 << 20
+DEFAULT_CHUNK_SIZE = 1 << 18
 
 _FORMATS = {
     ".csv": "csv",
@@ -141,7 +140,7 @@ def read_transitions(
     actions : iterable, optional
         The full action set, added to ``G.graph["actions"]`` (as for
         :func:`~ogahc_nx.transition_graph`).
-    chunk_size : int, default 1048576
+    chunk_size : int, default 262144
         Rows read and counted at a time. Memory grows with ``chunk_size`` and with the
         number of distinct :math:`(s, a, s')`, not with the length of the file.
 
@@ -217,14 +216,21 @@ def read_transitions(
     reader = _TransitionReader(
         path, format, state, action, next_state, reward, episode, chunk_size
     )
-    total = Counter()
+    triples = np.empty((0, 3), dtype=np.int64)
+    weights = np.empty(0, dtype=np.int64)
     for chunk in reader.chunks():
-        for key, n in _count_array(chunk.codes).items():
-            total[key] += n
-    if not total:
+        # Count in numpy: the chunk's distinct coded triples are merged with those so far.
+        if len(chunk.codes):
+            triples, weights = _unique_triples(
+                np.concatenate([triples, chunk.codes]),
+                np.concatenate([weights, np.ones(len(chunk.codes), dtype=np.int64)]),
+            )
+    if not len(triples):
         raise TransitionFileError(reader.path, "no transitions in the file")
-    s_dec, a_dec = reader.state_coder.decode, reader.action_coder.decode
-    counts = {(s_dec(s), a_dec(a), s_dec(t)): n for (s, a, t), n in total.items()}
+    s_dec, a_dec = reader.state_coder.decode_many, reader.action_coder.decode_many
+    s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
+    n = len(triples)
+    counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
     # Nothing above touched G: it is updated only now, when the whole file is read.
     G.graph.setdefault("actions", set())
     if actions is not None:
@@ -764,6 +770,23 @@ class _TransitionReader:
             seen.add(code)
 
 
+def _unique_triples(triples, weights):
+    """Distinct rows of an ``(n, 3)`` int64 array and the sums of their ``weights``."""
+    lo = triples.min(axis=0)
+    span = (triples.max(axis=0) - lo + 1).tolist()
+    if span[0] * span[1] * span[2] < 2**62:
+        shifted = triples - lo
+        key = (shifted[:, 0] * span[1] + shifted[:, 1]) * span[2] + shifted[:, 2]
+        uniq, inverse = np.unique(key, return_inverse=True)
+        rest, t = np.divmod(uniq, span[2])
+        s, a = np.divmod(rest, span[1])
+        rows = np.column_stack([s, a, t]) + lo
+    else:
+        rows, inverse = np.unique(triples, axis=0, return_inverse=True)
+    sums = np.bincount(inverse.reshape(-1), weights=weights, minlength=len(rows))
+    return rows, np.rint(sums).astype(np.int64)
+
+
 def _reward_values(chunk, column):
     arr, _ = _to_numpy(chunk, column, allow_missing=False)
     if arr.dtype.kind not in "iuf":
@@ -1106,7 +1129,8 @@ def _parquet_chunks(path, needed, chunk_size):
         row = 0
         try:
             for batch in frag.to_batches(
-                schema=dataset.schema, columns=needed, batch_size=chunk_size, use_threads=False
+                schema=dataset.schema, columns=needed, batch_size=chunk_size,
+                batch_readahead=0, fragment_readahead=0, use_threads=False,
             ):
                 cols = {name: batch.column(name) for name in needed}
                 yield _Chunk(frag.path, cols, row)
