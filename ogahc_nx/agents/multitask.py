@@ -98,7 +98,7 @@ def run_multitask(
     --------
     >>> from ogahc_nx.agents import run_multitask
     >>> result = run_multitask("predefined", seed=0, n_episodes=5)
-    >>> result["episode_rewards"].shape, result["n_skills"][-1]
+    >>> result["episode_rewards"].shape, int(result["n_skills"][-1])
     ((5,), 8)
     """
     n_episodes = _check_int("n_episodes", n_episodes, 1)
