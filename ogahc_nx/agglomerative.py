@@ -26,7 +26,7 @@ import numpy as np
 from .constraints import PartitionConstraint
 from .linkage import LOWER_BOUND, check_criterion
 from .partitions import canonical_order
-from .weights import edge_weights, resolve_weights
+from .weights import resolve_weights, weighted_edges
 
 __all__ = ["Agglomeration", "Merge", "agglomerative_clustering"]
 
@@ -61,9 +61,8 @@ class Agglomeration:
     leaves : list
         The nodes of ``G`` in canonical order; node ``leaves[i]`` is cluster id ``i``.
     cluster_graph : networkx.DiGraph
-        The current clusters (node attributes ``size``, ``volume``) and the connectivity
-        mass between them (edge attribute ``mass`` = :math:`c(A, B)`). Updated in place by
-        every merge; do not modify it.
+        A snapshot of the current clusters (node attributes ``size``, ``volume``) and the
+        connectivity mass between them (edge attribute ``mass`` = :math:`c(A, B)`).
     merges : list of Merge
         The merges performed so far.
 
@@ -97,58 +96,59 @@ class Agglomeration:
         check_criterion(criterion)
         self.criterion = criterion
         self.weights = resolve_weights(criterion, weights)
-        w = edge_weights(G, self.weights)
         self.leaves = canonical_order(G)
         self.n = n = len(self.leaves)
         index = {v: i for i, v in enumerate(self.leaves)}
         self._structured, self._predicates = _split_constraints(constraints)
 
+        # The cluster graph. Internally a merged cluster keeps the slot of the merged
+        # cluster with more neighbours, so only the other one's edges move; `_sid` maps
+        # slots to the public SciPy-style ids, and `_stamp` (the merge that last changed a
+        # slot) invalidates heap entries lazily. The loop works on the DiGraph's own
+        # adjacency dicts: the public views cost a wrapper per access.
         H = nx.DiGraph()
-        H.add_nodes_from((i, {"size": 1, "volume": 0}) for i in range(n))
-        # The contraction loop works on the DiGraph's own adjacency dicts (the storage
-        # behind H.succ / H.pred / H.nodes): the public views cost a wrapper per access.
-        self._succ, self._pred, self._node = H._succ, H._pred, H._node
+        H.add_nodes_from(range(n))
+        self._graph = H
+        self._succ, self._pred, self._node = succ, pred, _ = H._succ, H._pred, H._node
         volume = [0] * n
-        succ, pred = self._succ, self._pred
-        for (u, v), wt in w.items():
-            i, j = index[u], index[v]
+        # Canonical order everywhere: floating-point sums then do not depend on the
+        # order in which G's nodes and edges were inserted.
+        edges = sorted((index[u], index[v], wt) for u, v, wt in weighted_edges(G, self.weights))
+        for i, j, wt in edges:
             volume[i] += wt
             if i != j:
                 succ[i][j] = pred[j][i] = {"mass": wt}
-        for i in range(n):
-            self._node[i]["volume"] = volume[i]
-        self.cluster_graph = H
-        self._labels = [
-            [c.labels.get(v) for v in self.leaves] for c in self._structured
-        ]
+        self._volume = volume
+        self._size = [1] * n
+        self._stamp = [-1] * n
+        self._sid = list(range(n))
+        self._key = list(range(n))  # slot -> canonical rank of the cluster's first node
+        self._labels = [[c.labels.get(v) for v in self.leaves] for c in self._structured]
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
         self.merges = []
-        self._key = list(range(n))  # cluster id -> canonical rank of its first member
         heap = []
         for i in range(n):
-            for j in set(succ[i]).union(pred[i]):
-                if i < j:
-                    heap.append((self._linkage(i, j), i, j, i, j))
+            out_i = succ[i]
+            for j, d in out_i.items():
+                back = succ[j].get(i)
+                if back is None or i < j:
+                    c_ij = d["mass"]
+                    c_ji = back["mass"] if back is not None else 0
+                    value = self._value(1, volume[i], 1, volume[j], c_ij, c_ji)
+                    heap.append((value, i, j, i, j, -1) if i < j else (value, j, i, j, i, -1))
         heapq.heapify(heap)
         self._heap = heap
 
     # -- linkage on aggregated quantities -------------------------------------------------
-    def _linkage(self, a, b):
-        sa, sb = self._succ[a], self._succ[b]
-        c_ab = sa[b]["mass"] if b in sa else 0
-        c_ba = sb[a]["mass"] if a in sb else 0
-        na, nb = self._node[a], self._node[b]
+    def _value(self, size_a, vol_a, size_b, vol_b, c_ab, c_ba):
+        """The linkage from aggregated quantities (same conventions as ogahc_nx.linkage)."""
         cut = c_ab + c_ba
         if self.criterion == "ncut":
             if cut <= 0:
                 return 0.0
-            return -(cut / (na["volume"] + c_ba) + cut / (nb["volume"] + c_ab))
-        size_a, size_b = na["size"], nb["size"]
-        numerator = min(size_a, size_b) * math.log(max(size_a, size_b))
-        if cut <= 0:
-            return 0.0 if numerator == 0 else math.inf
-        return numerator / cut
+            return -(cut / (vol_a + c_ba) + cut / (vol_b + c_ab))
+        return _m_value(size_a, size_b, cut)
 
     # -- admissibility -------------------------------------------------------------------
     def _admissible(self, a, b):
@@ -164,65 +164,84 @@ class Agglomeration:
     # -- the loop ----------------------------------------------------------------------
     def _next_pair(self, psi, n_clusters):
         """Pop stale/inadmissible entries; return the best admissible entry or None."""
-        heap, node = self._heap, self._node
+        heap, node, stamp, pop = self._heap, self._node, self._stamp, heapq.heappop
+        constrained = bool(self._labels or self._predicates)
+        if n_clusters is not None and len(node) <= n_clusters:
+            return None
         while heap:
-            if n_clusters is not None and len(node) <= n_clusters:
-                return None
             entry = heap[0]
-            a, b = entry[3], entry[4]
-            if a not in node or b not in node:
-                heapq.heappop(heap)
+            a, b, t = entry[3], entry[4], entry[5]
+            if a not in node or b not in node or stamp[a] > t or stamp[b] > t:
+                pop(heap)
                 continue
-            if not self._admissible(a, b):
-                heapq.heappop(heap)  # permanent: a and b never change while alive
+            if constrained and not self._admissible(a, b):
+                pop(heap)  # permanent: the pair's clusters never change while it is valid
                 continue
             if psi is not None and entry[0] > psi:
                 return None
-            return heapq.heappop(heap)
+            return pop(heap)
         return None
 
     def _merge(self, entry):
-        link, _, _, a, b = entry
+        value, _, _, a, b, _ = entry
         succ, pred, node = self._succ, self._pred, self._node
-        new = self.n + len(self.merges)
-        out, inn = {}, {}
-        for x, other in ((a, b), (b, a)):
-            for y, d in succ[x].items():
-                if y != other:
-                    out[y] = out.get(y, 0) + d["mass"]
-                    del pred[y][x]
-            for y, d in pred[x].items():
-                if y != other:
-                    inn[y] = inn.get(y, 0) + d["mass"]
-                    del succ[y][x]
-        na, nb = node.pop(a), node.pop(b)
-        del succ[a], succ[b], pred[a], pred[b]
-        size = na["size"] + nb["size"]
-        node[new] = {"size": size, "volume": na["volume"] + nb["volume"]}
-        succ[new] = {y: {"mass": m} for y, m in out.items()}
-        pred[new] = {y: {"mass": m} for y, m in inn.items()}
-        for y, d in succ[new].items():
-            pred[y][new] = d
-        for y, d in pred[new].items():
-            succ[y][new] = d
+        if len(succ[a]) + len(pred[a]) < len(succ[b]) + len(pred[b]):
+            a, b = b, a  # a (more neighbours) absorbs b
+        # Contract b into a: b's edge-data dicts move over, masses add up on overlap.
+        out, inn = succ[a], pred[a]
+        out.pop(b, None)
+        inn.pop(b, None)
+        for y, d in succ.pop(b).items():
+            if y != a:
+                del pred[y][b]
+                e = out.get(y)
+                if e is None:
+                    out[y] = pred[y][a] = d
+                else:
+                    e["mass"] += d["mass"]
+        for y, d in pred.pop(b).items():
+            if y != a:
+                del succ[y][b]
+                e = inn.get(y)
+                if e is None:
+                    inn[y] = succ[y][a] = d
+                else:
+                    e["mass"] += d["mass"]
+        del node[b]
+        size, volume, key, sid = self._size, self._volume, self._key, self._sid
+        size[a] += size[b]
+        volume[a] += volume[b]
+        if key[b] < key[a]:
+            key[a] = key[b]
+        t = len(self.merges)
+        self._stamp[a] = t
         for labels in self._labels:
-            labels.append(labels[a] if labels[a] is not None else labels[b])
+            if labels[a] is None:
+                labels[a] = labels[b]
         if self._members is not None:
-            ma, mb = self._members[a], self._members[b]
-            self._members.append(ma + mb)
-            self._members[a] = self._members[b] = None
-        self._children[new] = (a, b)
-        key = self._key
-        k_new = min(key[a], key[b])
-        key.append(k_new)
-        first, second = (a, b) if a < b else (b, a)
-        merge = Merge(first, second, new, link, size)
+            self._members[a].extend(self._members[b])
+            self._members[b] = None
+        new = self.n + t
+        sa, sb = sid[a], sid[b]
+        self._children[new] = (sa, sb)
+        merge = Merge(min(sa, sb), max(sa, sb), new, value, size[a])
         self.merges.append(merge)
-        heap = self._heap
+        sid[a] = new
+        # Only pairs touching the merged cluster get new linkage values.
+        heap, push = self._heap, heapq.heappush
+        size_a, vol_a, k_a = size[a], volume[a], key[a]
+        ncut = self.criterion == "ncut"
         for y in out.keys() | inn.keys():
+            e, f = out.get(y), inn.get(y)
+            c_ay = e["mass"] if e is not None else 0
+            c_ya = f["mass"] if f is not None else 0
+            cut = c_ay + c_ya
+            if ncut:  # inlined _value: this loop is the hot path
+                v = -(cut / (vol_a + c_ya) + cut / (volume[y] + c_ay)) if cut > 0 else 0.0
+            else:
+                v = _m_value(size_a, size[y], cut)
             k_y = key[y]
-            pair = (k_new, k_y) if k_new < k_y else (k_y, k_new)
-            heapq.heappush(heap, (self._linkage(new, y), pair[0], pair[1], new, y))
+            push(heap, (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t))
         return merge
 
     def steps(self, *, psi=None, n_clusters=None):
@@ -269,13 +288,34 @@ class Agglomeration:
                 stack.extend(children[c])
         return frozenset(out)
 
+    def _slots(self):
+        return sorted(self._node, key=self._key.__getitem__)
+
     def clusters(self):
         """Ids of the current clusters, ordered by their first node in canonical order."""
-        return sorted(self._node, key=self._key.__getitem__)
+        return [self._sid[c] for c in self._slots()]
 
     def partition(self):
         """The current partition: a list of frozensets, ordered by first canonical node."""
         return [self.members(c) for c in self.clusters()]
+
+    @property
+    def cluster_graph(self):
+        """The current cluster graph, as a new :class:`networkx.DiGraph`.
+
+        Nodes are the current cluster ids with attributes ``size`` (:math:`|A|`) and
+        ``volume`` (:math:`c(A, V)`); an edge ``(A, B)`` carries ``mass`` =
+        :math:`c(A, B)`. A snapshot: later merges do not change it.
+        """
+        sid, succ = self._sid, self._succ
+        H = nx.DiGraph()
+        H.add_nodes_from(
+            (sid[c], {"size": self._size[c], "volume": self._volume[c]}) for c in self._slots()
+        )
+        H.add_edges_from(
+            (sid[u], sid[v], {"mass": d["mass"]}) for u in self._slots() for v, d in succ[u].items()
+        )
+        return H
 
     def linkage_matrix(self, *, complete=True):
         """The merge history as a SciPy linkage matrix.
@@ -286,16 +326,18 @@ class Agglomeration:
         :func:`scipy.cluster.hierarchy.dendrogram` requires. With ``complete=True`` the
         clusters still separate at the end (stopped by ψ or k, disconnected, or kept apart
         by constraints) are joined in canonical order at height ``inf``, giving the
-        ``n - 1`` rows SciPy needs; see :func:`ogahc_nx.draw.draw_dendrogram`.
+        ``n - 1`` rows SciPy needs (replace ``inf`` by a finite height before drawing, as
+        :func:`ogahc_nx.draw.draw_dendrogram` does).
         """
         lower = LOWER_BOUND[self.criterion]
         rows = [[m.first, m.second, m.linkage - lower, m.size] for m in self.merges]
         if complete and self.n > 1:
-            roots = self.clusters()
+            slots = self._slots()
             nxt = self.n + len(self.merges)
-            current, size = roots[0], self._node[roots[0]]["size"]
-            for r in roots[1:]:
-                size += self._node[r]["size"]
+            current, size = self._sid[slots[0]], self._size[slots[0]]
+            for c in slots[1:]:
+                r = self._sid[c]
+                size += self._size[c]
                 rows.append([min(current, r), max(current, r), math.inf, size])
                 current, nxt = nxt, nxt + 1
         return np.array(rows, dtype=np.float64).reshape(-1, 4)
@@ -363,6 +405,13 @@ def agglomerative_clustering(
     psi, n_clusters = _check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters)
+
+
+def _m_value(size_a, size_b, cut):
+    numerator = min(size_a, size_b) * math.log(max(size_a, size_b))
+    if cut <= 0:
+        return 0.0 if numerator == 0 else math.inf
+    return numerator / cut
 
 
 def _check_stop(psi, n_clusters, *, required):

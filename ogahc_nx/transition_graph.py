@@ -8,6 +8,7 @@ stored as attributes:
 * edge attribute ``"action_counts"``: ``{a: N(s, a, s')}``,
 * graph attribute ``"actions"``: the set of actions seen (or declared).
 """
+import math
 from collections import Counter
 from collections.abc import Hashable
 from numbers import Integral
@@ -192,20 +193,27 @@ def _count_array(arr):
 def _add_counts(G, counts):
     """Add a ``{(s, a, s'): n}`` mapping to the graph's attributes; return the total."""
     actions = G.graph["actions"]
-    succ = G.succ
+    # The storage behind G.nodes / G.succ: the public views cost a wrapper per lookup,
+    # which dominates ingestion of millions of transitions.
+    node, succ = G._node, G._succ
     total = 0
     for (s, a, t), n in counts.items():
-        if s not in G:
-            G.add_node(s, action_counts={})
-        if t not in G:
+        if t not in node:
             G.add_node(t, action_counts={})
-        node_counts = G.nodes[s].setdefault("action_counts", {})
+        if s not in node:
+            G.add_node(s, action_counts={})
+        node_counts = node[s].get("action_counts")
+        if node_counts is None:
+            node_counts = node[s]["action_counts"] = {}
         node_counts[a] = node_counts.get(a, 0) + n
-        if t in succ[s]:
-            edge_counts = succ[s][t].setdefault("action_counts", {})
-            edge_counts[a] = edge_counts.get(a, 0) + n
-        else:
+        edge = succ[s].get(t)
+        if edge is None:
             G.add_edge(s, t, action_counts={a: n})
+        else:
+            edge_counts = edge.get("action_counts")
+            if edge_counts is None:
+                edge_counts = edge["action_counts"] = {}
+            edge_counts[a] = edge_counts.get(a, 0) + n
         actions.add(a)
         total += n
     return total
@@ -213,7 +221,12 @@ def _add_counts(G, counts):
 
 def is_count(x):
     """True for a finite, non-negative real number (int or float, not bool)."""
-    if isinstance(x, bool):
+    t = type(x)
+    if t is int:
+        return x >= 0
+    if t is float:
+        return 0 <= x < math.inf
+    if t is bool:
         return False
     if isinstance(x, Integral):
         return x >= 0

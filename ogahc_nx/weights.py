@@ -9,13 +9,14 @@ Three schemes are defined by the paper:
   sum over actions of the maximum-likelihood estimates :math:`\hat P^a_{ss'}`, independent of
   the sampling policy.
 """
+import math
 from collections.abc import Mapping
 
 import networkx as nx
 
 from .transition_graph import is_count
 
-__all__ = ["edge_weights", "WEIGHT_SCHEMES"]
+__all__ = ["edge_weights", "weighted_edges", "WEIGHT_SCHEMES"]
 
 WEIGHT_SCHEMES = ("uniform", "on_policy", "off_policy")
 
@@ -67,25 +68,46 @@ def edge_weights(G, scheme="off_policy"):
     """
     if isinstance(scheme, Mapping):
         return _check_weight_mapping(G, scheme)
+    return {(u, v): w for u, v, w in weighted_edges(G, scheme)}
+
+
+def weighted_edges(G, scheme="off_policy"):
+    """Iterate ``(s, s', w)`` over the edges of ``G``, validating the counts on the way.
+
+    The single pass behind :func:`edge_weights` (and the clustering, which needs no
+    intermediate dict). ``scheme`` as for :func:`edge_weights`.
+    """
+    if isinstance(scheme, Mapping):
+        yield from ((u, v, w) for (u, v), w in _check_weight_mapping(G, scheme).items())
+        return
     if scheme not in WEIGHT_SCHEMES:
         raise ValueError(f"unknown weight scheme {scheme!r}; expected one of {WEIGHT_SCHEMES}")
-    if scheme == "uniform":
-        check_counts(G)
-        return {e: 1 for e in G.edges()}
-    if scheme == "on_policy":
-        check_counts(G)
-        return {(u, v): sum(d.get("action_counts", {}).values()) for u, v, d in G.edges(data=True)}
-    node_counts = check_counts(G)
-    weights = {}
+    node_counts = _check_node_counts(G)
+    uniform, off_policy = scheme == "uniform", scheme == "off_policy"
     for u, nbrs in G.adjacency():
         n_u = node_counts[u]
         for v, d in nbrs.items():
-            w = 0.0
-            for a, n in d.get("action_counts", {}).items():
+            counts = d.get("action_counts", {})
+            if type(counts) is not dict and not isinstance(counts, Mapping):
+                raise ValueError(f"edge {(u, v)!r}: 'action_counts' must be a mapping, got {counts!r}")
+            w = 0.0 if off_policy else 0
+            for a, n in counts.items():
+                t = type(n)
+                if not ((t is int or t is float) and 0 <= n < math.inf) and not is_count(n):
+                    raise ValueError(
+                        f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} is not a finite non-negative count"
+                    )
                 if n:
-                    w += n / n_u[a]
-            weights[u, v] = w
-    return weights
+                    n_ua = n_u.get(a)
+                    if not n_ua:
+                        raise ValueError(
+                            f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} but node {u!r} has "
+                            f"N(s, a) = {n_ua or 0!r}; node counts must cover edge counts"
+                        )
+                    w += n / n_ua if off_policy else n
+            if off_policy and len(counts) > 2:  # exact rounding: independent of action order
+                w = math.fsum(n / n_u[a] for a, n in counts.items() if n)
+            yield u, v, (1 if uniform else w)
 
 
 def check_counts(G):
@@ -93,15 +115,28 @@ def check_counts(G):
 
     Raises a ``ValueError`` naming the node or edge with a bad count.
     """
+    node_counts = _check_node_counts(G)
+    for _ in weighted_edges(G, "on_policy"):
+        pass
+    return node_counts
+
+
+def _check_node_counts(G):
     if not isinstance(G, nx.DiGraph):
         raise TypeError(f"G must be a networkx.DiGraph sample transition graph, got {type(G).__name__}")
     node_counts = {}
     for s, d in G.nodes(data=True):
         counts = d.get("action_counts")
-        if counts is None:
+        if type(counts) is dict:
+            pass
+        elif counts is None:
             counts = {}
             for _, _, ed in G.out_edges(s, data=True):
                 for a, n in ed.get("action_counts", {}).items():
+                    if not is_count(n):
+                        raise ValueError(
+                            f"edge {(s, _)!r}: N(s, a={a!r}, s') = {n!r} is not a finite non-negative count"
+                        )
                     counts[a] = counts.get(a, 0) + n
         elif not isinstance(counts, Mapping):
             raise ValueError(f"node {s!r}: 'action_counts' must be a mapping {{a: N(s,a)}}, got {counts!r}")
@@ -109,21 +144,6 @@ def check_counts(G):
             if not is_count(n):
                 raise ValueError(f"node {s!r}: N(s, a={a!r}) = {n!r} is not a finite non-negative count")
         node_counts[s] = counts
-    for u, v, d in G.edges(data=True):
-        counts = d.get("action_counts", {})
-        if not isinstance(counts, Mapping):
-            raise ValueError(f"edge {(u, v)!r}: 'action_counts' must be a mapping, got {counts!r}")
-        n_u = node_counts[u]
-        for a, n in counts.items():
-            if not is_count(n):
-                raise ValueError(
-                    f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} is not a finite non-negative count"
-                )
-            if n and not n_u.get(a):
-                raise ValueError(
-                    f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} but node {u!r} has N(s, a) = "
-                    f"{n_u.get(a, 0)!r}; node counts must cover edge counts"
-                )
     return node_counts
 
 

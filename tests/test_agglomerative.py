@@ -95,12 +95,18 @@ def test_insertion_order_does_not_matter(seed, criterion):
 @settings(max_examples=30, deadline=None)
 @given(seeds)
 def test_relabelling_does_not_matter(seed):
+    # Relabelling changes only the tie-breaking order, so the counts are perturbed by
+    # continuous random factors (fractional counts are allowed): no exact ties remain.
     rng = np.random.default_rng(seed)
     transitions = random_transitions(rng, int(rng.integers(5, 30)))
     names = [f"s{i}" for i in rng.permutation(40)]
-    relabelled = [(names[s], a, names[t]) for s, a, t in transitions]
-    P = ox.agglomerative_clustering(ox.transition_graph(transitions), psi=-0.4)
-    Q = ox.agglomerative_clustering(ox.transition_graph(relabelled), psi=-0.4)
+    G = ox.transition_graph(transitions)
+    for _, _, counts in G.edges(data="action_counts"):
+        for a in counts:
+            counts[a] *= float(rng.uniform(0.5, 1.0))
+    H = nx.relabel_nodes(G, {v: names[v] for v in G})
+    P = ox.agglomerative_clustering(G, psi=-0.4)
+    Q = ox.agglomerative_clustering(H, psi=-0.4)
     assert {frozenset(names[v] for v in c) for c in P} == set(Q)
 
 
