@@ -1,0 +1,103 @@
+import networkx as nx
+import numpy as np
+import pytest
+
+from ogahc_nx.lgp import LocalGraphPartitioning, local_transition_graph, ncut_bisection
+
+DOOR = (2, 5)
+
+
+def two_rooms(width=5):
+    """Two width x width grid rooms side by side, joined through the door cell DOOR."""
+    G = nx.grid_2d_graph(width, 2 * width + 1)
+    G.remove_nodes_from([(r, width) for r in range(width) if (r, width) != DOOR])
+    return G
+
+
+def random_walk(G, n, seed):
+    rng = np.random.default_rng(seed)
+    nodes = sorted(G)
+    s = nodes[0]
+    path = [s]
+    for _ in range(n):
+        nbrs = sorted(G[s]) + [s]  # a wall bump now and then
+        s = nbrs[rng.integers(len(nbrs))]
+        path.append(s)
+    return path
+
+
+def test_bisection_finds_the_door():
+    G = two_rooms()
+    A, B, ncut = ncut_bisection(G, weight=None)
+    left = {v for v in G if v[1] < 5}
+    right = {v for v in G if v[1] > 5}
+    assert (left <= A and right <= B) or (left <= B and right <= A)
+    assert A | B == set(G) and not A & B
+    assert DOOR in A | B
+    assert ncut < 0.075
+
+
+def test_bisection_of_counted_walk():
+    path = random_walk(two_rooms(), 3000, 0)
+    G = local_transition_graph([(s, 0, t) for s, t in zip(path, path[1:])])
+    A, B, ncut = ncut_bisection(G)
+    side = {v[1] < 5 for v in A if v != DOOR}
+    assert len(side) == 1  # A lies in one room (plus perhaps the door)
+    assert ncut < 0.075
+
+
+def test_bisection_disconnected_and_errors():
+    G = nx.Graph([(0, 1), (1, 2), (3, 4)])
+    A, B, ncut = ncut_bisection(G)
+    assert (A, B, ncut) == ({0, 1, 2}, {3, 4}, 0.0)
+    with pytest.raises(ValueError, match="at least two nodes"):
+        ncut_bisection(nx.Graph([(0, 0)]))
+    with pytest.raises(TypeError, match="networkx graph"):
+        ncut_bisection([(0, 1)])
+    H = nx.DiGraph()
+    H.add_edge(0, 1, weight=-1)
+    with pytest.raises(ValueError, match="non-negative"):
+        ncut_bisection(H)
+
+
+def test_lgp_subgoals_at_the_door():
+    G = two_rooms()
+    path = random_walk(G, 6000, 1)
+    lgp = LocalGraphPartitioning(t_o=3, t_p=0.2, h=1000, update_frequency=250, l_o=20)
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    assert lgp.n_windows == 24 and lgp.n_accepted > 0
+    assert DOOR in lgp.subgoals
+    for g in lgp.subgoals:  # only the door and its neighbours
+        assert abs(g[0] - DOOR[0]) + abs(g[1] - DOOR[1]) <= 1
+    for g, initiation in lgp.subgoals.items():
+        assert initiation and g not in initiation
+    ratio = lgp.hits[DOOR] / lgp.seen[DOOR]
+    assert ratio >= 0.2
+
+
+def test_lgp_thresholds():
+    """t_o above the number of windows: nothing can become a subgoal."""
+    path = random_walk(two_rooms(), 2000, 2)
+    lgp = LocalGraphPartitioning(t_o=9, h=1000, update_frequency=250)
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    assert lgp.n_windows == 8 and lgp.subgoals == {}
+
+
+def test_lgp_initiation_sets_stop_at_episode_ends():
+    lgp = LocalGraphPartitioning(t_o=1, l_o=5, h=10, update_frequency=10)
+    lgp.subgoals[9] = frozenset()
+    for s, t, done in [(0, 1, False), (1, 2, True), (3, 9, False)]:
+        lgp.observe(s, 0, t, done)
+    assert lgp.update() == [9]
+    assert lgp.subgoals[9] == {3}
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"t_o": 0}, "t_o"), ({"t_p": 1.5}, "t_p"), ({"h": 1}, "h"), ({"l_o": 2.5}, "l_o"), ({"update_frequency": True}, "update_frequency")],
+)
+def test_lgp_bad_parameters(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        LocalGraphPartitioning(**kwargs)
