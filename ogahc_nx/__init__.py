@@ -10,3 +10,18 @@ from .skills import *  # noqa: F401,F403
 from .constraints import *  # noqa: F401,F403
 from .agglomerative import *  # noqa: F401,F403
 from .accordance import *  # noqa: F401,F403
+from .generators import *  # noqa: F401,F403
+from .io import *  # noqa: F401,F403
+
+_LAZY = {
+    # Gymnasium is an optional extra: these load it on first access.
+    "TransitionRecorder": "ogahc_nx.recorder",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'ogahc_nx' has no attribute {name!r}")
