@@ -550,11 +550,10 @@ def _same_sets(p, q):
 
 def _ogahc(**kwargs):
     """The online clusterer: :class:`ogahc_nx.OGAHC`, or a stand-in until it exists."""
-    try:
-        from .. import ogahc as module
+    import ogahc_nx
 
-        OGAHC = module.OGAHC
-    except (ImportError, AttributeError):
+    OGAHC = getattr(ogahc_nx, "OGAHC", None)
+    if OGAHC is None:
         return _OGAHCStandIn(**kwargs)
     return OGAHC(every=None, **kwargs)
 

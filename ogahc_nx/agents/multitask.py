@@ -90,7 +90,7 @@ def run_multitask(
         ``"n_skills"`` (skills at the end of each episode) as int64 arrays;
         ``"skill_events"``: ``(step, number of skills)`` after each change of the skills;
         ``"mean_reward"``, ``"total_steps"``, ``"truncated"``, ``"seconds"``; and, by
-        strategy, ``"n_reclusterings"`` (ogahc), ``"clustered_at"`` (offline, the step or
+        strategy, ``"n_reclusterings"`` and ``"clusterer"`` (ogahc), ``"clustered_at"`` (offline, the step or
         None), ``"subgoals"`` (lgp, maze states), ``"partition"`` (ogahc, offline,
         predefined: the last partition as lists of maze states).
 
@@ -157,6 +157,7 @@ def run_multitask(
         result["partition"] = [sorted(decode(s) for s in c) for c in partition]
     if isinstance(discovery, OGAHCDiscovery):
         result["n_reclusterings"] = discovery.n_reclusterings
+        result["clusterer"] = type(discovery.clusterer).__name__
     elif isinstance(discovery, OfflineClustering):
         result["clustered_at"] = discovery.clustered_at
     elif isinstance(discovery, LGPDiscovery):
