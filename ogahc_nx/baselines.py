@@ -515,7 +515,9 @@ def maxima_records(G, betweenness, *, name="betweenness"):
         items = list(betweenness.items())
     else:
         if isinstance(betweenness, (str, bytes)):
-            raise TypeError(f"{name} must be a sequence of (state, score) pairs, got {betweenness!r}")
+            raise TypeError(
+                f"{name} must be a sequence of (state, score) pairs, got {betweenness!r}"
+            )
         try:
             items = list(betweenness)
         except TypeError:
