@@ -80,6 +80,15 @@ def test_ranked_by_score_then_canonical_order():
     assert [m.state for m in betweenness_bottlenecks(G, min_score=70, normalized=False)] == [3]
 
 
+def test_weak_maxima_are_kept_unless_min_score():
+    # a star with 6 leaves (centre: 30 ordered pairs) and a separate path 100-101-102 (2)
+    pairs = [(0, i) for i in range(1, 7)] + [(100, 101), (101, 102)]
+    G = ox.transition_graph(undirected_moves(pairs))
+    found = betweenness_bottlenecks(G, normalized=False)
+    assert found == [(0, 30.0), (101, 2.0)]
+    assert betweenness_bottlenecks(G, normalized=False, min_score=2.5) == [(0, 30.0)]
+
+
 def test_plateau_reports_all_states_in_canonical_order():
     nodes = list(range(6))
     pairs = [(i, (i + 1) % 6) for i in nodes]
