@@ -10,6 +10,12 @@ from .skills import *  # noqa: F401,F403
 from .constraints import *  # noqa: F401,F403
 from .agglomerative import *  # noqa: F401,F403
 from .accordance import *  # noqa: F401,F403
+from .smoothing import *  # noqa: F401,F403
+from .online import *  # noqa: F401,F403
+from .persistence import StateFileError  # noqa: F401
+from .lgp import *  # noqa: F401,F403
+from .baselines import *  # noqa: F401,F403
+from . import agents, draw, envs  # noqa: F401
 from .generators import *  # noqa: F401,F403
 from .io import *  # noqa: F401,F403
 

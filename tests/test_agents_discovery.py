@@ -64,22 +64,31 @@ def test_none_and_factory():
 
 
 def two_room_walk(n, seed):
-    """A random walk in two 4x4 rooms (states 0-15 and 16-31) joined by one door 7-16."""
+    """A random walk in two 4x4 rooms (states 0-15 and 16-31) joined by one door 7-16.
+
+    Four moves (-1, +1, -4, +4); a move into a wall stays (a self-loop), so every action
+    gets tried everywhere. The door is the +1 move of state 7 and the -1 move of 16.
+    """
     rng = np.random.default_rng(seed)
-    nbrs = {s: [] for s in range(32)}
-    for base in (0, 16):
-        for r in range(4):
-            for c in range(4):
-                s = base + 4 * r + c
-                if c < 3:
-                    nbrs[s].append(s + 1), nbrs[s + 1].append(s)
-                if r < 3:
-                    nbrs[s].append(s + 4), nbrs[s + 4].append(s)
-    nbrs[7].append(16), nbrs[16].append(7)
+
+    def step(s, a):
+        base, cell = (0, s) if s < 16 else (16, s - 16)
+        r, c = divmod(cell, 4)
+        if (s, a) == (7, 1):
+            return 16
+        if (s, a) == (16, -1):
+            return 7
+        if a in (-1, 1) and 0 <= c + a < 4:
+            return s + a
+        if a in (-4, 4) and 0 <= r + a // 4 < 4:
+            return s + a
+        return s
+
     s, out = 0, []
     for _ in range(n):
-        t = nbrs[s][rng.integers(len(nbrs[s]))]
-        out.append((s, t - s, t))
+        a = (-1, 1, -4, 4)[rng.integers(4)]
+        t = step(s, a)
+        out.append((s, a, t))
         s = t
     return out
 

@@ -1,0 +1,263 @@
+r"""OGAHC — Online Graph-based Agglomerative Hierarchical Clustering (Algorithm 2).
+
+Every update adds the new transitions to the sample transition graph G, smooths it
+(:func:`ogahc_nx.smooth`), and re-clusters G' with Algorithm 1 under consistency
+constraints: no cluster may contain nodes that an earlier update placed in two different
+clusters. Because every partition obeys the constraints of the one before, the latest
+partition carries all earlier constraints (two nodes separated once stay separated), so
+one :class:`ogahc_nx.PartitionConstraint` of the previous partition is exactly
+Algorithm 2's growing constraint set.
+"""
+import time
+from dataclasses import dataclass
+from numbers import Integral
+
+import networkx as nx
+
+from .agglomerative import _check_stop, agglomerative_clustering
+from .constraints import PartitionConstraint
+from .linkage import check_criterion
+from .persistence import (
+    StateFileError,
+    decode_value,
+    encode_value,
+    graph_from_json,
+    graph_to_json,
+    read_checked_json,
+    write_json_atomic,
+)
+from .smoothing import _check_rho, _NEIGHBORS, smooth
+from .transition_graph import add_transitions, transition_graph
+from .weights import WEIGHT_SCHEMES
+
+__all__ = ["OGAHC", "UpdateRecord", "offline_clustering"]
+
+_FORMAT = "ogahc_nx.OGAHC/1"
+
+
+@dataclass(frozen=True)
+class UpdateRecord:
+    """One OGAHC update: transitions seen so far, the partition, and the seconds taken."""
+
+    n_transitions: int
+    partition: list
+    seconds: float
+
+    @property
+    def n_clusters(self):
+        return len(self.partition)
+
+
+class OGAHC:
+    r"""The online clusterer of Algorithm 2.
+
+    Parameters
+    ----------
+    criterion : {"ncut", "m"}, default "ncut"
+    weights : scheme name or None
+        ``None``: off-policy for N̂cut, uniform for M.
+    psi : float, default -0.075
+        ψ: pairs merge while their linkage is :math:`\le \psi`.
+    rho : float, default 1
+        ρ of SMOOTH; 0 disables smoothing.
+    neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
+        Neighbours used by SMOOTH (see :func:`ogahc_nx.smooth`).
+    actions : iterable, optional
+        The full action set (actions never tried get pseudo counts too). Default: the
+        actions seen so far.
+    every : int, optional
+        With :meth:`observe`: re-cluster after every ``every`` observed transitions.
+
+    Attributes
+    ----------
+    graph : networkx.DiGraph
+        The sample transition graph with the real counts.
+    partition : list of frozenset
+        The latest partition (empty before the first update).
+    history : list of UpdateRecord
+        One record per update.
+    n_transitions : int
+        Transitions added to :attr:`graph` so far.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    >>> moves += [(2, 3, 3), (3, 2, 2)]
+    >>> clusterer = ox.OGAHC(psi=-0.6, rho=0)
+    >>> clusterer.update(moves)
+    [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+    >>> clusterer.update(moves * 3)  # the rooms stay apart: consistency
+    [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+    >>> [r.n_transitions for r in clusterer.history]
+    [14, 56]
+    """
+
+    def __init__(self, *, criterion="ncut", weights=None, psi=-0.075, rho=1, neighbors="auto",
+                 actions=None, every=None):
+        check_criterion(criterion)
+        if weights is not None and weights not in WEIGHT_SCHEMES:
+            raise ValueError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
+        self.psi, _ = _check_stop(psi, None, required=False)
+        if self.psi is None:
+            raise ValueError("psi must be a real number, not None")
+        self.rho = _check_rho(rho)
+        if not callable(neighbors) and neighbors not in _NEIGHBORS:
+            raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
+        if every is not None and (isinstance(every, bool) or not isinstance(every, Integral) or every < 1):
+            raise ValueError(f"every must be a positive int or None, got {every!r}")
+        self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
+        self.actions = None if actions is None else list(actions)
+        self.every = None if every is None else int(every)
+        self.graph = _empty_graph(self.actions)
+        self.partition = []
+        self.history = []
+        self.n_transitions = 0
+        self._pending = []
+
+    def __repr__(self):
+        return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
+                f"every={self.every}; {self.n_transitions} transitions, "
+                f"{len(self.partition)} clusters, {len(self.history)} updates)")
+
+    def update(self, transitions=()):
+        """Add transitions (and any pending observations), smooth, re-cluster.
+
+        Returns
+        -------
+        list of frozenset
+            The new partition of all visited states.
+        """
+        start = time.perf_counter()
+        pending, self._pending = self._pending, []
+        self.n_transitions += add_transitions(self.graph, pending) if pending else 0
+        self.n_transitions += add_transitions(self.graph, transitions)
+        if self.graph.number_of_nodes() == 0:
+            self.partition = []
+        else:
+            smoothed = smooth(self.graph, self.rho, neighbors=self.neighbors, actions=self.actions)
+            constraints = PartitionConstraint(self.partition) if self.partition else None
+            self.partition = agglomerative_clustering(
+                smoothed, criterion=self.criterion, weights=self.weights, psi=self.psi,
+                constraints=constraints,
+            )
+        self.history.append(UpdateRecord(self.n_transitions, self.partition, time.perf_counter() - start))
+        return self.partition
+
+    def observe(self, s, a, s_next):
+        """Record one transition; re-cluster when ``every`` transitions are pending.
+
+        Returns
+        -------
+        list of frozenset or None
+            The new partition if this observation triggered an update, else None.
+        """
+        self._pending.append((s, a, s_next))
+        if self.every is not None and len(self._pending) >= self.every:
+            return self.update()
+        return None
+
+    # -- saved state -------------------------------------------------------------------
+    def save(self, path):
+        """Save the full state (counts, parameters, partition, history, pending) as JSON.
+
+        The write is atomic (temporary file, then rename). A callable ``neighbors`` cannot
+        be saved; :meth:`load` then needs it again.
+        """
+        payload = {
+            "params": {
+                "criterion": self.criterion, "weights": self.weights, "psi": self.psi,
+                "rho": self.rho, "every": self.every,
+                "neighbors": None if callable(self.neighbors) else self.neighbors,
+                "actions": None if self.actions is None else [encode_value(a, what="action") for a in self.actions],
+            },
+            "graph": graph_to_json(self.graph),
+            "n_transitions": self.n_transitions,
+            "partition": [_encode_cluster(c) for c in self.partition],
+            "history": [[r.n_transitions, [_encode_cluster(c) for c in r.partition], r.seconds]
+                        for r in self.history],
+            "pending": [[encode_value(x, what="state") for x in t] for t in self._pending],
+        }
+        write_json_atomic(path, payload, kind=_FORMAT)
+
+    @classmethod
+    def load(cls, path, *, neighbors=None):
+        """Load a clusterer saved by :meth:`save`; it continues exactly where it stopped.
+
+        Raises
+        ------
+        StateFileError
+            If the file is truncated, edited, or not an OGAHC state file.
+        """
+        payload = read_checked_json(path, kind=_FORMAT)
+        try:
+            p = payload["params"]
+            if p["neighbors"] is None and neighbors is None:
+                raise StateFileError(f"{path}: saved with a callable neighbors; pass neighbors= to load")
+            actions = None if p["actions"] is None else [decode_value(a) for a in p["actions"]]
+            self = cls(criterion=p["criterion"], weights=p["weights"], psi=p["psi"], rho=p["rho"],
+                       neighbors=neighbors if neighbors is not None else p["neighbors"],
+                       actions=actions, every=p["every"])
+            self.graph = graph_from_json(payload["graph"])
+            self.n_transitions = int(payload["n_transitions"])
+            self.partition = [_decode_cluster(c) for c in payload["partition"]]
+            self.history = [UpdateRecord(int(n), [_decode_cluster(c) for c in part], float(sec))
+                            for n, part, sec in payload["history"]]
+            self._pending = [tuple(decode_value(x) for x in t) for t in payload["pending"]]
+        except StateFileError:
+            raise
+        except (KeyError, TypeError, ValueError) as err:
+            raise StateFileError(f"{path}: malformed OGAHC state ({type(err).__name__}: {err})") from None
+        return self
+
+
+def _empty_graph(actions):
+    G = nx.DiGraph()
+    G.graph["actions"] = set(actions or ())
+    return G
+
+
+def _encode_cluster(cluster):
+    return sorted((encode_value(v, what="state") for v in cluster), key=repr)
+
+
+def _decode_cluster(items):
+    return frozenset(decode_value(v) for v in items)
+
+
+def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
+    r"""The offline counterpart of OGAHC: cluster once, after ``m`` transitions, with all of them.
+
+    This is essentially Mannor et al.'s approach (Section 4.2): no smoothing, no
+    constraints, Algorithm 1 on the sample transition graph of the first ``m``
+    transitions.
+
+    Parameters
+    ----------
+    transitions : sequence of tuples or numpy array
+    m : int, optional
+        How many transitions to use (default: all).
+    psi, n_clusters :
+        Stopping rule as in :func:`ogahc_nx.agglomerative_clustering`; default
+        ``psi=-0.075``, the paper's value.
+    **kw :
+        ``criterion``, ``weights``, ``constraints`` for the clustering.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v] + [(2, 3, 3), (3, 2, 2)]
+    >>> ox.offline_clustering(moves, psi=-0.6)
+    [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+    """
+    if m is not None:
+        if isinstance(m, bool) or not isinstance(m, Integral) or m < 1:
+            raise ValueError(f"m must be a positive int, got {m!r}")
+        transitions = transitions[:m]
+    if psi is None and n_clusters is None:
+        psi = -0.075
+    G = transition_graph(transitions)
+    return agglomerative_clustering(G, psi=psi, n_clusters=n_clusters, **kw)
+

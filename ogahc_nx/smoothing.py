@@ -1,0 +1,273 @@
+r"""SMOOTH(G, ρ): "assume high connectivity in the face of uncertainty" (Section 3.4).
+
+For every state-action pair with :math:`N(s, a) < \rho`, the pseudo count
+:math:`(\rho - N(s, a)) / k` is added to :math:`N(s, a, s')` for each :math:`s'` among the
+:math:`k = \max(5, \rho)` nearest neighbours of :math:`s`, and :math:`N(s, a)` is set to
+:math:`\rho`. Under-explored regions thus look densely connected, and the clustering does
+not place bottlenecks there prematurely.
+"""
+import math
+from numbers import Number, Real
+
+import networkx as nx
+import numpy as np
+
+from .partitions import canonical_order
+from .weights import check_counts
+
+__all__ = ["smooth", "nearest_neighbors"]
+
+_NEIGHBORS = ("auto", "euclidean", "hops")
+
+
+def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
+    r"""SMOOTH(G, ρ): a copy of ``G`` with pseudo transitions for under-explored states.
+
+    Parameters
+    ----------
+    G : networkx.DiGraph
+        A sample transition graph (real counts). It is not changed.
+    rho : float >= 0
+        ρ. ``rho = 0`` returns a copy with unchanged counts.
+    neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
+        Which visited states are the k nearest neighbours of s:
+
+        * ``"euclidean"``: states are numbers or equal-length numeric tuples/arrays;
+          nearest by Euclidean distance (a :class:`scipy.spatial.cKDTree`, built once
+          per call);
+        * ``"hops"``: breadth-first distance in the undirected sample graph;
+        * a callable ``(G, s, k) -> list of states`` (each must be a node of ``G``);
+        * ``"auto"``: euclidean when every state is a tuple (or array) of numbers of one
+          length — coordinates — and hops otherwise. Plain integer states are taken to
+          be indices (as in Gymnasium's discrete environments, where states 3 and 4 of
+          FrozenLake are not neighbours), so they use hops; pass ``"euclidean"`` if
+          scalar states are positions on a line.
+
+        Ties in distance are broken by the canonical node order (sorted states), so the
+        result does not depend on insertion order. When G has fewer than k other
+        states, all of them are used.
+    actions : iterable, optional
+        The actions that get pseudo counts. Default: ``G.graph["actions"]`` — every action
+        of the action set, whether it was tried in s or not.
+    include_self : bool, default False
+        Whether s counts as its own neighbour (distance 0). By default it does not:
+        pseudo transitions lead to *other* states, which is what makes an unexplored
+        region look connected.
+
+    Returns
+    -------
+    G' : networkx.DiGraph
+        ``"action_counts"`` on nodes and edges hold real + pseudo counts (what the
+        clustering uses); ``"pseudo_counts"`` holds the pseudo part alone (absent where
+        there is none), so real counts are ``action_counts - pseudo_counts``. Edges that
+        only pseudo transitions created are in G' only. ``G'.graph["rho"] = rho``.
+
+    Notes
+    -----
+    :math:`k = \max(5, \lceil\rho\rceil)` (the paper writes :math:`\max(5, \rho)` for integer ρ).
+    When G has fewer than k other states, the deficit :math:`\rho - N(s, a)` is shared
+    equally among those found, so that :math:`\sum_{s'} N(s, a, s') = N(s, a) = \rho`
+    holds in G' whenever it held in G.
+
+    Examples
+    --------
+    A corridor of 8 states where only state 0 was tried (twice) with action "r":
+
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([(0, "r", 1), (0, "r", 1)], actions=["r"])
+    >>> G.add_nodes_from(range(2, 8), action_counts={})  # visited, never acted in
+    >>> H = ox.smooth(G, 4, neighbors=lambda G, s, k: [t for t in range(s + 1, s + 1 + k) if t in G][:k])
+    >>> H.nodes[0]["action_counts"], H.nodes[0]["pseudo_counts"]
+    ({'r': 4}, {'r': 2})
+    >>> H.edges[0, 1]["action_counts"]  # 2 real + (4 - 2) / 5 pseudo
+    {'r': 2.4}
+    >>> ox.smooth(G, 0).edges[0, 1]["action_counts"]
+    {'r': 2}
+    """
+    rho = _check_rho(rho)
+    node_counts = check_counts(G)
+    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
+    k = max(5, math.ceil(rho))
+    find = _neighbor_finder(G, neighbors, k, include_self)
+
+    H = nx.DiGraph()
+    H.graph.update(G.graph)
+    H.graph["actions"] = set(G.graph.get("actions", ())) | set(actions)
+    H.graph["rho"] = rho
+    order = canonical_order(G)
+    for s in order:
+        H.add_node(s, **{key: val for key, val in G.nodes[s].items() if key != "pseudo_counts"})
+        H.nodes[s]["action_counts"] = dict(node_counts[s])
+    for s in order:
+        for t, d in G.succ[s].items():
+            attrs = {key: val for key, val in d.items() if key != "pseudo_counts"}
+            attrs["action_counts"] = dict(d.get("action_counts", {}))
+            H.add_edge(s, t, **attrs)
+    if rho == 0:
+        return H
+    succ = H.succ
+    for s in order:
+        counts = H.nodes[s]["action_counts"]
+        missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
+        if not missing:
+            continue
+        near = find(s)
+        if not near:
+            continue
+        pseudo_node = H.nodes[s].setdefault("pseudo_counts", {})
+        share = len(near)
+        for a, deficit in missing:
+            counts[a] = rho
+            pseudo_node[a] = deficit
+            add = deficit / share
+            for t in near:
+                if t not in succ[s]:
+                    H.add_edge(s, t, action_counts={})
+                d = succ[s][t]
+                d["action_counts"][a] = d["action_counts"].get(a, 0) + add
+                pc = d.setdefault("pseudo_counts", {})
+                pc[a] = pc.get(a, 0) + add
+    return H
+
+
+def nearest_neighbors(G, s, k, *, metric="auto", include_self=False):
+    """The k nearest visited states of ``s`` as :func:`smooth` picks them.
+
+    ``metric`` is ``"auto"``, ``"euclidean"`` or ``"hops"``. Builds the search structure
+    for this one query; :func:`smooth` builds it once for all states.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([((x, 0), 0, (x + 1, 0)) for x in range(6)])
+    >>> ox.nearest_neighbors(G, (2, 0), 3)
+    [(1, 0), (3, 0), (0, 0)]
+    """
+    return _neighbor_finder(G, metric, k, include_self)(s)
+
+
+def _check_rho(rho):
+    if isinstance(rho, bool) or not isinstance(rho, Real):
+        raise TypeError(f"rho must be a real number, got {rho!r}")
+    if math.isnan(rho) or rho < 0 or math.isinf(rho):
+        raise ValueError(f"rho must be a finite number >= 0, got {rho!r}")
+    return rho
+
+
+def _neighbor_finder(G, neighbors, k, include_self):
+    if callable(neighbors):
+        return _callable_finder(G, neighbors, k)
+    if neighbors not in _NEIGHBORS:
+        raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
+    if neighbors == "auto":
+        coords = _coordinates(G)
+        neighbors = "euclidean" if coords is not None and _all_tuples(coords[0]) else "hops"
+    if neighbors == "euclidean":
+        coords = _coordinates(G)
+        if coords is None:
+            raise ValueError(
+                "neighbors='euclidean' needs numeric states (numbers or equal-length numeric "
+                "tuples); use neighbors='hops' or a callable"
+            )
+        return _euclidean_finder(G, coords, k, include_self)
+    return _hops_finder(G, k, include_self)
+
+
+def _all_tuples(states):
+    return all(isinstance(s, (tuple, np.ndarray)) for s in states)
+
+
+def _coordinates(G):
+    """States as an (n, d) float array in canonical order, or None if not all numeric."""
+    order = canonical_order(G)
+    if not order:
+        return None
+    rows = []
+    dim = None
+    for s in order:
+        if isinstance(s, Number) and not isinstance(s, bool):
+            row = (s,)
+        elif isinstance(s, (tuple, np.ndarray)) and all(
+            isinstance(x, Number) and not isinstance(x, bool) for x in s
+        ):
+            row = tuple(s)
+        else:
+            return None
+        if dim is None:
+            dim = len(row)
+        elif len(row) != dim or dim == 0:
+            return None
+        rows.append(row)
+    coords = np.asarray(rows, dtype=float)
+    if not np.isfinite(coords).all():
+        return None
+    return order, coords
+
+
+def _euclidean_finder(G, coords, k, include_self):
+    from scipy.spatial import cKDTree
+
+    order, X = coords
+    rank = {s: i for i, s in enumerate(order)}
+    tree = cKDTree(X)
+    n = len(order)
+
+    def find(s):
+        i = rank[s]
+        want = min(k + (0 if include_self else 1), n)
+        m = min(want + 8, n)
+        while True:
+            dist, idx = tree.query(X[i], k=m)
+            dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
+            # Enough candidates to settle ties at the k-th distance?
+            if m == n or dist[-1] > dist[want - 1] * (1 + 1e-12) + 1e-12:
+                break
+            m = min(2 * m, n)
+        pairs = sorted(zip(dist.tolist(), idx.tolist()))  # (distance, canonical rank)
+        chosen = [j for _, j in pairs if include_self or j != i][:k]
+        return [order[j] for j in chosen]
+
+    return find
+
+
+def _hops_finder(G, k, include_self):
+    order = canonical_order(G)
+    rank = {s: i for i, s in enumerate(order)}
+    succ, pred = G.succ, G.pred
+
+    def find(s):
+        out = [s] if include_self else []
+        seen = {s}
+        frontier = [s]
+        while frontier and len(out) < k:
+            layer = set()
+            for u in frontier:
+                for v in succ[u]:
+                    if v not in seen:
+                        layer.add(v)
+                for v in pred[u]:
+                    if v not in seen:
+                        layer.add(v)
+            seen |= layer
+            frontier = sorted(layer, key=rank.__getitem__)
+            out.extend(frontier[: k - len(out)])
+        return out
+
+    return find
+
+
+def _callable_finder(G, func, k):
+    def find(s):
+        near = list(func(G, s, k))
+        unknown = [t for t in near if t not in G]
+        if unknown:
+            raise ValueError(
+                f"the neighbors callable returned states that are not in G for state {s!r}: "
+                f"{unknown[:5]!r}"
+            )
+        if len(set(near)) != len(near):
+            raise ValueError(f"the neighbors callable returned duplicate states for state {s!r}")
+        return near
+
+    return find
+
