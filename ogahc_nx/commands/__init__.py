@@ -1,0 +1,1 @@
+"""Subcommands of the ogahc-nx command line (see ogahc_nx.cli)."""
