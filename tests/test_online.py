@@ -1,0 +1,156 @@
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ogahc_nx as ox
+from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
+from reference import grid_rooms
+
+
+def room_walk(n, seed, width=5, n_rooms=2):
+    """A uniformly random walk in side-by-side rooms joined by one-cell doors."""
+    transitions, rooms, doors = grid_rooms(width, width, n_rooms=n_rooms, repeats=1)
+    model = {(s, a): t for s, a, t in transitions}
+    cells = sorted({s for s, _ in model})
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    rng = np.random.default_rng(seed)
+    s, out = cells[0], []
+    for _ in range(n):
+        a = moves[rng.integers(4)]
+        t = model[s, a]
+        out.append((s, a, t))
+        s = t
+    return out, rooms, doors, moves
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 1, 4]))
+def test_online_consistency(seed, rho):
+    mdp = ClusterGridMDP(10, 4, seed=seed % 1000)
+    T = mdp.decode_transitions(sample_trajectory(mdp, 2000, seed=seed))
+    c = ox.OGAHC(rho=rho, actions=mdp.actions)
+    separated = set()
+    visited = set()
+    for i in range(0, len(T), 200):
+        P = c.update(T[i:i + 200])
+        visited |= {s for s, _, _ in T[:i + 200]} | {t for _, _, t in T[:i + 200]}
+        assert sorted(v for p in P for v in p) == sorted(visited)
+        label = {v: k for k, p in enumerate(P) for v in p}
+        for u, v in separated:
+            assert label[u] != label[v]
+        nodes = sorted(label)
+        separated |= {(u, v) for u in nodes for v in nodes if label[u] != label[v]}
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_high_connectivity_in_the_face_of_uncertainty(seed):
+    _, rooms, doors, moves = room_walk(0, 0)
+    model = {(s, a): t for s, a, t in grid_rooms(5, 5, n_rooms=2, repeats=1)[0]}
+    cells = sorted({s for s, _ in model})
+    rng = np.random.default_rng(seed)
+    # Few transitions: in every state of the two rooms, two random actions tried once.
+    few = [(s, moves[i], model[s, moves[i]]) for s in cells for i in rng.choice(4, 2, replace=False)]
+    assert len(ox.OGAHC(rho=4, actions=moves).update(few)) == 1  # no premature bottleneck
+    assert len(ox.OGAHC(rho=0, actions=moves).update(few)) > 1  # raw estimates split
+    many, *_ = room_walk(20000, seed)
+    (door,) = doors
+    for rho in (0, 4):
+        P = ox.OGAHC(rho=rho, actions=moves).update(many)
+        assert len(P) == 2
+        assert all(any(room <= p for p in P) for room in rooms)
+        assert any(door in b for b in ox.bottlenecks(ox.transition_graph(many), P).values())
+
+
+def test_observe_every():
+    T, *_ = room_walk(1000, 0)
+    c = ox.OGAHC(rho=1, every=250)
+    results = [c.observe(*t) for t in T]
+    assert [i for i, r in enumerate(results) if r is not None] == [249, 499, 749, 999]
+    assert [r.n_transitions for r in c.history] == [250, 500, 750, 1000]
+    batch = ox.OGAHC(rho=1)
+    for i in range(0, 1000, 250):
+        batch.update(T[i:i + 250])
+    assert batch.partition == c.partition
+
+
+def test_save_load_continue_equals_never_stopping(tmp_path):
+    T, _, _, moves = room_walk(3000, 5, n_rooms=3)
+    full = ox.OGAHC(rho=2, actions=moves, every=300)
+    for t in T:
+        full.observe(*t)
+    half = ox.OGAHC(rho=2, actions=moves, every=300)
+    for t in T[:1650]:  # stops with 150 pending observations
+        half.observe(*t)
+    path = tmp_path / "state.json"
+    half.save(path)
+    loaded = ox.OGAHC.load(path)
+    for t in T[1650:]:
+        loaded.observe(*t)
+    assert [r.partition for r in loaded.history] == [r.partition for r in full.history]
+    assert loaded.partition == full.partition
+    assert loaded.n_transitions == full.n_transitions
+    assert isinstance(next(iter(loaded.graph)), tuple)  # states come back as tuples
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_bad_state_files(tmp_path):
+    c = ox.OGAHC(rho=1)
+    c.update(room_walk(300, 1)[0])
+    path = tmp_path / "state.json"
+    c.save(path)
+    text = path.read_text()
+    (tmp_path / "truncated.json").write_text(text[: len(text) // 2])
+    with pytest.raises(ox.StateFileError, match="truncated or corrupt"):
+        ox.OGAHC.load(tmp_path / "truncated.json")
+    doc = json.loads(text)
+    doc["payload"]["params"]["psi"] = -0.5
+    (tmp_path / "edited.json").write_text(json.dumps(doc))
+    with pytest.raises(ox.StateFileError, match="checksum"):
+        ox.OGAHC.load(tmp_path / "edited.json")
+    (tmp_path / "other.json").write_text(json.dumps({"format": "something", "payload": {}}))
+    with pytest.raises(ox.StateFileError, match="not a"):
+        ox.OGAHC.load(tmp_path / "other.json")
+    with pytest.raises(FileNotFoundError):
+        ox.OGAHC.load(tmp_path / "missing.json")
+
+
+def test_save_refuses_unserialisable_states(tmp_path):
+    c = ox.OGAHC(rho=0)
+    c.update([(object(), 0, 1)])
+    with pytest.raises(TypeError, match="cannot save state"):
+        c.save(tmp_path / "s.json")
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
+def test_offline_clustering_uses_first_m():
+    T, rooms, doors, moves = room_walk(5000, 2)
+    assert ox.offline_clustering(T, 100) == ox.agglomerative_clustering(ox.transition_graph(T[:100]), psi=-0.075)
+    assert len(ox.offline_clustering(T, n_clusters=2)) == 2
+    with pytest.raises(ValueError, match="m must be a positive int"):
+        ox.offline_clustering(T, 0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, exc, match",
+    [
+        ({"rho": -1}, ValueError, "rho must be a finite number >= 0"),
+        ({"psi": math.nan}, ValueError, "psi must not be NaN"),
+        ({"every": 0}, ValueError, "every must be a positive int"),
+        ({"criterion": "ward"}, ValueError, "unknown criterion"),
+        ({"weights": "counts"}, ValueError, "unknown weight scheme"),
+        ({"neighbors": "cosine"}, ValueError, "neighbors must be one of"),
+    ],
+)
+def test_bad_parameters(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        ox.OGAHC(**kwargs)
+
+
+def test_neighbors_callable_returning_unknown_states():
+    c = ox.OGAHC(rho=3, neighbors=lambda G, s, k: ["nowhere"])
+    with pytest.raises(ValueError, match="not in G"):
+        c.update([(0, 0, 1), (1, 0, 0)])
