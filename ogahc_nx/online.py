@@ -26,7 +26,7 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .smoothing import _check_rho, _NEIGHBORS, smooth
+from .smoothing import _NEIGHBORS, _check_rho, _smooth
 from .transition_graph import add_transitions, transition_graph
 from .weights import WEIGHT_SCHEMES
 
@@ -136,7 +136,8 @@ class OGAHC:
         if self.graph.number_of_nodes() == 0:
             self.partition = []
         else:
-            smoothed = smooth(self.graph, self.rho, neighbors=self.neighbors, actions=self.actions)
+            # The graph holds only counts added by add_transitions: validated by construction.
+            smoothed = _smooth(self.graph, self.rho, _node_counts(self.graph), self.neighbors, self.actions)
             constraints = PartitionConstraint(self.partition) if self.partition else None
             self.partition = agglomerative_clustering(
                 smoothed, criterion=self.criterion, weights=self.weights, psi=self.psi,
@@ -210,6 +211,10 @@ class OGAHC:
         except (KeyError, TypeError, ValueError) as err:
             raise StateFileError(f"{path}: malformed OGAHC state ({type(err).__name__}: {err})") from None
         return self
+
+
+def _node_counts(G):
+    return {s: d.get("action_counts", {}) for s, d in G.nodes(data=True)}
 
 
 def _empty_graph(actions):

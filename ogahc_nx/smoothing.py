@@ -85,48 +85,61 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
     {'r': 2}
     """
     rho = _check_rho(rho)
-    node_counts = check_counts(G)
+    return _smooth(G, rho, check_counts(G), neighbors, actions, include_self)
+
+
+def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=False):
+    """SMOOTH on a graph whose counts were validated (``node_counts`` from check_counts)."""
     actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
     k = max(5, math.ceil(rho))
-    find = _neighbor_finder(G, neighbors, k, include_self)
-
+    order = canonical_order(G)
+    # Plain dicts first, one NetworkX bulk insert at the end (views cost per access).
+    nodes = {}
+    for s in order:
+        attrs = {key: val for key, val in G._node[s].items() if key != "pseudo_counts"}
+        attrs["action_counts"] = dict(node_counts[s])
+        nodes[s] = attrs
+    succ = {}
+    for s in order:
+        out = succ[s] = {}
+        for t, d in G._succ[s].items():
+            attrs = {key: val for key, val in d.items() if key != "pseudo_counts"}
+            attrs["action_counts"] = dict(d.get("action_counts", {}))
+            out[t] = attrs
+    if rho > 0:
+        deficits = {}
+        for s in order:
+            counts = nodes[s]["action_counts"]
+            missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
+            if missing:
+                deficits[s] = missing
+        near_all = _neighbor_finder(G, neighbors, k, include_self).many(list(deficits))
+        for s, missing in deficits.items():
+            near = near_all[s]
+            if not near:
+                continue
+            counts = nodes[s]["action_counts"]
+            pseudo_node = nodes[s]["pseudo_counts"] = {}
+            out = succ[s]
+            share = len(near)
+            for a, deficit in missing:
+                counts[a] = rho
+                pseudo_node[a] = deficit
+                add = deficit / share
+                for t in near:
+                    d = out.get(t)
+                    if d is None:
+                        d = out[t] = {"action_counts": {}}
+                    ec = d["action_counts"]
+                    ec[a] = ec.get(a, 0) + add
+                    pc = d.setdefault("pseudo_counts", {})
+                    pc[a] = pc.get(a, 0) + add
     H = nx.DiGraph()
     H.graph.update(G.graph)
     H.graph["actions"] = set(G.graph.get("actions", ())) | set(actions)
     H.graph["rho"] = rho
-    order = canonical_order(G)
-    for s in order:
-        H.add_node(s, **{key: val for key, val in G.nodes[s].items() if key != "pseudo_counts"})
-        H.nodes[s]["action_counts"] = dict(node_counts[s])
-    for s in order:
-        for t, d in G.succ[s].items():
-            attrs = {key: val for key, val in d.items() if key != "pseudo_counts"}
-            attrs["action_counts"] = dict(d.get("action_counts", {}))
-            H.add_edge(s, t, **attrs)
-    if rho == 0:
-        return H
-    succ = H.succ
-    for s in order:
-        counts = H.nodes[s]["action_counts"]
-        missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
-        if not missing:
-            continue
-        near = find(s)
-        if not near:
-            continue
-        pseudo_node = H.nodes[s].setdefault("pseudo_counts", {})
-        share = len(near)
-        for a, deficit in missing:
-            counts[a] = rho
-            pseudo_node[a] = deficit
-            add = deficit / share
-            for t in near:
-                if t not in succ[s]:
-                    H.add_edge(s, t, action_counts={})
-                d = succ[s][t]
-                d["action_counts"][a] = d["action_counts"].get(a, 0) + add
-                pc = d.setdefault("pseudo_counts", {})
-                pc[a] = pc.get(a, 0) + add
+    H.add_nodes_from(nodes.items())
+    H.add_edges_from((s, t, d) for s, out in succ.items() for t, d in out.items())
     return H
 
 
@@ -154,9 +167,24 @@ def _check_rho(rho):
     return rho
 
 
+class _Finder:
+    """Nearest-neighbour search: ``finder(s)`` for one state, ``finder.many(states)``."""
+
+    def __init__(self, one, many=None):
+        self._one, self._many = one, many
+
+    def __call__(self, s):
+        return self._one(s)
+
+    def many(self, states):
+        if self._many is not None:
+            return self._many(states)
+        return {s: self._one(s) for s in states}
+
+
 def _neighbor_finder(G, neighbors, k, include_self):
     if callable(neighbors):
-        return _callable_finder(G, neighbors, k)
+        return _Finder(_callable_finder(G, neighbors, k))
     if neighbors not in _NEIGHBORS:
         raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
     if neighbors == "auto":
@@ -169,8 +197,8 @@ def _neighbor_finder(G, neighbors, k, include_self):
                 "neighbors='euclidean' needs numeric states (numbers or equal-length numeric "
                 "tuples); use neighbors='hops' or a callable"
             )
-        return _euclidean_finder(G, coords, k, include_self)
-    return _hops_finder(G, k, include_self)
+        return _euclidean_finder(coords, k, include_self)
+    return _Finder(_hops_finder(G, k, include_self))
 
 
 def _all_tuples(states):
@@ -204,36 +232,51 @@ def _coordinates(G):
     return order, coords
 
 
-def _euclidean_finder(G, coords, k, include_self):
+def _euclidean_finder(coords, k, include_self):
     from scipy.spatial import cKDTree
 
     order, X = coords
     rank = {s: i for i, s in enumerate(order)}
     tree = cKDTree(X)
     n = len(order)
+    want = min(k + (0 if include_self else 1), n)
 
-    def find(s):
-        i = rank[s]
-        want = min(k + (0 if include_self else 1), n)
-        m = min(want + 8, n)
-        while True:
-            dist, idx = tree.query(X[i], k=m)
-            dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
-            # Enough candidates to settle ties at the k-th distance?
-            if m == n or dist[-1] > dist[want - 1] * (1 + 1e-12) + 1e-12:
-                break
-            m = min(2 * m, n)
+    def settled(dist, m):
+        # Enough candidates to break ties at the k-th distance by canonical order?
+        return m == n or dist[-1] > dist[want - 1] * (1 + 1e-12) + 1e-12
+
+    def pick(i, dist, idx):
         pairs = sorted(zip(dist.tolist(), idx.tolist()))  # (distance, canonical rank)
         chosen = [j for _, j in pairs if include_self or j != i][:k]
         return [order[j] for j in chosen]
 
-    return find
+    def one(s):
+        i = rank[s]
+        m = min(want + 8, n)
+        while True:
+            dist, idx = tree.query(X[i], k=m)
+            dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
+            if settled(dist, m):
+                return pick(i, dist, idx)
+            m = min(2 * m, n)
+
+    def many(states):
+        if not states:
+            return {}
+        rows = np.array([rank[s] for s in states])
+        m = min(want + 8, n)
+        dist, idx = tree.query(X[rows], k=m)
+        dist, idx = dist.reshape(len(rows), -1), idx.reshape(len(rows), -1)
+        return {s: pick(i, d, j) if settled(d, m) else one(s)
+                for s, i, d, j in zip(states, rows.tolist(), dist, idx)}
+
+    return _Finder(one, many)
 
 
 def _hops_finder(G, k, include_self):
     order = canonical_order(G)
     rank = {s: i for i, s in enumerate(order)}
-    succ, pred = G.succ, G.pred
+    succ, pred = G._succ, G._pred
 
     def find(s):
         out = [s] if include_self else []
@@ -270,4 +313,3 @@ def _callable_finder(G, func, k):
         return near
 
     return find
-
