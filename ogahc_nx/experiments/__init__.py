@@ -1,0 +1,113 @@
+r"""The paper's experiments, reproducible from the command line: ``ogahc-nx experiment NAME``.
+
+* ``linkage`` — Figure 1 (Section 4.1): linkage criteria under biased exploration and
+  stochastic transitions (:mod:`ogahc_nx.experiments.linkage`);
+* ``online`` — Figure 2 (Section 4.2): OGAHC against offline clustering over time
+  (:mod:`ogahc_nx.experiments.online`);
+* ``multitask`` — Figure 4 (Section 5), when :mod:`ogahc_nx.experiments.multitask` exists.
+
+Every experiment is a module with
+
+* ``DESCRIPTION`` — one line for ``--help``;
+* ``add_arguments(parser)`` — its options (most use
+  :func:`~ogahc_nx.experiments.runner.add_runner_arguments`);
+* ``run(args) -> dict`` — run it from parsed arguments, write the outputs into
+  ``args.out`` and return the summary (with ``"outputs"``: the files written).
+
+:data:`EXPERIMENTS` maps names to module paths; a module that is not there is skipped,
+so an experiment is added by adding its module (and, if its name is new, one line here
+or a call to :func:`register_experiment`). The generic machinery — executors, seeds,
+atomic outputs — is :mod:`ogahc_nx.experiments.runner`.
+"""
+import importlib
+
+from .runner import (  # noqa: F401
+    SINGLE_THREAD_ENV,
+    add_runner_arguments,
+    derive_seed,
+    make_executor,
+    run_tasks,
+    save_figure,
+    task_seeds,
+    write_csv,
+    write_summary,
+)
+
+__all__ = [
+    "EXPERIMENTS",
+    "available_experiments",
+    "get_experiment",
+    "register_experiment",
+    "run_tasks",
+    "make_executor",
+    "task_seeds",
+    "derive_seed",
+    "write_csv",
+    "write_summary",
+    "save_figure",
+    "add_runner_arguments",
+    "SINGLE_THREAD_ENV",
+]
+
+#: Experiment name -> module path. Modules that do not exist are skipped.
+EXPERIMENTS = {
+    "linkage": "ogahc_nx.experiments.linkage",
+    "online": "ogahc_nx.experiments.online",
+    "multitask": "ogahc_nx.experiments.multitask",
+}
+
+_REQUIRED = ("add_arguments", "run")
+
+
+def register_experiment(name, module):
+    """Register (or replace) an experiment: ``module`` is a module path or a module object."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"experiment name must be a non-empty string, got {name!r}")
+    if not isinstance(module, str):
+        _check_module(name, module)
+    EXPERIMENTS[name] = module
+
+
+def get_experiment(name):
+    """The module of experiment ``name``.
+
+    Raises
+    ------
+    ValueError
+        If no such experiment is registered or its module does not exist.
+    """
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment {name!r}; expected one of {sorted(available_experiments())}")
+    module = _load(name, EXPERIMENTS[name])
+    if module is None:
+        raise ValueError(f"experiment {name!r} is registered but its module {EXPERIMENTS[name]!r} is not installed")
+    return module
+
+
+def available_experiments():
+    """``{name: module}`` of the registered experiments whose modules exist, in registry order."""
+    out = {}
+    for name, module in EXPERIMENTS.items():
+        mod = _load(name, module)
+        if mod is not None:
+            out[name] = mod
+    return out
+
+
+def _load(name, module):
+    if not isinstance(module, str):
+        return module
+    try:
+        mod = importlib.import_module(module)
+    except ModuleNotFoundError as err:
+        if err.name != module:  # the module exists but one of its imports is missing
+            raise
+        return None
+    _check_module(name, mod)
+    return mod
+
+
+def _check_module(name, mod):
+    missing = [attr for attr in _REQUIRED if not callable(getattr(mod, attr, None))]
+    if missing:
+        raise TypeError(f"experiment {name!r}: module {getattr(mod, '__name__', mod)!r} lacks {missing}")

@@ -1,0 +1,471 @@
+r"""Run the tasks of an experiment on a :class:`concurrent.futures.Executor` and write its outputs.
+
+An experiment is a list of independent *tasks* (typically one task per random MDP, all
+settings of that MDP inside it) and a top-level, picklable function that maps one task
+to its result. :func:`run_tasks` fans the tasks out
+
+* in-process, one after the other (``workers=1``; for debugging and profiling),
+* over a local process pool (the default; one worker per CPU), or
+* over a Dask cluster (``scheduler="tcp://host:8786"``; the ``distributed`` extra),
+  through :meth:`distributed.Client.get_executor`, so that a sweep of thousands of
+  MDPs needs no change but the scheduler address,
+
+and returns the results in task order, whatever order they finish in. Randomness must
+come from the task itself: :func:`task_seeds` gives every task its own
+:class:`numpy.random.SeedSequence` derived from ``(seed, task index)`` alone, and
+:func:`derive_seed` turns it into integer seeds for named purposes inside the task. The
+numbers therefore do not depend on the executor, the worker count or the scheduling
+order, and task ``i`` of a run with 50 tasks equals task ``i`` of a run with 5.
+
+The output helpers :func:`write_csv`, :func:`write_summary` and :func:`save_figure` write
+atomically: to a temporary file in the target directory, renamed over the target only
+when complete, so an interrupted run never leaves a half-written file behind.
+"""
+import contextlib
+import csv
+import io
+import json
+import math
+import multiprocessing
+import os
+import tempfile
+import zlib
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from numbers import Integral, Real
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "run_tasks",
+    "make_executor",
+    "task_seeds",
+    "derive_seed",
+    "write_csv",
+    "write_summary",
+    "save_figure",
+    "add_runner_arguments",
+    "SINGLE_THREAD_ENV",
+]
+
+#: Environment of process-pool workers: one BLAS/OpenMP thread each. With one thread per
+#: core already busy with a task, oversubscribed BLAS threads make eigen-solves and
+#: dense linear algebra orders of magnitude slower.
+SINGLE_THREAD_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "VECLIB_MAXIMUM_THREADS": "1",
+    "NUMEXPR_NUM_THREADS": "1",
+}
+
+
+# -- seeds ----------------------------------------------------------------------------------
+def task_seeds(seed, n_tasks):
+    """One :class:`numpy.random.SeedSequence` per task, from ``(seed, task index)`` alone.
+
+    Task ``i`` gets ``SeedSequence(seed, spawn_key=(i,))``, the ``i``-th child of
+    ``SeedSequence(seed).spawn(...)``: it does not depend on ``n_tasks``, so a larger
+    sweep extends a smaller one.
+
+    Parameters
+    ----------
+    seed : int >= 0
+    n_tasks : int >= 0
+
+    Returns
+    -------
+    list of numpy.random.SeedSequence
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments import task_seeds
+    >>> a, b = task_seeds(7, 2), task_seeds(7, 5)
+    >>> [s.spawn_key for s in a]
+    [(0,), (1,)]
+    >>> a[1].generate_state(1) == b[1].generate_state(1)
+    array([ True])
+    """
+    seed = _check_seed(seed)
+    if isinstance(n_tasks, bool) or not isinstance(n_tasks, Integral) or n_tasks < 0:
+        raise ValueError(f"n_tasks must be a non-negative int, got {n_tasks!r}")
+    return [np.random.SeedSequence(seed, spawn_key=(i,)) for i in range(int(n_tasks))]
+
+
+def derive_seed(seq, *keys):
+    """A 32-bit integer seed for one named purpose inside a task.
+
+    The seed depends only on ``seq`` (see :func:`task_seeds`) and ``keys``; integer keys
+    are used as they are, any other key (a string, a float parameter value) by the CRC-32
+    of its ``repr``. Use distinct keys for distinct random streams of a task, e.g.
+    ``derive_seed(seq, "mdp")`` and ``derive_seed(seq, "trajectory", chi, eps)``.
+
+    Returns
+    -------
+    int in ``[0, 2**32)``, usable as ``seed=`` of NumPy and NetworkX functions.
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments import derive_seed, task_seeds
+    >>> seq = task_seeds(0, 1)[0]
+    >>> derive_seed(seq, "mdp") == derive_seed(seq, "mdp") != derive_seed(seq, "trajectory")
+    True
+    """
+    if not isinstance(seq, np.random.SeedSequence):
+        raise TypeError(f"seq must be a numpy.random.SeedSequence, got {type(seq).__name__}")
+    path = tuple(seq.spawn_key) + tuple(_key_int(k) for k in keys)
+    child = np.random.SeedSequence(seq.entropy, spawn_key=path)
+    return int(child.generate_state(1, dtype=np.uint32)[0])
+
+
+def _key_int(key):
+    if isinstance(key, Integral) and not isinstance(key, bool) and key >= 0:
+        return int(key)
+    return zlib.crc32(repr(key).encode()) | (1 << 32)  # never equal to a small int key
+
+
+def _check_seed(seed):
+    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
+        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+    return int(seed)
+
+
+# -- executors ------------------------------------------------------------------------------
+def _default_workers():
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def _environment(env):
+    saved = {k: os.environ.get(k) for k in env}
+    os.environ.update(env)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+@contextlib.contextmanager
+def make_executor(*, workers=None, scheduler=None):
+    """A :class:`concurrent.futures.Executor` for :func:`run_tasks`, as a context manager.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Size of the local process pool (default: the CPUs available to this process).
+        ``1`` yields ``None``: run in-process. Ignored with ``scheduler``.
+    scheduler : str, optional
+        Address of a Dask scheduler (``"tcp://host:8786"``). Yields
+        ``distributed.Client(scheduler).get_executor()``; the client is closed on exit.
+        Needs the ``distributed`` extra on this machine and ``ogahc_nx`` installed on the
+        workers.
+
+    Yields
+    ------
+    concurrent.futures.Executor or None
+
+    Notes
+    -----
+    Pool workers are *spawned* (fresh interpreters, no fork of a possibly multi-threaded
+    parent) with :data:`SINGLE_THREAD_ENV` in their environment, so every worker runs
+    single-threaded BLAS from its first NumPy import on. The parent's environment is
+    restored when the pool shuts down.
+    """
+    if scheduler is not None:
+        if not isinstance(scheduler, str) or not scheduler:
+            raise ValueError(f"scheduler must be a Dask scheduler address string, got {scheduler!r}")
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ImportError(
+                "running on a Dask cluster (scheduler=...) needs the 'distributed' extra: "
+                "pip install 'ogahc_nx[distributed]'"
+            ) from None
+        client = Client(scheduler)
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+        return
+    workers = _check_workers(workers)
+    if workers == 1:
+        yield None
+        return
+    with _environment(SINGLE_THREAD_ENV):
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        try:
+            yield pool
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _check_workers(workers):
+    if workers is None:
+        return _default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, Integral) or workers < 1:
+        raise ValueError(f"workers must be a positive int, got {workers!r}")
+    return int(workers)
+
+
+def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progress=True, desc=None):
+    """Apply ``func`` to every task, in parallel; return the results in task order.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(task) -> result``; a top-level (picklable) function unless ``workers=1``.
+        Results must be picklable.
+    tasks : iterable
+        The tasks (picklable), each passed to ``func`` as its only argument.
+    workers : int, optional
+        Local process-pool size (default: CPUs available); ``1`` runs in-process.
+    scheduler : str, optional
+        A Dask scheduler address: run on that cluster (see :func:`make_executor`).
+    executor : concurrent.futures.Executor, optional
+        Use this executor (not shut down here) instead of making one; ``workers`` and
+        ``scheduler`` must then be left unset.
+    progress : bool, default True
+        Show a tqdm progress bar (on stderr), advanced as tasks complete.
+    desc : str, optional
+        Label of the progress bar.
+
+    Returns
+    -------
+    list
+        ``[func(t) for t in tasks]``, computed wherever.
+
+    Raises
+    ------
+    Exception
+        The first exception raised by a task (the remaining tasks are cancelled).
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments import run_tasks
+    >>> run_tasks(abs, [-3, 1, -2], workers=1, progress=False)
+    [3, 1, 2]
+    """
+    from tqdm.auto import tqdm
+
+    if not callable(func):
+        raise TypeError(f"func must be callable, got {type(func).__name__}")
+    tasks = list(tasks)
+    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, unit="task", dynamic_ncols=True)
+    try:
+        if executor is not None:
+            if workers is not None or scheduler is not None:
+                raise ValueError("give either executor or workers/scheduler, not both")
+            if not isinstance(executor, Executor):
+                raise TypeError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+            return _run_on(executor, func, tasks, bar)
+        with make_executor(workers=workers, scheduler=scheduler) as ex:
+            if ex is None:
+                results = []
+                for t in tasks:
+                    results.append(func(t))
+                    bar.update(1)
+                return results
+            return _run_on(ex, func, tasks, bar)
+    finally:
+        bar.close()
+
+
+def _run_on(executor, func, tasks, bar):
+    futures = {executor.submit(func, t): i for i, t in enumerate(tasks)}
+    results = [None] * len(tasks)
+    try:
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+            bar.update(1)
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    return results
+
+
+# -- outputs --------------------------------------------------------------------------------
+@contextlib.contextmanager
+def _atomic_path(path):
+    """Yield a temporary path next to ``path``; rename it to ``path`` if the block succeeds."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(path, rows, *, fieldnames=None):
+    """Write a tidy table (a sequence of dicts, one per row) as CSV, atomically.
+
+    Parameters
+    ----------
+    path : str or path-like
+    rows : sequence of dict
+        Every row has the same keys (a missing key is an error, not a blank cell).
+    fieldnames : sequence of str, optional
+        Column order; by default the keys of the first row.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Notes
+    -----
+    Floats are written with ``repr`` (the shortest string that round-trips), ``None``
+    as an empty cell.
+    """
+    rows = list(rows)
+    if fieldnames is None:
+        if not rows:
+            raise ValueError("write_csv needs rows or fieldnames")
+        fieldnames = list(rows[0])
+    fieldnames = list(fieldnames)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fieldnames, extrasaction="raise", lineterminator="\n")
+    writer.writeheader()
+    for i, row in enumerate(rows):
+        missing = [k for k in fieldnames if k not in row]
+        if missing:
+            raise ValueError(f"row {i} has no value for columns {missing}")
+        writer.writerow({k: _cell(v) for k, v in row.items()})
+    with _atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            f.write(buf.getvalue())
+    return Path(path)
+
+
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, (np.floating, float)):
+        return repr(float(v))
+    if isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+def write_summary(path, summary, *, parameters=None, seed=None):
+    """Write an experiment summary as JSON, atomically, stamped with what produced it.
+
+    The file holds ``summary`` plus ``"parameters"``, ``"seed"`` and
+    ``"ogahc_nx_version"`` (and the NumPy, SciPy, NetworkX versions). NumPy scalars and
+    arrays become JSON numbers and lists; NaN and infinities become ``null``.
+
+    Parameters
+    ----------
+    path : str or path-like
+    summary : dict
+    parameters : dict, optional
+        The run's parameters; also taken from ``summary["parameters"]``.
+    seed : int, optional
+        The run's seed; also taken from ``summary["seed"]``.
+
+    Returns
+    -------
+    dict
+        The document written.
+    """
+    import networkx
+    import scipy
+
+    from .. import __version__
+
+    if not isinstance(summary, dict):
+        raise TypeError(f"summary must be a dict, got {type(summary).__name__}")
+    doc = dict(summary)
+    if parameters is not None:
+        doc["parameters"] = parameters
+    if seed is not None:
+        doc["seed"] = seed
+    doc.setdefault("parameters", {})
+    doc.setdefault("seed", None)
+    doc["ogahc_nx_version"] = __version__
+    doc["versions"] = {"numpy": np.__version__, "scipy": scipy.__version__, "networkx": networkx.__version__}
+    doc = _jsonable(doc)
+    text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
+    with _atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+    return doc
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return [_jsonable(v) for v in x.tolist()]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (Integral, np.integer)):
+        return int(x)
+    if isinstance(x, (Real, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+def save_figure(fig, path, *, dpi=150):
+    """Save a matplotlib figure atomically (format from the suffix) and close it.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fmt = path.suffix.lstrip(".") or "png"
+    try:
+        with _atomic_path(path) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight", metadata=_figure_metadata(fmt))
+    finally:
+        plt.close(fig)
+    return path
+
+
+def _figure_metadata(fmt):
+    # No creation dates or software versions: the same run gives the same bytes.
+    if fmt == "png":
+        return {"Software": None}
+    if fmt in ("pdf", "svg"):
+        return {"Creator": None, "Producer": None, "CreationDate": None} if fmt == "pdf" else {"Date": None}
+    return None
+
+
+# -- command line ---------------------------------------------------------------------------
+def add_runner_arguments(parser, *, default_seed=0):
+    """Add the options every experiment shares to an :mod:`argparse` parser.
+
+    ``--out DIR`` (required), ``--seed``, ``--quick``, ``--workers``, ``--scheduler``,
+    ``--no-progress``. An experiment adds its own (e.g. ``--n-mdps``) next to them.
+    """
+    parser.add_argument("--out", required=True, metavar="DIR", help="directory for the CSV, JSON and PNG outputs")
+    parser.add_argument("--seed", type=int, default=default_seed, help=f"master seed (default {default_seed})")
+    parser.add_argument("--quick", action="store_true", help="a small run, for a first look and for tests")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="local worker processes (default: one per CPU; 1 = in-process)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on a Dask cluster at this scheduler address (needs the 'distributed' extra)")
+    parser.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    return parser
