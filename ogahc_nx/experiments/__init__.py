@@ -26,7 +26,9 @@ from .runner import (  # noqa: F401
     add_runner_arguments,
     derive_seed,
     make_executor,
+    mean_sem,
     run_tasks,
+    ttest_pvalue,
     save_figure,
     task_seeds,
     write_csv,
@@ -46,6 +48,8 @@ __all__ = [
     "write_summary",
     "save_figure",
     "add_runner_arguments",
+    "mean_sem",
+    "ttest_pvalue",
     "SINGLE_THREAD_ENV",
 ]
 

@@ -45,6 +45,8 @@ __all__ = [
     "write_summary",
     "save_figure",
     "add_runner_arguments",
+    "mean_sem",
+    "ttest_pvalue",
     "SINGLE_THREAD_ENV",
 ]
 
@@ -451,6 +453,58 @@ def _figure_metadata(fmt):
     if fmt in ("pdf", "svg"):
         return {"Creator": None, "Producer": None, "CreationDate": None} if fmt == "pdf" else {"Date": None}
     return None
+
+
+# -- statistics -----------------------------------------------------------------------------
+def mean_sem(values):
+    """``{"mean", "sem", "n"}`` of a sample; the SEM is ``std(ddof=1) / sqrt(n)``.
+
+    The SEM of a single value, and everything of an empty sample, is ``None`` (JSON
+    ``null``): not a number one could plot as zero.
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments import mean_sem
+    >>> mean_sem([0.5, 0.75, 1.0])
+    {'mean': 0.75, 'sem': 0.1443, 'n': 3}
+    >>> mean_sem([0.5])
+    {'mean': 0.5, 'sem': None, 'n': 1}
+    """
+    x = np.asarray(list(values), dtype=float)
+    n = int(x.size)
+    if n == 0:
+        return {"mean": None, "sem": None, "n": 0}
+    mean = float(math.fsum(x.tolist()) / n)
+    sem = float(np.std(x, ddof=1) / math.sqrt(n)) if n > 1 else None
+    return {"mean": mean, "sem": sem, "n": n}
+
+
+def ttest_pvalue(a, b):
+    """Two-sided p-value of Student's independent two-sample t-test (equal variances).
+
+    :func:`scipy.stats.ttest_ind` with ``equal_var=True``, as in the paper. ``None``
+    when the test is undefined (fewer than two values in a sample; both samples
+    constant) instead of a NaN with a warning.
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments import ttest_pvalue
+    >>> round(ttest_pvalue([0.9, 0.8, 0.85, 0.95], [0.6, 0.7, 0.65, 0.75]), 4)
+    0.0047
+    >>> ttest_pvalue([1.0, 1.0], [1.0, 1.0]) is None
+    True
+    """
+    import warnings
+
+    from scipy import stats
+
+    a, b = np.asarray(list(a), dtype=float), np.asarray(list(b), dtype=float)
+    if a.size < 2 or b.size < 2:
+        return None
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        p = float(stats.ttest_ind(a, b, equal_var=True).pvalue)
+    return p if math.isfinite(p) else None
 
 
 # -- command line ---------------------------------------------------------------------------
