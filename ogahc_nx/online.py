@@ -136,8 +136,11 @@ class OGAHC:
         if self.graph.number_of_nodes() == 0:
             self.partition = []
         else:
-            # The graph holds only counts added by add_transitions: validated by construction.
-            smoothed = _smooth(self.graph, self.rho, _node_counts(self.graph), self.neighbors, self.actions)
+            if self.rho == 0:  # SMOOTH(G, 0) = G; the clustering does not modify it
+                smoothed = self.graph
+            else:  # the graph holds only counts added by add_transitions: already valid
+                smoothed = _smooth(self.graph, self.rho, _node_counts(self.graph), self.neighbors,
+                                   self.actions)
             constraints = PartitionConstraint(self.partition) if self.partition else None
             self.partition = agglomerative_clustering(
                 smoothed, criterion=self.criterion, weights=self.weights, psi=self.psi,

@@ -96,15 +96,17 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
     # Plain dicts first, one NetworkX bulk insert at the end (views cost per access).
     nodes = {}
     for s in order:
-        attrs = {key: val for key, val in G._node[s].items() if key != "pseudo_counts"}
-        attrs["action_counts"] = dict(node_counts[s])
+        attrs = G._node[s].copy()
+        attrs.pop("pseudo_counts", None)
+        attrs["action_counts"] = node_counts[s].copy()
         nodes[s] = attrs
     succ = {}
     for s in order:
         out = succ[s] = {}
         for t, d in G._succ[s].items():
-            attrs = {key: val for key, val in d.items() if key != "pseudo_counts"}
-            attrs["action_counts"] = dict(d.get("action_counts", {}))
+            attrs = d.copy()
+            attrs.pop("pseudo_counts", None)
+            attrs["action_counts"] = attrs.get("action_counts", {}).copy()
             out[t] = attrs
     if rho > 0:
         deficits = {}
@@ -138,8 +140,15 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
     H.graph.update(G.graph)
     H.graph["actions"] = set(G.graph.get("actions", ())) | set(actions)
     H.graph["rho"] = rho
-    H.add_nodes_from(nodes.items())
-    H.add_edges_from((s, t, d) for s, out in succ.items() for t, d in out.items())
+    # Fill the DiGraph's adjacency storage directly (what add_edges_from would build,
+    # without copying every attribute dict once more).
+    H._node.update(nodes)
+    pred = {s: {} for s in nodes}
+    for s, out in succ.items():
+        for t, d in out.items():
+            pred[t][s] = d
+    H._succ.update(succ)
+    H._pred.update(pred)
     return H
 
 
