@@ -7,11 +7,12 @@ truncated or edited files.
 import hashlib
 import json
 import os
-import tempfile
 from numbers import Integral, Real
 
 import networkx as nx
 import numpy as np
+
+from .atomic import atomic_path
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
            "write_json_atomic", "read_checked_json"]
@@ -94,21 +95,10 @@ def write_json_atomic(path, payload, *, kind):
     renamed over ``path``: a crash leaves either the old file or the new one, never a
     partial file.
     """
-    path = os.fspath(path)
     document = {"format": kind, "sha256": _digest(payload), "payload": payload}
     text = json.dumps(document, allow_nan=False)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=directory)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def read_checked_json(path, *, kind):

@@ -94,7 +94,7 @@ def test_save_load_continue_equals_never_stopping(tmp_path):
     assert loaded.partition == full.partition
     assert loaded.n_transitions == full.n_transitions
     assert isinstance(next(iter(loaded.graph)), tuple)  # states come back as tuples
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+    assert [p.name for p in tmp_path.iterdir()] == ["state.json"]  # no temporary left
 
 
 def test_bad_state_files(tmp_path):
