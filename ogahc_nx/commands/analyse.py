@@ -155,12 +155,13 @@ def run(args):
 
 
 def analyse_and_report(data, args, *, source, read_seconds, actions=None, cells=None,
-                       state_columns=None, title=None, ground_truth=None, out=sys.stdout,
+                       state_columns=None, title=None, ground_truth=None, out=None,
                        header=True):
     """Analyse ``data`` with the options in ``args``, write the files, print the summary.
 
     Returns the result (an :class:`ogahc_nx.analysis.AnalysisResult`).
     """
+    out = sys.stdout if out is None else out
     result = analyse_transitions(
         data, criterion=args.criterion, weights=args.weights, psi=args.psi,
         n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,

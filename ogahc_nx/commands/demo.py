@@ -48,13 +48,14 @@ def add_parser(subparsers):
     return p
 
 
-def run(args, out=sys.stdout):
+def run(args, out=None):
     """Run ``ogahc-nx demo``; return the exit code."""
     if args.psi is not None and args.n_clusters is not None:
         raise ValueError("give either --psi or --n-clusters, not both")
     if args.n_clusters is not None and args.online_every is not None:
         raise ValueError("--n-clusters cannot be used with --online-every "
                          "(online clustering stops at the threshold --psi)")
+    out = sys.stdout if out is None else out
     start = time.perf_counter()
     path = demo_log_path()
     data, source = read_log(path, **DEMO_COLUMNS, ordered=args.online_every is not None)
