@@ -33,6 +33,7 @@ import shutil
 import sys
 import tempfile
 import time
+import warnings
 from dataclasses import dataclass, field
 from numbers import Integral, Real
 from pathlib import Path
@@ -326,11 +327,10 @@ def analyse_transitions(
         if k is not None and k >= n:
             k = None
         maxima = betweenness_bottlenecks(G, k=k, seed=seed)
-        bt_mode = "exact" if k is None else f"sampled from {k} of {n} source states"
-        if k is not None:
-            how = "" if betweenness_k is not None else f" (above {EXACT_BETWEENNESS_LIMIT} states)"
-            notes.append(f"betweenness sampled from {k} of {n} source states{how}; "
-                         "set betweenness_k for more")
+        bt_mode = "exact" if k is None else f"sampled from {k:,} of {n:,} source states"
+        if k is not None and betweenness_k is None:
+            notes.append(f"betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and "
+                         f"sampled above (betweenness_k; --betweenness-k K, 0 skips it)")
     timings["betweenness"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -365,13 +365,10 @@ def analyse_transitions(
 
 def _run_online(clusterer, transitions, every, progress):
     """Feed ``transitions`` to ``clusterer`` in batches of ``every``; return their number."""
-    if isinstance(transitions, np.ndarray):
-        batches = (transitions[i:i + every] for i in range(0, len(transitions), every))
-        total = -(-len(transitions) // every)
-    else:
+    if not isinstance(transitions, np.ndarray):
         transitions = list(transitions)
-        batches = (transitions[i:i + every] for i in range(0, len(transitions), every))
-        total = -(-len(transitions) // every)
+    batches = (transitions[i:i + every] for i in range(0, len(transitions), every))
+    total = -(-len(transitions) // every)
     with _progress(progress, total=total, desc="clustering online", unit="update") as bar:
         for batch in batches:
             clusterer.update(batch)
@@ -461,7 +458,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     ----------
     env_id : str
         A registered Gymnasium id with a discrete observation space, e.g.
-        ``"FrozenLake-v1"``, ``"CliffWalking-v1"``, ``"Taxi-v3"``.
+        ``"FrozenLake-v1"``, ``"CliffWalking-v1"`` or Taxi.
     steps : int
         Number of transitions to record.
     seed : int, optional
@@ -495,10 +492,14 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
 
     if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 1:
         raise ValueError(f"steps must be a positive int, got {steps!r}")
-    try:
-        env = gym.make(env_id, **(env_kwargs or {}))
-    except gym.error.Error as err:
-        raise ValueError(f"cannot make environment {env_id!r}: {_plain(err)}") from None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            env = gym.make(env_id, **(env_kwargs or {}))
+        except gym.error.Error as err:  # its warnings would only repeat the error
+            raise ValueError(f"cannot make environment {env_id!r}: {_plain(err)}") from None
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     try:
         space = env.observation_space
         if not isinstance(space, (gym.spaces.Discrete, gym.spaces.MultiDiscrete, gym.spaces.Tuple)) or (
@@ -506,7 +507,8 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
             and not all(isinstance(s, gym.spaces.Discrete) for s in space.spaces)
         ):
             raise ValueError(
-                f"environment {env_id!r} has observation space {space}; analysing it needs "
+                f"environment {env_id!r} has a {type(space).__name__} observation space "
+                f"(shape {space.shape}); analysing it needs "
                 "discrete states (Discrete, MultiDiscrete or a Tuple of Discrete)"
             )
         actions = (list(range(env.action_space.start, env.action_space.start + env.action_space.n))
@@ -954,9 +956,9 @@ def format_summary(result, *, out_dir=None, files=None):
         lines.append(f"             betweenness maxima precision {_ratio(s['precision_betweenness'])}, "
                      f"recall {_ratio(s['recall_betweenness'])}")
     t = result.timings
-    total = sum(v for k, v in t.items() if k not in ("analysis",)) if "analysis" not in t else (
-        t["analysis"] + t.get("read", 0) + t.get("tables", 0) + t.get("plot", 0))
-    parts = [f"{k} {t[k]:.2f}" for k in ("read", "cluster", "betweenness", "plot") if k in t]
+    total = sum(t.get(k, 0) for k in ("analysis", "read", "record", "tables", "plot"))
+    parts = [f"{k} {t[k]:.2f}" for k in ("read", "record", "cluster", "betweenness", "plot")
+             if k in t]
     lines.append(f"time         {total:.2f} s ({', '.join(parts)})")
     for note in result.notes:
         lines.append(f"note         {note}")

@@ -45,8 +45,8 @@ are complete. An existing --out may hold other files: only the files above are r
 defaults: off-policy Ncut linkage, psi -0.075, rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
-Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from
-{SAMPLED_BETWEENNESS_K} source states above (--betweenness-k).
+Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
+source states above (--betweenness-k).
 
 examples:
   ogahc-nx analyse log.csv --out results
@@ -150,13 +150,14 @@ def run(args):
     analyse_and_report(
         data, args, source=source, read_seconds=time.perf_counter() - start,
         actions=actions, cells=cells, state_columns=state_columns, title=title,
+        read_key="record" if args.env is not None else "read",
     )
     return 0
 
 
 def analyse_and_report(data, args, *, source, read_seconds, actions=None, cells=None,
                        state_columns=None, title=None, ground_truth=None, out=None,
-                       header=True):
+                       header=True, read_key="read"):
     """Analyse ``data`` with the options in ``args``, write the files, print the summary.
 
     Returns the result (an :class:`ogahc_nx.analysis.AnalysisResult`).
@@ -168,7 +169,7 @@ def analyse_and_report(data, args, *, source, read_seconds, actions=None, cells=
         actions=actions, betweenness_k=args.betweenness_k, seed=args.seed,
         ground_truth=ground_truth, progress=True,
     )
-    result.timings["read"] = read_seconds
+    result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     if not args.no_plot:
         _use_agg()
