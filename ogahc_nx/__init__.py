@@ -15,7 +15,7 @@ from .online import *  # noqa: F401,F403
 from .persistence import StateFileError  # noqa: F401
 from .lgp import *  # noqa: F401,F403
 from .baselines import *  # noqa: F401,F403
-from . import agents, draw, envs  # noqa: F401
+from . import agents, analysis, draw, envs  # noqa: F401
 from .generators import *  # noqa: F401,F403
 from .io import *  # noqa: F401,F403
 

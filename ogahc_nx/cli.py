@@ -23,13 +23,20 @@ class UserError(Exception):
     """An error caused by the user's arguments or input (exit code 2, no traceback)."""
 
 
+class ArgumentParser(argparse.ArgumentParser):
+    """An argument parser that reports bad arguments in one line on stderr (exit code 2)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser():
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="ogahc-nx",
         description="Skills and bottlenecks in RL state-transition graphs (OGAHC).",
     )
     parser.add_argument("--version", action="version", version=f"ogahc_nx {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     for name, module in COMMANDS.items():
         try:
             mod = importlib.import_module(f"ogahc_nx.commands.{module}")
@@ -52,6 +59,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("ogahc-nx: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `ogahc-nx demo | head`
+        sys.stderr.close()
+        return 0
     except (UserError, ValueError, TypeError, FileNotFoundError, IsADirectoryError,
             PermissionError, ImportError) as err:
         # ImportError: a missing optional extra; its message names the extra.

@@ -63,7 +63,6 @@ def add_parser(subparsers):
         description=DESCRIPTION, epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    one_line_errors(p)
     src = p.add_argument_group("input (a file PATH, or --env)")
     src.add_argument("path", nargs="?", metavar="PATH",
                      help="CSV, TSV, JSON Lines, .npz or Parquet file (or Parquet directory)")
@@ -179,17 +178,6 @@ def analyse_and_report(data, args, *, source, read_seconds, actions=None, cells=
         print(f"ogahc-nx analyse: {name}", file=out)
     print(format_summary(result, out_dir=args.out, files=files), file=out)
     return result
-
-
-def one_line_errors(parser):
-    """Make ``parser`` report bad arguments in one line on stderr (exit code 2)."""
-    prog = parser.prog
-
-    def error(message):
-        parser.exit(2, f"{prog}: error: {message} (see {prog} --help)\n")
-
-    parser.error = error
-    return parser
 
 
 def _one(columns):

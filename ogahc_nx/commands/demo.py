@@ -19,7 +19,7 @@ from ..analysis import (
     read_log,
 )
 from ..partitions import canonical_order
-from .analyse import add_clustering_options, analyse_and_report, one_line_errors
+from .analyse import add_clustering_options, analyse_and_report
 
 DEFAULT_OUT = "ogahc-demo"
 
@@ -38,7 +38,6 @@ def add_parser(subparsers):
         "demo", help="analyse the example log shipped with the package",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    one_line_errors(p)
     p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT,
                    help=f"output directory (default: {DEFAULT_OUT}); only the files of "
                         "`ogahc-nx analyse` in it are replaced")
