@@ -20,8 +20,9 @@ Two layouts are understood:
 ``EpisodeData`` (``observations`` with one more entry than ``actions``), so Minari data
 sets load without Minari being a dependency.
 
-Formats: CSV and TSV, Parquet (a file, or a directory read as one data set) — both need
-the ``io`` extra (``pyarrow``) — and JSON Lines and NumPy ``.npz``, which need only NumPy.
+Formats: CSV and TSV (streamed by pyarrow when the ``io`` extra is installed, else by the
+standard :mod:`csv` module, slower), Parquet (a file, or a directory read as one data
+set; needs the ``io`` extra), JSON Lines and NumPy ``.npz`` (only NumPy).
 """
 import csv
 import json
@@ -167,7 +168,7 @@ def read_transitions(
     TypeError
         If ``graph`` is not a ``networkx.DiGraph``.
     ImportError
-        If reading CSV, TSV or Parquet and ``pyarrow`` is missing (``ogahc_nx[io]``).
+        If reading Parquet and ``pyarrow`` is missing (``ogahc_nx[io]``).
 
     See Also
     --------
@@ -1043,9 +1044,12 @@ def _check_columns(path, available, needed, where="the header"):
 
 
 def _csv_chunks(path, delimiter, needed, chunk_size):
-    _require_pyarrow("CSV")
-    import pyarrow as pa
-    import pyarrow.csv as pacsv
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pacsv
+    except ImportError:
+        yield from _csv_chunks_stdlib(path, delimiter, needed, chunk_size)
+        return
 
     with open(path, newline="", encoding="utf-8", errors="replace") as f:
         header_line = f.readline()
@@ -1074,6 +1078,59 @@ def _csv_chunks(path, delimiter, needed, chunk_size):
                 row += piece.num_rows
     except pa.ArrowInvalid as exc:
         raise _diagnose_csv(path, delimiter, header, needed, schema, exc) from None
+
+
+def _csv_chunks_stdlib(path, delimiter, needed, chunk_size):
+    """CSV/TSV chunks with the :mod:`csv` module: the reader when pyarrow is not installed.
+
+    Slower than pyarrow's streaming reader but with the same results and errors: each
+    column of a chunk is parsed as integers, else floats, else strings; empty fields are
+    missing values.
+    """
+    with open(path, newline="", encoding="utf-8", errors="replace") as f:
+        reader = csv.reader(f, delimiter=delimiter)
+        header = next(reader, None)
+        if not header or not any(h.strip() for h in header):
+            raise TransitionFileError(path, "the file is empty (no header line)", location="line 1")
+        _check_columns(path, header, needed)
+        positions = [header.index(name) for name in needed]
+        rows, first = [], 0
+        for fields in reader:
+            if not fields:
+                continue
+            if len(fields) != len(header):
+                raise TransitionFileError(
+                    path,
+                    f"ragged row: {len(fields)} fields where the header has {len(header)}",
+                    location=f"line {reader.line_num}",
+                )
+            rows.append([fields[p] for p in positions])
+            if len(rows) == chunk_size:
+                yield _parsed_chunk(path, needed, rows, first)
+                first += len(rows)
+                rows = []
+        if rows:
+            yield _parsed_chunk(path, needed, rows, first)
+
+
+def _parsed_chunk(path, needed, rows, first):
+    columns, missing = {}, {}
+    for j, name in enumerate(needed):
+        text = np.array([r[j] for r in rows], dtype=str)
+        empty = text == ""
+        for dtype in (np.int64, np.float64):
+            try:
+                values = np.zeros(len(text), dtype=dtype)
+                values[~empty] = text[~empty].astype(dtype)
+            except (ValueError, OverflowError):
+                continue
+            if empty.any():
+                missing[name] = empty
+            columns[name] = values
+            break
+        else:
+            columns[name] = text
+    return _Chunk(path, columns, first, unit="line", missing=missing)
 
 
 def _diagnose_csv(path, delimiter, header, needed, schema, exc):

@@ -611,3 +611,55 @@ def test_minari_dataset(tmp_path, monkeypatch):
     for s, a, t in triple_counts(G):
         assert [succ for _, succ, _, _ in P[s][a]] == [t]
     env.close()
+
+
+# --------------------------------------------------------------------------------------
+# CSV without pyarrow: the standard-library reader gives the same results and errors
+# --------------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def no_pyarrow(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.csv", None)
+
+
+@pytest.mark.parametrize("chunk_size", [1, 7, 1 << 20])
+def test_csv_without_pyarrow_gives_the_same_graph(tmp_path, no_pyarrow, chunk_size):
+    rows = random_walk(500, seed=1)
+    path = WRITERS["csv"](tmp_path / "walk.csv", ["state", "action", "next_state"], rows)
+    G = read_transitions(path, chunk_size=chunk_size)
+    assert_same_graph(G, transition_graph(rows))
+    assert all(type(s) is int for s in G)
+
+
+def test_csv_without_pyarrow_types_and_tuples(tmp_path, no_pyarrow):
+    path = tmp_path / "t.csv"
+    path.write_text("x,y,action,nx,ny\n0,0,up,0,1\n0,1,down,0,0\n1,1,up,1,2\n")
+    G = read_transitions(path, state=["x", "y"], next_state=["nx", "ny"], chunk_size=2)
+    assert set(G.graph["actions"]) == {"up", "down"}
+    assert ((0, 0), (0, 1)) in G.edges and ((1, 1), (1, 2)) in G.edges
+    path.write_text("x,y,action,nx,ny\n0,0,up,0,1\n0,1,down,0,0\n0.5,1,up,1,1\n")
+    with pytest.raises(TransitionFileError, match="line 4, column 'x'.*must keep one type"):
+        read_transitions(path, state=["x", "y"], next_state=["nx", "ny"], chunk_size=2)
+
+
+def test_csv_without_pyarrow_errors(tmp_path, no_pyarrow):
+    path = tmp_path / "t.csv"
+    path.write_text("state,action,next_state\n0,1,1\n1,1,2\n2,1\n")
+    with pytest.raises(TransitionFileError, match=r"t\.csv, line 4: ragged row: 2 fields"):
+        read_transitions(path)
+    path.write_text("state,action,next_state\n0,1,1\n1,,2\n")
+    with pytest.raises(TransitionFileError) as info:
+        read_transitions(path, chunk_size=1)
+    assert (info.value.location, info.value.column) == ("line 3", "action")
+    path.write_text("state,act,next_state\n0,1,1\n")
+    with pytest.raises(TransitionFileError, match="no column 'action'"):
+        read_transitions(path)
+    path.write_text("")
+    with pytest.raises(TransitionFileError, match="empty"):
+        read_transitions(path)
+    path.write_text("state,action,next_state\n0,1,1\n1,up,2\n")
+    with pytest.raises(TransitionFileError) as info:
+        read_transitions(path, chunk_size=1)
+    assert (info.value.location, info.value.column) == ("line 3", "action")
