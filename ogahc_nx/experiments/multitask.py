@@ -1,0 +1,588 @@
+r"""Figure 4 (Section 5): skill discovery strategies in the multi-task four-room maze.
+
+The two-level agent of :mod:`ogahc_nx.agents` learns the 12 tasks of the 23 × 23
+four-room maze (:class:`~ogahc_nx.envs.FourRoomMaze`; one task, drawn at random, per
+episode) with the skills of one discovery strategy:
+
+* ``none`` — no skills, the prototype option only (lower baseline);
+* ``predefined`` — the skill prototypes of the ground-truth rooms from the start
+  (upper baseline);
+* ``ogahc`` — OGAHC (Algorithm 2), :math:`\rho \in \{0, 1, 2, 4, 6, 10, 15, 20, 30\}`;
+* ``lgp`` — Local Graph Partitioning (Şimşek et al. 2005),
+  :math:`t_o \in \{1, 2, 5, 10, 15, 20, 30\}`;
+* ``offline`` — one offline clustering (Mannor et al. 2004) after ``m`` steps without a
+  novel state, :math:`m \in \{5000, 10000, 20000, 30000, 40000, 50000\}`.
+
+Every setting is run 15 times for 1,000 episodes with the paper's agent settings
+(:math:`\gamma = 0.99`, :math:`\alpha = 1`, :math:`\beta = 0.01`, optimistic values 0,
+:math:`r_p = -100`, :math:`|\psi| = 0.075`; LGP :math:`t_p = 0.2`, :math:`l_o = 20`,
+:math:`h = 1000`, update frequency 250). The score of a run is its average reward per
+episode over all episodes; a setting reports the mean and standard error of that score
+over its runs.
+
+One task of the runner is one (setting, run) pair. Its agent seed is
+``derive_seed(task_seeds(seed, runs)[run], "agent", strategy, value)``: it depends on the
+master seed, the run index and the setting alone, so the numbers do not depend on the
+workers, on the order of the tasks or on which other settings are in the sweep, and runs
+of different settings are independent (as Student's t-test assumes).
+
+Outputs (in ``--out``):
+
+* ``multitask_runs.csv`` — one row per setting × run: the run's average reward, steps,
+  final number of skills, the episode in which the first skill appeared and the one by
+  whose end the final number of skills was reached, and its run time;
+* ``multitask_episodes.csv`` — one row per setting × run × episode: task, reward,
+  length and number of skills at the end of the episode (the raw learning curves);
+* ``multitask.json`` — the summary: mean ± SEM per setting, the share of the possible
+  gain (predefined − none) each setting realises, the paper's comparisons as
+  t-test p-values, the claims evaluated on our numbers, timing;
+* ``figure4.png`` — average reward per episode against the parameter value (ρ and
+  :math:`t_o` on the bottom axis, m on the top axis) with SEM error bars and bands for
+  the two baselines; ``figure4_curves.png`` — learning curves (moving average) and the
+  number of skills over the first episodes.
+"""
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .runner import (
+    add_runner_arguments,
+    derive_seed,
+    mean_sem,
+    run_tasks,
+    save_figure,
+    task_seeds,
+    ttest_pvalue,
+    write_csv,
+    write_summary,
+)
+
+__all__ = [
+    "multitask_experiment",
+    "multitask_task",
+    "summarize_multitask",
+    "plot_figure4",
+    "plot_learning_curves",
+    "settings",
+    "RHOS",
+    "T_OS",
+    "MS",
+    "PAPER",
+]
+
+DESCRIPTION = "Figure 4: reward per episode of OGAHC, LGP, offline clustering, predefined and no skills"
+
+#: The parameter grids of Figure 4.
+RHOS = (0, 1, 2, 4, 6, 10, 15, 20, 30)
+T_OS = (1, 2, 5, 10, 15, 20, 30)
+MS = (5000, 10000, 20000, 30000, 40000, 50000)
+
+#: Strategy -> name of its varied parameter (None for the baselines).
+PARAMETER = {"none": None, "predefined": None, "ogahc": "rho", "lgp": "t_o", "offline": "m"}
+
+#: What the paper reports about Figure 4 (Section 5): average reward per episode over
+#: the first 1,000 episodes, mean ± SEM over 15 runs.
+PAPER = {
+    "predefined": {"mean": -296.3, "sem": 1.6},
+    "none": {"mean": -395.5, "sem": 0.9},
+    "lgp": "no more than -350 for any t_o",
+    "offline": {"best_m": 30000, "mean": -306.8, "sem": 2.6},
+    "ogahc": {"best_rho": 10, "mean": -294.5, "sem": 2.1, "all_rho_le_15": "> -305"},
+    "first_skills": "OGAHC (rho = 10) finds skills close to the optimal ones within about the first 3 episodes",
+    "ordering": "OGAHC ~ predefined > offline (best m) > LGP > none",
+}
+
+_FULL = {"runs": 15, "episodes": 1000, "rhos": RHOS, "t_os": T_OS, "ms": MS}
+_QUICK = {"runs": 3, "episodes": 60, "rhos": (0, 10), "t_os": (10,), "ms": (5000,)}
+
+_STRATEGY_ORDER = ("none", "predefined", "ogahc", "offline", "lgp")
+
+
+def settings(rhos=RHOS, t_os=T_OS, ms=MS):
+    """The (strategy, value) pairs of a sweep: the baselines, then OGAHC, offline and LGP.
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments.multitask import settings
+    >>> settings(rhos=(10,), t_os=(5,), ms=(30000,))
+    [('none', None), ('predefined', None), ('ogahc', 10), ('offline', 30000), ('lgp', 5)]
+    """
+    return ([("none", None), ("predefined", None)]
+            + [("ogahc", _number(r)) for r in rhos]
+            + [("offline", int(m)) for m in ms]
+            + [("lgp", int(t)) for t in t_os])
+
+
+def _number(x):
+    x = float(x)
+    return int(x) if x.is_integer() else x
+
+
+def _label(strategy, value):
+    name = PARAMETER[strategy]
+    return strategy if name is None else f"{strategy} {name}={value}"
+
+
+# -- the task ----------------------------------------------------------------------------------
+def multitask_task(task):
+    """One run of one setting: per-episode arrays and the run's statistics.
+
+    ``task`` is ``{"strategy", "value", "run", "seq", "episodes"}``; the result holds the
+    episode ``rewards``, ``lengths``, ``tasks``, ``n_skills`` (NumPy arrays) and a
+    ``row`` for ``multitask_runs.csv``.
+    """
+    from ..agents import run_multitask
+
+    strategy, value, run, seq = task["strategy"], task["value"], task["run"], task["seq"]
+    name = PARAMETER[strategy]
+    params = {} if name is None else {name: value}
+    agent_seed = derive_seed(seq, "agent", strategy, value)
+    start = time.perf_counter()
+    result = run_multitask(strategy, params, seed=agent_seed, n_episodes=task["episodes"])
+    seconds = time.perf_counter() - start
+    lengths = result["episode_lengths"]
+    n_skills = result["n_skills"]
+    first_step = next((step for step, n in result["skill_events"] if n > 0), None)
+    row = {
+        "strategy": strategy, "parameter": name or "", "value": value, "run": run, "seed": agent_seed,
+        "mean_reward": result["mean_reward"], "total_steps": result["total_steps"],
+        "n_skills": int(n_skills[-1]),
+        "first_skill_step": first_step,
+        "first_skill_episode": _episode_of(first_step, lengths),
+        "final_skills_episode": _final_skills_episode(n_skills),
+        "truncated": result["truncated"], "seconds": seconds,
+    }
+    return {"row": row, "rewards": result["episode_rewards"], "lengths": lengths,
+            "tasks": result["tasks"], "n_skills": n_skills}
+
+
+def _episode_of(step, lengths):
+    """The episode (from 1) whose steps include ``step`` (from 1); 0 for step 0, None for None."""
+    if step is None:
+        return None
+    if step == 0:
+        return 0
+    return int(np.searchsorted(np.cumsum(lengths), step)) + 1
+
+
+def _final_skills_episode(n_skills):
+    """The first episode (from 1) by whose end the run had its final number of skills (None: no skills)."""
+    final = int(n_skills[-1])
+    if final == 0:
+        return None
+    below = np.flatnonzero(n_skills != final)
+    return 1 if below.size == 0 else int(below[-1]) + 2
+
+
+# -- the experiment ----------------------------------------------------------------------------
+def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=None, t_os=None, ms=None,
+                         out=None, workers=None, scheduler=None, progress=True):
+    r"""Run the Figure 4 experiment; write its CSV tables, JSON summary and figures.
+
+    Parameters
+    ----------
+    runs : int, optional
+        Independent runs per setting (default 15; 3 with ``quick``).
+    episodes : int, optional
+        Episodes per run (default 1000; 60 with ``quick``).
+    seed : int, default 0
+        Master seed; run ``i`` of a setting depends on ``(seed, i, setting)`` only.
+    quick : bool, default False
+        A small run (ρ ∈ {0, 10}, :math:`t_o` = 10, m = 5000; 3 runs × 60 episodes) for a
+        first look and for tests.
+    rhos, t_os, ms : sequences of numbers, optional
+        The parameter grids of OGAHC, LGP and offline clustering (default Figure 4's;
+        an empty sequence leaves the strategy out).
+    out : path-like, optional
+        Output directory; nothing is written without it.
+    workers, scheduler :
+        Where to run (see :func:`ogahc_nx.experiments.run_tasks`).
+    progress : bool, default True
+
+    Returns
+    -------
+    dict
+        The summary written to ``multitask.json`` (see :func:`summarize_multitask`), with
+        ``"timing"``, ``"seed"`` and ``"outputs"``.
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments.multitask import multitask_experiment
+    >>> s = multitask_experiment(runs=2, episodes=10, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    >>> [e["label"] for e in s["settings"]]
+    ['none', 'predefined']
+    >>> s["settings"][1]["reward"]["mean"] > s["settings"][0]["reward"]["mean"]
+    True
+    """
+    defaults = _QUICK if quick else _FULL
+    runs = defaults["runs"] if runs is None else runs
+    episodes = defaults["episodes"] if episodes is None else episodes
+    for name, value in (("runs", runs), ("episodes", episodes)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{name} must be a positive int, got {value!r}")
+    grid = {k: tuple(defaults[k] if v is None else v) for k, v in (("rhos", rhos), ("t_os", t_os), ("ms", ms))}
+    for name, values in grid.items():
+        for v in values:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= (0 if name == "rhos" else 1):
+                raise ValueError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}")
+    sweep = settings(**grid)
+    params = {
+        "runs": runs, "episodes": episodes, "quick": bool(quick),
+        "rhos": [_number(r) for r in grid["rhos"]], "t_os": [int(t) for t in grid["t_os"]],
+        "ms": [int(m) for m in grid["ms"]],
+        "agent": {"gamma": 0.99, "alpha": 1.0, "beta": 0.01, "q_init": 0.0, "r_p": -100.0},
+        "ogahc": {"psi": -0.075, "criterion": "ncut", "every": 500},
+        "offline": {"criterion": "m", "psi": 50.0},
+        "lgp": {"t_p": 0.2, "psi": 0.075, "l_o": 20, "h": 1000, "update_frequency": 250},
+        "maze": "packaged 23 x 23 four-room maze, 12 tasks",
+        "score": "average reward per episode over all episodes of a run",
+    }
+    seqs = task_seeds(seed, runs)
+    tasks = [{"strategy": s, "value": v, "run": i, "seq": seqs[i], "episodes": episodes}
+             for s, v in sweep for i in range(runs)]
+    start = time.perf_counter()
+    results = run_tasks(multitask_task, tasks, workers=workers, scheduler=scheduler, progress=progress,
+                        desc="Figure 4 (runs)")
+    wall = time.perf_counter() - start
+    summary = summarize_multitask(results, params)
+    summary["timing"] = {"wall_seconds": wall,
+                         "task_seconds_total": sum(r["row"]["seconds"] for r in results),
+                         "task_seconds_by_strategy": _seconds_by_strategy(results),
+                         "workers": workers, "scheduler": scheduler}
+    if out is not None:
+        out = Path(out)
+        outputs = [
+            write_csv(out / "multitask_runs.csv", [r["row"] for r in results]),
+            write_csv(out / "multitask_episodes.csv", _episode_rows(results)),
+            save_figure(plot_figure4(summary), out / "figure4.png"),
+            save_figure(plot_learning_curves(summary), out / "figure4_curves.png"),
+            out / "multitask.json",
+        ]
+        summary["outputs"] = [str(p) for p in outputs]
+        write_summary(out / "multitask.json", summary, seed=seed)
+    summary["seed"] = seed
+    return summary
+
+
+def _seconds_by_strategy(results):
+    out = {}
+    for r in results:
+        out[r["row"]["strategy"]] = out.get(r["row"]["strategy"], 0.0) + r["row"]["seconds"]
+    return out
+
+
+def _episode_rows(results):
+    rows = []
+    for r in results:
+        head = r["row"]
+        strategy, name, value, run = head["strategy"], head["parameter"], head["value"], head["run"]
+        for e, (task, reward, length, k) in enumerate(zip(r["tasks"].tolist(), r["rewards"].tolist(),
+                                                          r["lengths"].tolist(), r["n_skills"].tolist()), 1):
+            rows.append({"strategy": strategy, "parameter": name, "value": value, "run": run, "episode": e,
+                         "task": task, "reward": reward, "length": length, "n_skills": k})
+    return rows
+
+
+# -- the summary -------------------------------------------------------------------------------
+def summarize_multitask(results, params, *, window=25, early=50):
+    """Mean ± SEM per setting, the paper's comparisons, learning curves.
+
+    Parameters
+    ----------
+    results : list of dict
+        Results of :func:`multitask_task`.
+    params : dict
+        The run's parameters (stored in the summary).
+    window : int, default 25
+        Width of the moving average of the learning curves.
+    early : int, default 50
+        Episodes of the skill-count curves.
+
+    Returns
+    -------
+    dict
+        ``"settings"``: per setting its ``strategy``, ``value``, ``label``, ``reward``
+        (mean, sem, n of the runs' average rewards), ``gain_share`` (share of the
+        predefined − none gain), ``first_skill_episode`` and ``final_skills_episode``
+        (median and mean over the runs), ``n_skills`` (mean final count);
+        ``"best"``: best value per strategy; ``"comparisons"``: t-test p-values;
+        ``"claims"``: the paper's statements on our numbers; ``"curves"``: per setting
+        the moving-average reward curve and the mean skill count of the first episodes.
+    """
+    groups = {}
+    for r in results:
+        key = (r["row"]["strategy"], r["row"]["value"])
+        groups.setdefault(key, []).append(r)
+    for g in groups.values():
+        g.sort(key=lambda r: r["row"]["run"])
+    scores = {k: [r["row"]["mean_reward"] for r in g] for k, g in groups.items()}
+    base = {s: mean_sem(scores[(s, None)])["mean"] for s in ("none", "predefined") if (s, None) in scores}
+    gain = base["predefined"] - base["none"] if len(base) == 2 else None
+
+    entries = []
+    for key, g in groups.items():
+        strategy, value = key
+        stat = mean_sem(scores[key])
+        first = [r["row"]["first_skill_episode"] for r in g if r["row"]["first_skill_episode"] is not None]
+        final = [r["row"]["final_skills_episode"] for r in g if r["row"]["final_skills_episode"] is not None]
+        entries.append({
+            "strategy": strategy, "parameter": PARAMETER[strategy], "value": value,
+            "label": _label(strategy, value), "reward": stat,
+            "gain_share": None if not gain else (stat["mean"] - base["none"]) / gain,
+            "first_skill_episode": _median_mean(first, len(g)),
+            "final_skills_episode": _median_mean(final, len(g)),
+            "n_skills": float(np.mean([r["row"]["n_skills"] for r in g])),
+            "seconds": float(np.mean([r["row"]["seconds"] for r in g])),
+        })
+    best = {}
+    for e in entries:
+        s = e["strategy"]
+        if PARAMETER[s] is not None and (s not in best or e["reward"]["mean"] > best[s]["reward"]["mean"]):
+            best[s] = e
+    comparisons = _comparisons(scores, best, params)
+    summary = {
+        "experiment": "multitask", "figure": 4, "parameters": params, "settings": entries,
+        "best": {s: {"value": e["value"], "reward": e["reward"]} for s, e in best.items()},
+        "comparisons": comparisons,
+        "claims": _claims(entries, best, comparisons, base),
+        "curves": _curves(groups, window, early),
+        "paper": PAPER,
+    }
+    return summary
+
+
+def _median_mean(values, n_runs):
+    if not values:
+        return {"median": None, "mean": None, "runs_with_skills": 0, "runs": n_runs}
+    return {"median": float(np.median(values)), "mean": float(np.mean(values)),
+            "runs_with_skills": len(values), "runs": n_runs}
+
+
+def _comparisons(scores, best, params):
+    """p-values (Student's t-test) of the comparisons the paper makes."""
+    out = {}
+
+    def add(name, a, b):
+        if a in scores and b in scores:
+            out[name] = {"a": _label(*a), "b": _label(*b), "p_value": ttest_pvalue(scores[a], scores[b])}
+
+    add("predefined_vs_none", ("predefined", None), ("none", None))
+    for rho in params["rhos"]:
+        add(f"ogahc_rho={rho}_vs_predefined", ("ogahc", rho), ("predefined", None))
+    for s in ("ogahc", "offline", "lgp"):
+        if s in best:
+            add(f"best_{s}_vs_predefined", (s, best[s]["value"]), ("predefined", None))
+            add(f"best_{s}_vs_none", (s, best[s]["value"]), ("none", None))
+    if "offline" in best:
+        for rho in params["rhos"]:
+            add(f"ogahc_rho={rho}_vs_best_offline", ("ogahc", rho), ("offline", best["offline"]["value"]))
+    if "offline" in best and "lgp" in best:
+        add("best_offline_vs_best_lgp", ("offline", best["offline"]["value"]), ("lgp", best["lgp"]["value"]))
+    return out
+
+
+def _claims(entries, best, comparisons, base, alpha=0.05):
+    """The paper's statements, evaluated on our numbers (relative to our own baselines)."""
+    def mean(s, v):
+        return next((e["reward"]["mean"] for e in entries if e["strategy"] == s and e["value"] == v), None)
+
+    def share(s, v):
+        return next((e["gain_share"] for e in entries if e["strategy"] == s and e["value"] == v), None)
+
+    claims = {}
+    if len(base) == 2:
+        claims["predefined_beats_none"] = base["predefined"] > base["none"]
+    order = [("predefined", base.get("predefined"))]
+    for s in ("ogahc", "offline", "lgp"):
+        if s in best:
+            order.append((f"best {s}", best[s]["reward"]["mean"]))
+    order.append(("none", base.get("none")))
+    order = [(k, v) for k, v in order if v is not None]
+    claims["ranking"] = [k for k, _ in sorted(order, key=lambda kv: -kv[1])]
+    if {"ogahc", "offline", "lgp"} <= set(best) and len(base) == 2:
+        b = {s: best[s]["reward"]["mean"] for s in best}
+        claims["ordering_ogahc_offline_lgp_none"] = bool(b["ogahc"] > b["offline"] > b["lgp"] > base["none"])
+    ogahc = [e for e in entries if e["strategy"] == "ogahc"]
+    if ogahc and len(base) == 2:
+        claims["ogahc_gain_share_min_for_rho_le_15"] = min(
+            (e["gain_share"] for e in ogahc if e["value"] <= 15), default=None)
+        claims["ogahc_not_significantly_below_predefined"] = {
+            str(e["value"]): not (e["reward"]["mean"] < base["predefined"]
+                                  and (comparisons.get(f"ogahc_rho={e['value']}_vs_predefined", {}).get("p_value")
+                                       or 1.0) < alpha)
+            for e in ogahc}
+        if "offline" in best:
+            claims["ogahc_above_best_offline"] = {str(e["value"]): e["reward"]["mean"] > best["offline"]["reward"]["mean"]
+                                                  for e in ogahc}
+    if "lgp" in best and len(base) == 2:
+        claims["lgp_best_gain_share"] = share("lgp", best["lgp"]["value"])
+    if "offline" in best and len(base) == 2:
+        claims["offline_best_m"] = best["offline"]["value"]
+        claims["offline_best_gain_share"] = share("offline", best["offline"]["value"])
+    if mean("ogahc", 10) is not None and len(base) == 2:
+        claims["ogahc_rho_10_gain_share"] = share("ogahc", 10)
+    claims["alpha"] = alpha
+    return claims
+
+
+def _moving_average(x, window):
+    x = np.asarray(x, dtype=float)
+    w = max(1, min(int(window), x.size))
+    c = np.concatenate([[0.0], np.cumsum(x)])
+    return (c[w:] - c[:-w]) / w
+
+
+def _curves(groups, window, early):
+    curves = {}
+    for (strategy, value), g in groups.items():
+        rewards = np.mean([r["rewards"] for r in g], axis=0)
+        skills = np.mean([r["n_skills"] for r in g], axis=0)
+        curves[_label(strategy, value)] = {
+            "strategy": strategy, "value": value, "window": int(min(window, rewards.size)),
+            "reward_moving_average": _moving_average(rewards, window).round(3).tolist(),
+            "n_skills_first_episodes": skills[:early].round(3).tolist(),
+        }
+    return curves
+
+
+# -- the figures -------------------------------------------------------------------------------
+_STYLE = {"ogahc": dict(color="C2", marker="o", label="OGAHC ($\\rho$)"),
+          "lgp": dict(color="C3", marker="s", label="LGP ($t_o$)"),
+          "offline": dict(color="C0", marker="^", label="Offline clustering ($m$, top axis)"),
+          "none": dict(color="0.35", label="no skills"),
+          "predefined": dict(color="C1", label="predefined skills")}
+
+
+def _pyplot():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_figure4(summary):
+    """Figure 4 from a summary: average reward per episode vs parameter value, SEM error bars.
+
+    ρ (OGAHC) and :math:`t_o` (LGP) share the bottom axis, m (offline clustering) has the
+    top axis; no skills and predefined skills are horizontal bands (mean ± SEM).
+    """
+    plt = _pyplot()
+    p = summary["parameters"]
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    top = None
+    handles = []
+    for s in ("none", "predefined"):
+        e = next((e for e in summary["settings"] if e["strategy"] == s), None)
+        if e is None:
+            continue
+        m, sem = e["reward"]["mean"], e["reward"]["sem"] or 0.0
+        ax.axhspan(m - sem, m + sem, color=_STYLE[s]["color"], alpha=0.25, lw=0)
+        handles.append(ax.axhline(m, color=_STYLE[s]["color"], lw=1.2, ls="--", label=_STYLE[s]["label"]))
+    for s in ("ogahc", "lgp", "offline"):
+        es = sorted((e for e in summary["settings"] if e["strategy"] == s), key=lambda e: e["value"])
+        if not es:
+            continue
+        x = [e["value"] for e in es]
+        y = [e["reward"]["mean"] for e in es]
+        yerr = [e["reward"]["sem"] or 0.0 for e in es]
+        target = ax
+        if s == "offline":
+            top = ax.twiny()
+            target = top
+        handles.append(target.errorbar(x, y, yerr=yerr, capsize=3, lw=1.2, ms=5, **_STYLE[s]))
+    ax.set_xlabel(r"$\rho$ (OGAHC), $t_o$ (LGP)")
+    ax.set_ylabel("average reward per episode")
+    ax.grid(True, alpha=0.3)
+    if top is not None:
+        top.set_xlabel("$m$ (offline clustering)")
+        ms = p["ms"]
+        if len(ms) > 1:
+            pad = 0.05 * (max(ms) - min(ms))
+            top.set_xlim(min(ms) - pad, max(ms) + pad)
+    xs = list(p["rhos"]) + list(p["t_os"])
+    if len(xs) > 1:
+        pad = 0.05 * (max(xs) - min(xs))
+        ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.legend(handles=handles, loc="lower right", fontsize=8, frameon=False)
+    ax.set_title(f"mean $\\pm$ SEM over {p['runs']} runs of {p['episodes']:,} episodes", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_learning_curves(summary, *, labels=None):
+    """Learning curves: moving-average reward per episode and skills over the first episodes.
+
+    By default the baselines, OGAHC with ρ = 10 (or its best ρ) and the best offline and
+    LGP settings.
+    """
+    plt = _pyplot()
+    curves = summary["curves"]
+    if labels is None:
+        labels = ["none", "predefined"]
+        best = summary["best"]
+        rho = 10 if "ogahc rho=10" in curves else best.get("ogahc", {}).get("value")
+        if rho is not None:
+            labels.append(_label("ogahc", rho))
+        for s in ("offline", "lgp"):
+            if s in best:
+                labels.append(_label(s, best[s]["value"]))
+    labels = [k for k in labels if k in curves]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    window = None
+    for k in labels:
+        c = curves[k]
+        color = _STYLE[c["strategy"]]["color"]
+        y = c["reward_moving_average"]
+        window = c["window"]
+        left.plot(np.arange(len(y)) + window, y, color=color, lw=1.2, label=k)
+        n = c["n_skills_first_episodes"]
+        right.plot(np.arange(1, len(n) + 1), n, color=color, lw=1.2, marker=".", ms=3, label=k)
+    left.set_xlabel("episode")
+    left.set_ylabel(f"reward per episode (moving average of {window})")
+    left.grid(True, alpha=0.3)
+    left.legend(loc="lower right", fontsize=8, frameon=False)
+    right.set_xlabel("episode")
+    right.set_ylabel("skills at the end of the episode (mean over runs)")
+    right.grid(True, alpha=0.3)
+    p = summary["parameters"]
+    fig.suptitle(f"Learning curves, mean over {p['runs']} runs", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+# -- command line ------------------------------------------------------------------------------
+def _numbers(text):
+    if not text.strip():
+        return ()
+    try:
+        return tuple(_number(x) for x in text.split(","))
+    except ValueError:
+        raise ValueError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+_numbers.__name__ = "comma-separated number list"  # named in argparse errors
+
+
+def add_arguments(parser):
+    add_runner_arguments(parser)
+    parser.add_argument("--runs", type=int, default=None, metavar="N",
+                        help="runs per setting (default 15; 3 with --quick)")
+    parser.add_argument("--episodes", type=int, default=None, metavar="N",
+                        help="episodes per run (default 1000; 60 with --quick)")
+    parser.add_argument("--rho", type=_numbers, default=None, metavar="LIST",
+                        help="OGAHC's rho values, comma-separated (default 0,1,2,4,6,10,15,20,30; '' for none)")
+    parser.add_argument("--t-o", type=_numbers, default=None, metavar="LIST",
+                        help="LGP's t_o values (default 1,2,5,10,15,20,30; '' for none)")
+    parser.add_argument("--m", type=_numbers, default=None, metavar="LIST",
+                        help="offline clustering's m values (default 5000,...,50000; '' for none)")
+    return parser
+
+
+def run(args):
+    return multitask_experiment(runs=args.runs, episodes=args.episodes, seed=args.seed, quick=args.quick,
+                                rhos=args.rho, t_os=args.t_o, ms=args.m, out=args.out, workers=args.workers,
+                                scheduler=args.scheduler, progress=args.progress)
