@@ -101,24 +101,40 @@ class Agglomeration:
         index = {v: i for i, v in enumerate(self.leaves)}
         self._structured, self._predicates = _split_constraints(constraints)
 
-        # The cluster graph. Internally a merged cluster keeps the slot of the merged
-        # cluster with more neighbours, so only the other one's edges move; `_sid` maps
-        # slots to the public SciPy-style ids, and `_stamp` (the merge that last changed a
-        # slot) invalidates heap entries lazily. The loop works on the DiGraph's own
-        # adjacency dicts: the public views cost a wrapper per access.
-        H = nx.DiGraph()
-        H.add_nodes_from(range(n))
-        self._graph = H
-        self._succ, self._pred, self._node = succ, pred, _ = H._succ, H._pred, H._node
-        volume = [0] * n
-        # Canonical order everywhere: floating-point sums then do not depend on the
-        # order in which G's nodes and edges were inserted.
-        edges = sorted((index[u], index[v], wt) for u, v, wt in weighted_edges(G, self.weights))
-        for i, j, wt in edges:
-            volume[i] += wt
-            if i != j:
-                succ[i][j] = pred[j][i] = {"mass": wt}
-        self._volume = volume
+        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
+        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
+        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
+        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
+        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
+        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
+        # entries lazily.
+        succ = [{} for _ in range(n)]
+        pred = [{} for _ in range(n)]
+        tails, heads, masses = [], [], []
+        for u, v, wt in weighted_edges(G, self.weights):
+            tails.append(index[u])
+            heads.append(index[v])
+            masses.append(wt)
+        I = np.array(tails, dtype=np.int64)
+        J = np.array(heads, dtype=np.int64)
+        W = np.array(masses, dtype=np.float64)
+        # c(i, V), summed in sorted order of the values: floating-point sums then do not
+        # depend on the order in which G's edges were inserted.
+        order = np.lexsort((W, I))
+        volume = np.zeros(n)
+        if len(order):
+            Is, Ws = I[order], W[order]
+            starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
+            volume[Is[starts]] = np.add.reduceat(Ws, starts)
+        cross = I != J
+        I, J, W = I[cross], J[cross], W[cross]
+        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ[i][j] = wt
+            pred[j][i] = wt
+        self._succ, self._pred = succ, pred
+        self._alive = [True] * n
+        self.n_clusters = n
+        self._volume = volume.tolist()
         self._size = [1] * n
         self._stamp = [-1] * n
         self._sid = list(range(n))
@@ -127,28 +143,29 @@ class Agglomeration:
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
         self.merges = []
-        heap = []
-        for i in range(n):
-            out_i = succ[i]
-            for j, d in out_i.items():
-                back = succ[j].get(i)
-                if back is None or i < j:
-                    c_ij = d["mass"]
-                    c_ji = back["mass"] if back is not None else 0
-                    value = self._value(1, volume[i], 1, volume[j], c_ij, c_ji)
-                    heap.append((value, i, j, i, j, -1) if i < j else (value, j, i, j, i, -1))
-        heapq.heapify(heap)
-        self._heap = heap
+        self._heap = self._initial_heap(I, J, W, volume)
 
-    # -- linkage on aggregated quantities -------------------------------------------------
-    def _value(self, size_a, vol_a, size_b, vol_b, c_ab, c_ba):
-        """The linkage from aggregated quantities (same conventions as ogahc_nx.linkage)."""
-        cut = c_ab + c_ba
+    def _initial_heap(self, I, J, W, volume):
+        """Heap entries of all connected pairs of singletons, linkages vectorised."""
+        if not len(I):
+            return []
+        lo, hi = np.minimum(I, J), np.maximum(I, J)
+        pair, inverse = np.unique(lo * self.n + hi, return_inverse=True)
+        forward = I < J  # the edge goes lo -> hi
+        c_lohi = np.bincount(inverse, weights=np.where(forward, W, 0.0), minlength=len(pair))
+        c_hilo = np.bincount(inverse, weights=np.where(forward, 0.0, W), minlength=len(pair))
+        a, b = pair // self.n, pair % self.n
+        cut = c_lohi + c_hilo
         if self.criterion == "ncut":
-            if cut <= 0:
-                return 0.0
-            return -(cut / (vol_a + c_ba) + cut / (vol_b + c_ab))
-        return _m_value(size_a, size_b, cut)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                value = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
+            value = np.where(cut > 0, value, 0.0)
+        else:  # M of two singletons: log(1) = 0 in the numerator
+            value = np.zeros(len(pair))
+        a, b = a.tolist(), b.tolist()
+        heap = list(zip(value.tolist(), a, b, a, b, [-1] * len(a)))
+        heapq.heapify(heap)
+        return heap
 
     # -- admissibility -------------------------------------------------------------------
     def _admissible(self, a, b):
@@ -164,14 +181,14 @@ class Agglomeration:
     # -- the loop ----------------------------------------------------------------------
     def _next_pair(self, psi, n_clusters):
         """Pop stale/inadmissible entries; return the best admissible entry or None."""
-        heap, node, stamp, pop = self._heap, self._node, self._stamp, heapq.heappop
+        heap, alive, stamp, pop = self._heap, self._alive, self._stamp, heapq.heappop
         constrained = bool(self._labels or self._predicates)
-        if n_clusters is not None and len(node) <= n_clusters:
+        if n_clusters is not None and self.n_clusters <= n_clusters:
             return None
         while heap:
             entry = heap[0]
             a, b, t = entry[3], entry[4], entry[5]
-            if a not in node or b not in node or stamp[a] > t or stamp[b] > t:
+            if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
                 pop(heap)
                 continue
             if constrained and not self._admissible(a, b):
@@ -184,30 +201,28 @@ class Agglomeration:
 
     def _merge(self, entry):
         value, _, _, a, b, _ = entry
-        succ, pred, node = self._succ, self._pred, self._node
+        succ, pred = self._succ, self._pred
         if len(succ[a]) + len(pred[a]) < len(succ[b]) + len(pred[b]):
             a, b = b, a  # a (more neighbours) absorbs b
-        # Contract b into a: b's edge-data dicts move over, masses add up on overlap.
+        # Contract b into a: b's masses move over, and add up where both had an edge.
         out, inn = succ[a], pred[a]
         out.pop(b, None)
         inn.pop(b, None)
-        for y, d in succ.pop(b).items():
+        for y, m in succ[b].items():
             if y != a:
-                del pred[y][b]
-                e = out.get(y)
-                if e is None:
-                    out[y] = pred[y][a] = d
-                else:
-                    e["mass"] += d["mass"]
-        for y, d in pred.pop(b).items():
+                py = pred[y]
+                del py[b]
+                m += out.get(y, 0.0)
+                out[y] = py[a] = m
+        for y, m in pred[b].items():
             if y != a:
-                del succ[y][b]
-                e = inn.get(y)
-                if e is None:
-                    inn[y] = succ[y][a] = d
-                else:
-                    e["mass"] += d["mass"]
-        del node[b]
+                sy = succ[y]
+                del sy[b]
+                m += inn.get(y, 0.0)
+                inn[y] = sy[a] = m
+        succ[b] = pred[b] = None
+        self._alive[b] = False
+        self.n_clusters -= 1
         size, volume, key, sid = self._size, self._volume, self._key, self._sid
         size[a] += size[b]
         volume[a] += volume[b]
@@ -231,15 +246,23 @@ class Agglomeration:
         heap, push = self._heap, heapq.heappush
         size_a, vol_a, k_a = size[a], volume[a], key[a]
         ncut = self.criterion == "ncut"
-        for y in out.keys() | inn.keys():
-            e, f = out.get(y), inn.get(y)
-            c_ay = e["mass"] if e is not None else 0
-            c_ya = f["mass"] if f is not None else 0
+        inn_get = inn.get
+        for y, c_ay in out.items():
+            c_ya = inn_get(y, 0.0)
             cut = c_ay + c_ya
-            if ncut:  # inlined _value: this loop is the hot path
+            if ncut:  # the N̂cut formula of ogahc_nx.linkage, on aggregated masses
                 v = -(cut / (vol_a + c_ya) + cut / (volume[y] + c_ay)) if cut > 0 else 0.0
             else:
                 v = _m_value(size_a, size[y], cut)
+            k_y = key[y]
+            push(heap, (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t))
+        for y, c_ya in inn.items():
+            if y in out:
+                continue
+            if ncut:
+                v = -(c_ya / (vol_a + c_ya) + c_ya / volume[y]) if c_ya > 0 else 0.0
+            else:
+                v = _m_value(size_a, size[y], c_ya)
             k_y = key[y]
             push(heap, (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t))
         return merge
@@ -289,7 +312,8 @@ class Agglomeration:
         return frozenset(out)
 
     def _slots(self):
-        return sorted(self._node, key=self._key.__getitem__)
+        alive = self._alive
+        return sorted((c for c in range(self.n) if alive[c]), key=self._key.__getitem__)
 
     def clusters(self):
         """Ids of the current clusters, ordered by their first node in canonical order."""
@@ -313,7 +337,7 @@ class Agglomeration:
             (sid[c], {"size": self._size[c], "volume": self._volume[c]}) for c in self._slots()
         )
         H.add_edges_from(
-            (sid[u], sid[v], {"mass": d["mass"]}) for u in self._slots() for v, d in succ[u].items()
+            (sid[u], sid[v], {"mass": m}) for u in self._slots() for v, m in succ[u].items()
         )
         return H
 
