@@ -152,15 +152,40 @@ def cluster_grid(size=20, n_clusters=7, *, seed=None):
     return Gc, ground_truth
 
 
-def _voronoi_labels(size, centres, rng):
-    """Closest-centre labels of all cells (exact integer distances, random tie-breaking)."""
+def _voronoi_labels(size, centres, rng, block=4096):
+    """Closest-centre labels of all cells (exact integer distances, random tie-breaking).
+
+    Works in blocks of cells so that memory stays O(block * n_centres); the random keys
+    are drawn block by block in cell order, the same stream as one draw of the full
+    (cells, centres) array.
+    """
     coords = np.indices((size, size)).reshape(2, -1).T  # (n_cells, 2), row-major
-    diff = coords[:, None, :] - centres[None, :, :]
-    d2 = np.einsum("ijk,ijk->ij", diff, diff)
-    closest = d2 == d2.min(axis=1, keepdims=True)
-    # a uniform random key per (cell, centre); the largest key among the closest wins
-    keys = np.where(closest, rng.random(d2.shape), -1.0)
-    return keys.argmax(axis=1).reshape(size, size)
+    labels = np.empty(len(coords), dtype=np.int64)
+    for start in range(0, len(coords), block):
+        diff = coords[start:start + block, None, :] - centres[None, :, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)
+        closest = d2 == d2.min(axis=1, keepdims=True)
+        # a uniform random key per (cell, centre); the largest key among the closest wins
+        keys = np.where(closest, rng.random(d2.shape), -1.0)
+        labels[start:start + block] = keys.argmax(axis=1)
+    return labels.reshape(size, size)
+
+
+def _core_cells(labels, centres):
+    """Cells 4-connected to their own cluster's centre within their cluster."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    size = labels.shape[0]
+    idx = np.arange(size * size).reshape(size, size)
+    same_h = labels[:, :-1] == labels[:, 1:]
+    same_v = labels[:-1, :] == labels[1:, :]
+    u = np.concatenate([idx[:, :-1][same_h], idx[:-1, :][same_v]])
+    v = np.concatenate([idx[:, 1:][same_h], idx[1:, :][same_v]])
+    graph = coo_matrix((np.ones(len(u), dtype=np.int8), (u, v)), shape=(size * size,) * 2)
+    _, comp = connected_components(graph, directed=False)
+    centre_comp = comp[idx[centres[:, 0], centres[:, 1]]]
+    return (comp == centre_comp[labels.ravel()]).reshape(size, size)
 
 
 def _make_clusters_connected(labels, centres):
@@ -170,10 +195,7 @@ def _make_clusters_connected(labels, centres):
     n_clusters = len(centres)
     coords = np.indices((size, size)).transpose(1, 2, 0)
     while True:
-        core = np.zeros(labels.shape, dtype=bool)
-        for k, (cx, cy) in enumerate(centres):
-            comp, _ = ndimage.label(labels == k, structure=_FOUR_CONNECTED)
-            core |= comp == comp[cx, cy]
+        core = _core_cells(labels, centres)
         if core.all():
             return labels
         # the cut-off pieces, each labelled by a positive integer
