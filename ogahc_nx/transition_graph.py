@@ -196,6 +196,8 @@ def _add_counts(G, counts):
     # The storage behind G.nodes / G.succ: the public views cost a wrapper per lookup,
     # which dominates ingestion of millions of transitions.
     node, succ = G._node, G._succ
+    if not node:
+        return _fill_empty(G, counts)
     total = 0
     for (s, a, t), n in counts.items():
         if t not in node:
@@ -216,6 +218,35 @@ def _add_counts(G, counts):
             edge_counts[a] = edge_counts.get(a, 0) + n
         actions.add(a)
         total += n
+    return total
+
+
+def _fill_empty(G, counts):
+    """_add_counts for an empty graph: build its storage dicts in one pass."""
+    actions = G.graph["actions"]
+    node, succ, pred = {}, {}, {}
+    total = 0
+    for (s, a, t), n in counts.items():
+        attrs = node.get(s)
+        if attrs is None:
+            attrs = node[s] = {"action_counts": {}}
+            succ[s], pred[s] = {}, {}
+        if t not in node:
+            node[t] = {"action_counts": {}}
+            succ[t], pred[t] = {}, {}
+        nc = attrs["action_counts"]
+        nc[a] = nc.get(a, 0) + n
+        edge = succ[s].get(t)
+        if edge is None:
+            succ[s][t] = pred[t][s] = {"action_counts": {a: n}}
+        else:
+            ec = edge["action_counts"]
+            ec[a] = ec.get(a, 0) + n
+        actions.add(a)
+        total += n
+    G._node.update(node)
+    G._succ.update(succ)
+    G._pred.update(pred)
     return total
 
 
