@@ -85,7 +85,9 @@ def skill_prototypes(G, partition, *, r_p=-100.0, terminal_states=()):
     terminal_states : iterable of nodes
         Identified terminal states :math:`s_t`. A cluster A is *adjacent* to :math:`s_t`
         when :math:`s_t \in A^*` or :math:`s_t \in A` (a transition links them).
-        Terminal states not in ``G`` are ignored.
+        Terminal states not in ``G`` are ignored. The region of a terminal prototype is
+        :math:`A^* \cup \{s_t\}`: an absorbing :math:`s_t` has no transition into A, so
+        a literal :math:`R_{As_t}` would penalise reaching the skill's own target.
 
     Returns
     -------
@@ -123,7 +125,9 @@ def skill_prototypes(G, partition, *, r_p=-100.0, terminal_states=()):
             continue
         for i, c in enumerate(clusters):
             if st in stars[i] or st in c:
-                region = stars[i]
+                # s_t itself is success, never a failure of the objective, even when it
+                # has no transition into A (an absorbing goal is not in A*).
+                region = stars[i] | {st}
                 prototypes.append(
                     SkillPrototype(
                         "terminal", (i,), region - {st}, frozenset([st]), region, float(r_p), st

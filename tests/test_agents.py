@@ -80,14 +80,43 @@ def test_penalty_for_leaving_the_region():
     assert agent.upper_q[0, 1].tolist() == [-0.5, -0.5]
 
 
-def test_skills_never_disappear_and_keep_values(chain_agent):
+def test_skills_never_disappear_and_restart_on_a_new_objective(chain_agent):
     agent = chain_agent
     agent.learn(0, 0, RIGHT, -1.0, 1, False)
+    learnt = [row[:] for row in agent.skills[0].q]
+    upper = agent.upper_q.copy()
+    # the same prototype again (an equal object): nothing is forgotten
+    assert agent.set_skills({"to 2": to_two()}) == 0
+    assert agent.skills[0].q == learnt
     smaller = SkillPrototype("terminal", (0,), frozenset({1}), frozenset({2}), frozenset({1, 2}), -100.0, 2)
     assert agent.set_skills({"to 2": smaller}) == 0
-    assert agent.skills[0].q[0] == [0.0, -0.5]
+    assert agent.skills[0].q[0] == [0.0, 0.0]  # a changed objective is learnt afresh
+    assert (agent.upper_q == upper).all()  # the option and its values stay
     assert agent.available_options(0) == [0]
     assert agent.set_skills({}) == 0 and agent.n_options == 2
+
+
+def test_changed_skill_is_not_trapped_by_an_old_penalty():
+    # Chain 0 - 1 - 2 - 3. First the skill's region is {0, 1}: moving 1 -> 2 leaves it
+    # (penalty). Then the region grows to {0, 1, 2, 3} with target 3: the once-penalised
+    # move is now the way to the target, and a greedy skill must still find it.
+    chain = [[0, 1], [0, 2], [1, 3], [2, 3]]
+    agent = HierarchicalAgent(4, 2, seed=0)
+    first = SkillPrototype("terminal", (0,), frozenset({0, 1}), frozenset({9}), frozenset({0, 1}), -100.0, 9)
+    agent.set_skills({"k": first})
+    for _ in range(5):
+        agent.learn(0, 1, RIGHT, -1.0, 2, False)
+    assert agent.skills[0].q[1][RIGHT] < -100
+    later = SkillPrototype("terminal", (0,), frozenset({0, 1, 2}), frozenset({3}), frozenset({0, 1, 2, 3}), -100.0, 3)
+    agent.set_skills({"k": later})
+    skill = agent.skills[0]
+    s, steps = 0, 0
+    while skill.initiation[s] and steps < 200:
+        a = max(range(2), key=lambda i: (skill.q[s][i], i))
+        s2 = chain[s][a]
+        agent.learn(0, s, a, -1.0, s2, s2 == 3)
+        s, steps = s2, steps + 1
+    assert s == 3 and steps < 200
 
 
 def test_episode_on_chain_is_optimal_after_learning():

@@ -7,8 +7,10 @@ over the state indices ``0 .. n_states - 1`` together with the skill's action va
 :math:`Q_o(s, a)`, so that the agent's inner loop does no set or graph work.
 
 When a re-clustering changes a skill's prototype, :meth:`SkillOption.set_prototype`
-swaps the tables and keeps the learnt action values: a skill changes, it never restarts
-or disappears.
+swaps the tables: the skill (its key and its option values at the upper level) stays,
+it never disappears. The agent restarts the skill's own action values for a changed
+prototype: values learnt for the old region can trap a greedy policy (see
+:meth:`SkillOption.set_prototype`).
 """
 from numbers import Integral
 
@@ -56,17 +58,26 @@ class SkillOption:
     (4, 2)
     """
 
-    __slots__ = ("key", "prototype", "initiation", "region", "r_p", "q", "n_states", "n_actions")
+    __slots__ = ("key", "prototype", "initiation", "region", "r_p", "q", "q_init", "n_states", "n_actions")
 
     def __init__(self, key, prototype, n_states, n_actions, *, q_init=0.0):
         self.key = key
         self.n_states = _check_count("n_states", n_states)
         self.n_actions = _check_count("n_actions", n_actions)
-        self.q = [[float(q_init)] * self.n_actions for _ in range(self.n_states)]
+        self.q_init = float(q_init)
+        self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
         self.set_prototype(prototype)
 
-    def set_prototype(self, prototype):
-        """Use a new prototype (after a re-clustering); the action values are kept."""
+    def set_prototype(self, prototype, *, reset=False):
+        """Use a new prototype (after a re-clustering).
+
+        With ``reset=True`` the action values restart from ``q_init``. A changed prototype
+        is a changed objective: an action once penalised for leaving the old region
+        (value about ``r_p + r``, below the ``r / (1 - gamma)`` of wandering forever) would
+        never be tried again by a greedy policy, even where it now reaches the target.
+        """
+        if reset:
+            self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
         n = self.n_states
         self.prototype = prototype
         self.initiation = _mask(prototype.initiation_set, n)
