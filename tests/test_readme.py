@@ -24,7 +24,7 @@ def test_python_examples_run(capsys):
 def test_quick_start_is_what_ci_runs():
     out = subprocess.run([sys.executable, os.path.join(ROOT, ".ci", "quickstart.py"),
                           os.path.join(ROOT, "README.md")], capture_output=True, text=True, check=True)
-    commands = out.stdout.split("\n")
+    commands = out.stdout.splitlines()
     assert commands[0].startswith("pip install")
     assert any(c.startswith("ogahc-nx demo") for c in commands)
     assert commands[-1].strip() in ("python -m pytest", "pytest")
