@@ -136,24 +136,29 @@ def ncut_bisection(G, *, weight="weight"):
     return A, B, ncut
 
 
-def _bisect(N):
+def _bisect(N, *, connected=False):
     """Spectral bisection of a dense count matrix; returns (boolean mask of A, N̂cut).
 
     For a matrix that is not weakly connected, the mask is the largest component.
+    ``connected=True`` promises a weakly connected matrix (the check is skipped).
     """
     n = N.shape[0]
     W = N + N.T
-    n_comp, labels = scipy.sparse.csgraph.connected_components(
-        scipy.sparse.csr_array(W), directed=False
-    )
-    if n_comp > 1:
-        largest = np.bincount(labels).argmax()
-        return labels == largest, 0.0
+    if not connected:
+        n_comp, labels = scipy.sparse.csgraph.connected_components(
+            scipy.sparse.csr_array(W), directed=False
+        )
+        if n_comp > 1:
+            largest = np.bincount(labels).argmax()
+            return labels == largest, 0.0
     deg = W.sum(axis=1)
     d_isqrt = 1.0 / np.sqrt(deg)
     y = _fiedler(W, d_isqrt) * d_isqrt
     order = np.argsort(y, kind="stable")
-    ncuts = _prefix_ncuts(N[np.ix_(order, order)])
+    position = np.empty(n, dtype=np.intp)
+    position[order] = np.arange(n)
+    i, j = np.nonzero(N)
+    ncuts = _prefix_ncuts_of_edges(position[i], position[j], N[i, j], N.sum(axis=1)[order])
     k = int(np.argmin(ncuts)) + 1  # A = order[:k]
     mask = np.zeros(n, dtype=bool)
     mask[order[:k]] = True
@@ -184,13 +189,23 @@ def _fiedler(W, d_isqrt):
 
 def _prefix_ncuts(P):
     r"""N̂cut of every split ``A = [0, k)``, ``B = [k, n)`` of a (permuted) count matrix."""
-    n = P.shape[0]
-    # tail[i, k] = sum_{j >= k} P[i, j];  c(A_k, B_k) = sum_{i < k} tail[i, k]
-    tail = np.cumsum(P[:, ::-1], axis=1)[:, ::-1]
-    c_ab = np.cumsum(tail, axis=0)[np.arange(n - 1), np.arange(1, n)]
-    tail_t = np.cumsum(P.T[:, ::-1], axis=1)[:, ::-1]
-    c_ba = np.cumsum(tail_t, axis=0)[np.arange(n - 1), np.arange(1, n)]
-    rows = P.sum(axis=1)
+    i, j = np.nonzero(P)
+    return _prefix_ncuts_of_edges(i, j, P[i, j], P.sum(axis=1))
+
+
+def _prefix_ncuts_of_edges(i, j, w, rows):
+    r"""N̂cut of every prefix split ``A = [0, k)``, ``k = 1 .. n - 1``, from the edges ``i -> j``.
+
+    ``rows[i]`` is the out-weight of position ``i``. An edge ``i -> j`` with ``i < j`` is
+    in :math:`c(A_k, B_k)` for ``i < k <= j``, one with ``j < i`` in :math:`c(B_k, A_k)`
+    for ``j < k <= i``: range additions, summed by one cumulative sum over a difference
+    array (O(edges + n) instead of the O(n^2) of cumulative sums over the dense matrix;
+    exact for integer counts).
+    """
+    n = rows.shape[0]
+    fwd, bwd = i < j, j < i
+    c_ab = _range_sums(i[fwd] + 1, j[fwd] + 1, w[fwd], n)
+    c_ba = _range_sums(j[bwd] + 1, i[bwd] + 1, w[bwd], n)
     c_av = np.cumsum(rows)[:-1]
     c_bv = rows.sum() - c_av
     cut = c_ab + c_ba
@@ -198,6 +213,12 @@ def _prefix_ncuts(P):
         first = np.where(cut > 0, cut / (c_av + c_ba), 0.0)
         second = np.where(cut > 0, cut / (c_bv + c_ab), 0.0)
     return first + second
+
+
+def _range_sums(lo, hi, w, n):
+    """``out[k - 1] = sum of w[e] with lo[e] <= k < hi[e]``, for ``k = 1 .. n - 1``."""
+    diff = np.bincount(lo, weights=w, minlength=n + 1) - np.bincount(hi, weights=w, minlength=n + 1)
+    return np.cumsum(diff)[1:n]
 
 
 class LocalGraphPartitioning:
@@ -289,13 +310,16 @@ class LocalGraphPartitioning:
         """Cut the current window now; return the subgoals that appeared or grew."""
         if not self.window:
             return []
-        states = canonical_order({x for s, s_next, _ in self.window for x in (s, s_next)})
+        sources = [s for s, _, _ in self.window]
+        targets = [s_next for _, s_next, _ in self.window]
+        states = canonical_order(set(sources).union(targets))
         index = {v: i for i, v in enumerate(states)}
         n = len(states)
         if n >= 2:
-            N = np.zeros((n, n))
-            for s, s_next, _ in self.window:
-                N[index[s], index[s_next]] += 1.0
+            m = len(sources)
+            flat = (np.fromiter(map(index.__getitem__, sources), dtype=np.intp, count=m) * n
+                    + np.fromiter(map(index.__getitem__, targets), dtype=np.intp, count=m))
+            N = np.bincount(flat, minlength=n * n).reshape(n, n).astype(np.float64)
             self._cut(N, states)
         return self._grow_initiation_sets()
 
@@ -313,13 +337,12 @@ class LocalGraphPartitioning:
             self.seen[v] = self.seen.get(v, 0) + 1
         if len(states) < 2:
             return
-        mask, ncut = _bisect(N)
+        mask, ncut = _bisect(N, connected=True)
         if ncut >= self.psi:
             return
         self.n_accepted += 1
-        cross = np.outer(mask, ~mask) | np.outer(~mask, mask)
-        on_boundary = ((N > 0) & cross).any(axis=1)
-        for i in np.flatnonzero(on_boundary):
+        i, j = np.nonzero(N)
+        for i in np.unique(i[mask[i] != mask[j]]):  # sources of edges across the cut
             v = states[i]
             self.hits[v] = self.hits.get(v, 0) + 1
         for v in states:

@@ -101,3 +101,49 @@ def test_lgp_initiation_sets_stop_at_episode_ends():
 def test_lgp_bad_parameters(kwargs, match):
     with pytest.raises(ValueError, match=match):
         LocalGraphPartitioning(**kwargs)
+
+
+def _dense_prefix_ncuts(P):
+    """Reference: N̂cut of every prefix split by cumulative sums over the dense matrix."""
+    n = P.shape[0]
+    out = []
+    for k in range(1, n):
+        c_ab, c_ba = P[:k, k:].sum(), P[k:, :k].sum()
+        c_av, c_bv = P[:k].sum(), P[k:].sum()
+        cut = c_ab + c_ba
+        out.append(0.0 if cut == 0 else cut / (c_av + c_ba) + cut / (c_bv + c_ab))
+    return np.array(out)
+
+
+def test_prefix_ncuts_from_edges_equal_the_dense_sums():
+    """The O(edges + n) prefix cuts are exactly the dense sums for integer counts."""
+    from ogahc_nx.lgp import _prefix_ncuts
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        n = int(rng.integers(2, 40))
+        P = (rng.integers(0, 4, size=(n, n)) * (rng.random((n, n)) < 0.25)).astype(float)
+        assert np.array_equal(_prefix_ncuts(P), _dense_prefix_ncuts(P))
+
+
+def test_lgp_window_counts_and_boundary_hits():
+    """Counts of a window with repeated and self transitions; hits are sources of cut edges."""
+    path = random_walk(two_rooms(), 3000, 5)
+    lgp = LocalGraphPartitioning(t_o=1, h=1000, update_frequency=1000)
+    seen_N = []
+    cut = lgp._cut
+
+    def spy(N, states):
+        seen_N.append((N.copy(), list(states)))
+        return cut(N, states)
+
+    lgp._cut = spy
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    N, states = seen_N[-1]
+    index = {v: i for i, v in enumerate(states)}
+    expected = np.zeros_like(N)
+    for s, t in list(zip(path, path[1:]))[-1000:]:
+        expected[index[s], index[t]] += 1
+    assert np.array_equal(N, expected) and N.sum() == 1000
+    assert lgp.n_accepted >= 1 and DOOR in lgp.hits
