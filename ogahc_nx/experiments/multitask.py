@@ -38,8 +38,11 @@ Outputs (in ``--out``):
   t-test p-values, the claims evaluated on our numbers, timing;
 * ``figure4.png`` — average reward per episode against the parameter value (ρ and
   :math:`t_o` on the bottom axis, m on the top axis) with SEM error bars and bands for
-  the two baselines; ``figure4_curves.png`` — learning curves (moving average) and the
-  number of skills over the first episodes.
+  the two baselines; ``figure4_curves.png`` — learning curves (moving average and
+  running average of the reward per episode) and the number of skills over the first
+  episodes.
+
+``--replot`` makes the summary and the figures again from the two CSV tables alone.
 """
 import time
 from pathlib import Path
@@ -62,6 +65,7 @@ __all__ = [
     "multitask_experiment",
     "multitask_task",
     "summarize_multitask",
+    "load_results",
     "plot_figure4",
     "plot_learning_curves",
     "settings",
@@ -94,7 +98,7 @@ PAPER = {
 }
 
 _FULL = {"runs": 15, "episodes": 1000, "rhos": RHOS, "t_os": T_OS, "ms": MS}
-_QUICK = {"runs": 3, "episodes": 60, "rhos": (0, 10), "t_os": (10,), "ms": (5000,)}
+_QUICK = {"runs": 3, "episodes": 40, "rhos": (0, 10), "t_os": (10,), "ms": (5000,)}
 
 _STRATEGY_ORDER = ("none", "predefined", "ogahc", "offline", "lgp")
 
@@ -177,7 +181,7 @@ def _final_skills_episode(n_skills):
 
 # -- the experiment ----------------------------------------------------------------------------
 def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=None, t_os=None, ms=None,
-                         out=None, workers=None, scheduler=None, progress=True):
+                         out=None, workers=None, scheduler=None, progress=True, replot=False):
     r"""Run the Figure 4 experiment; write its CSV tables, JSON summary and figures.
 
     Parameters
@@ -185,11 +189,11 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     runs : int, optional
         Independent runs per setting (default 15; 3 with ``quick``).
     episodes : int, optional
-        Episodes per run (default 1000; 60 with ``quick``).
+        Episodes per run (default 1000; 40 with ``quick``).
     seed : int, default 0
         Master seed; run ``i`` of a setting depends on ``(seed, i, setting)`` only.
     quick : bool, default False
-        A small run (ρ ∈ {0, 10}, :math:`t_o` = 10, m = 5000; 3 runs × 60 episodes) for a
+        A small run (ρ ∈ {0, 10}, :math:`t_o` = 10, m = 5000; 3 runs × 40 episodes) for a
         first look and for tests.
     rhos, t_os, ms : sequences of numbers, optional
         The parameter grids of OGAHC, LGP and offline clustering (default Figure 4's;
@@ -199,6 +203,9 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     workers, scheduler :
         Where to run (see :func:`ogahc_nx.experiments.run_tasks`).
     progress : bool, default True
+    replot : bool, default False
+        Run nothing: make the summary and the figures again from the CSV tables in
+        ``out`` (see :func:`load_results`); the other arguments but ``out`` are ignored.
 
     Returns
     -------
@@ -215,6 +222,10 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     >>> s["settings"][1]["reward"]["mean"] > s["settings"][0]["reward"]["mean"]
     True
     """
+    if replot:
+        if out is None:
+            raise ValueError("replot needs out, the directory of a finished sweep")
+        return _replot(out, seed)
     defaults = _QUICK if quick else _FULL
     runs = defaults["runs"] if runs is None else runs
     episodes = defaults["episodes"] if episodes is None else episodes
@@ -261,6 +272,75 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
         ]
         summary["outputs"] = [str(p) for p in outputs]
         write_summary(out / "multitask.json", summary, seed=seed)
+    summary["seed"] = seed
+    return summary
+
+
+def load_results(out):
+    """The results of a finished sweep, read back from ``multitask_runs.csv`` and ``multitask_episodes.csv``.
+
+    Returns the list :func:`multitask_experiment` summarises (one dict per setting × run,
+    with ``row`` and the per-episode arrays), so that a summary and its figures can be
+    made again from the tables alone (``--replot``).
+    """
+    import csv
+
+    out = Path(out)
+    with open(out / "multitask_runs.csv", newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    ints = ("run", "seed", "total_steps", "n_skills", "first_skill_step", "first_skill_episode",
+            "final_skills_episode", "truncated")
+    results, index = [], {}
+    for row in rows:
+        row = dict(row)
+        for k in ints:
+            row[k] = None if row[k] == "" else int(row[k])
+        for k in ("mean_reward", "seconds"):
+            row[k] = float(row[k])
+        row["value"] = None if row["value"] == "" else _number(row["value"])
+        index[(row["strategy"], row["value"], row["run"])] = len(results)
+        results.append({"row": row, "episodes": []})
+    with open(out / "multitask_episodes.csv", newline="", encoding="utf-8") as f:
+        for e in csv.DictReader(f):
+            value = None if e["value"] == "" else _number(e["value"])
+            results[index[(e["strategy"], value, int(e["run"]))]]["episodes"].append(
+                (int(e["episode"]), int(e["task"]), float(e["reward"]), int(e["length"]), int(e["n_skills"])))
+    for r in results:
+        ep = sorted(r.pop("episodes"))
+        r["tasks"] = np.array([x[1] for x in ep], dtype=np.int64)
+        r["rewards"] = np.array([x[2] for x in ep], dtype=np.float64)
+        r["lengths"] = np.array([x[3] for x in ep], dtype=np.int64)
+        r["n_skills"] = np.array([x[4] for x in ep], dtype=np.int64)
+    return results
+
+
+def _replot(out, seed):
+    """Summary and figures again from the CSVs of ``out`` (timing kept from its old summary)."""
+    import json
+
+    out = Path(out)
+    old = {}
+    if (out / "multitask.json").exists():
+        with open(out / "multitask.json", encoding="utf-8") as f:
+            old = json.load(f)
+    results = load_results(out)
+    if not results:
+        raise ValueError(f"{out / 'multitask_runs.csv'} has no runs")
+    runs = 1 + max(r["row"]["run"] for r in results)
+    episodes = int(results[0]["rewards"].size)
+    params = dict(old.get("parameters") or {})
+    params.update({"runs": runs, "episodes": episodes})
+    for key, strategy in (("rhos", "ogahc"), ("t_os", "lgp"), ("ms", "offline")):
+        params[key] = sorted({r["row"]["value"] for r in results if r["row"]["strategy"] == strategy})
+    summary = summarize_multitask(results, params)
+    if "timing" in old:
+        summary["timing"] = old["timing"]
+    outputs = [out / "multitask_runs.csv", out / "multitask_episodes.csv",
+               save_figure(plot_figure4(summary), out / "figure4.png"),
+               save_figure(plot_learning_curves(summary), out / "figure4_curves.png"), out / "multitask.json"]
+    summary["outputs"] = [str(p) for p in outputs]
+    seed = old.get("seed", seed)
+    write_summary(out / "multitask.json", summary, seed=seed)
     summary["seed"] = seed
     return summary
 
@@ -441,6 +521,7 @@ def _curves(groups, window, early):
         curves[_label(strategy, value)] = {
             "strategy": strategy, "value": value, "window": int(min(window, rewards.size)),
             "reward_moving_average": _moving_average(rewards, window).round(3).tolist(),
+            "reward_running_mean": (np.cumsum(rewards) / np.arange(1, rewards.size + 1)).round(3).tolist(),
             "n_skills_first_episodes": skills[:early].round(3).tolist(),
         }
     return curves
@@ -500,22 +581,24 @@ def plot_figure4(summary):
     if top is not None:
         top.set_xlabel("$m$ (offline clustering)")
         ms = p["ms"]
-        if len(ms) > 1:
-            pad = 0.05 * (max(ms) - min(ms))
-            top.set_xlim(min(ms) - pad, max(ms) + pad)
+        pad = 0.05 * (max(ms) - min(ms)) if len(ms) > 1 else 0.5 * ms[0]
+        top.set_xlim(min(ms) - pad, max(ms) + pad)
     xs = list(p["rhos"]) + list(p["t_os"])
     if len(xs) > 1:
         pad = 0.05 * (max(xs) - min(xs))
         ax.set_xlim(min(xs) - pad, max(xs) + pad)
-    ax.legend(handles=handles, loc="lower right", fontsize=8, frameon=False)
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.8)
     ax.set_title(f"mean $\\pm$ SEM over {p['runs']} runs of {p['episodes']:,} episodes", fontsize=9)
     fig.tight_layout()
     return fig
 
 
 def plot_learning_curves(summary, *, labels=None):
-    """Learning curves: moving-average reward per episode and skills over the first episodes.
+    """Learning curves: moving-average and running-average reward, skills of the first episodes.
 
+    Left: reward per episode, moving average; middle: average reward per episode over the
+    first e episodes (at the last episode this is the score of Figure 4); both on log
+    axes (of the episode and of minus the reward, the number of steps). Right: mean number of skills at the end of each of the first episodes.
     By default the baselines, OGAHC with ρ = 10 (or its best ρ) and the best offline and
     LGP settings.
     """
@@ -531,22 +614,34 @@ def plot_learning_curves(summary, *, labels=None):
             if s in best:
                 labels.append(_label(s, best[s]["value"]))
     labels = [k for k in labels if k in curves]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    from matplotlib.ticker import FuncFormatter
+
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13.0, 4.0))
     window = None
     for k in labels:
         c = curves[k]
         color = _STYLE[c["strategy"]]["color"]
-        y = c["reward_moving_average"]
+        y = -np.asarray(c["reward_moving_average"])
         window = c["window"]
         left.plot(np.arange(len(y)) + window, y, color=color, lw=1.2, label=k)
+        y = -np.asarray(c["reward_running_mean"])
+        middle.plot(np.arange(1, len(y) + 1), y, color=color, lw=1.2, label=k)
         n = c["n_skills_first_episodes"]
         right.plot(np.arange(1, len(n) + 1), n, color=color, lw=1.2, marker=".", ms=3, label=k)
-    left.set_xlabel("episode")
+    negative = FuncFormatter(lambda v, _: f"{-v:g}")
+    for ax in (left, middle):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.invert_yaxis()  # higher reward (fewer steps) up
+        ax.yaxis.set_major_formatter(negative)
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{-v:g}" if str(int(v))[0] in "25" else ""))
+        ax.set_xlabel("episode")
+        ax.grid(True, which="both", alpha=0.3)
     left.set_ylabel(f"reward per episode (moving average of {window})")
-    left.grid(True, alpha=0.3)
-    left.legend(loc="lower right", fontsize=8, frameon=False)
+    middle.set_ylabel("average reward per episode up to this episode")
+    middle.legend(loc="lower right", fontsize=8, frameon=False)
     right.set_xlabel("episode")
-    right.set_ylabel("skills at the end of the episode (mean over runs)")
+    right.set_ylabel("skills at the end of the episode")
     right.grid(True, alpha=0.3)
     p = summary["parameters"]
     fig.suptitle(f"Learning curves, mean over {p['runs']} runs", fontsize=10)
@@ -572,17 +667,19 @@ def add_arguments(parser):
     parser.add_argument("--runs", type=int, default=None, metavar="N",
                         help="runs per setting (default 15; 3 with --quick)")
     parser.add_argument("--episodes", type=int, default=None, metavar="N",
-                        help="episodes per run (default 1000; 60 with --quick)")
+                        help="episodes per run (default 1000; 40 with --quick)")
     parser.add_argument("--rho", type=_numbers, default=None, metavar="LIST",
                         help="OGAHC's rho values, comma-separated (default 0,1,2,4,6,10,15,20,30; '' for none)")
     parser.add_argument("--t-o", type=_numbers, default=None, metavar="LIST",
                         help="LGP's t_o values (default 1,2,5,10,15,20,30; '' for none)")
     parser.add_argument("--m", type=_numbers, default=None, metavar="LIST",
                         help="offline clustering's m values (default 5000,...,50000; '' for none)")
+    parser.add_argument("--replot", action="store_true",
+                        help="run nothing: make the summary and figures again from the CSVs in --out")
     return parser
 
 
 def run(args):
     return multitask_experiment(runs=args.runs, episodes=args.episodes, seed=args.seed, quick=args.quick,
                                 rhos=args.rho, t_os=args.t_o, ms=args.m, out=args.out, workers=args.workers,
-                                scheduler=args.scheduler, progress=args.progress)
+                                scheduler=args.scheduler, progress=args.progress, replot=args.replot)
