@@ -250,3 +250,14 @@ def test_dask_run_gives_the_same_numbers(quick_runs, tmp_path):
                                   dashboard_address=None) as cluster:
         assert _cli("linkage", "--quick", "--scheduler", cluster.scheduler_address, "--out", str(tmp_path)) == 0
     assert (tmp_path / "linkage.csv").read_bytes() == (quick_runs["linkage"] / "linkage.csv").read_bytes()
+
+
+def test_unreachable_scheduler_is_a_user_error(monkeypatch):
+    distributed = pytest.importorskip("distributed")
+
+    def refuse(address, **kw):
+        raise OSError(f"Timed out trying to connect to {address}")
+
+    monkeypatch.setattr(distributed, "Client", refuse)
+    with pytest.raises(ValueError, match="cannot connect to the Dask scheduler"):
+        run_tasks(abs, [1], scheduler="tcp://127.0.0.1:1", progress=False)

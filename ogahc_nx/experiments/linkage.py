@@ -185,8 +185,9 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
         out = Path(out)
         outputs = [write_csv(out / "linkage.csv", rows), out / "linkage.json", out / "figure1.png"]
         save_figure(plot_linkage(summary), out / "figure1.png")
-        summary["outputs"] = [str(p) for p in outputs]
+        summary["outputs"] = [p.name for p in outputs]  # in the JSON: names within the directory
         write_summary(out / "linkage.json", summary, seed=seed)
+        summary["outputs"] = [str(p) for p in outputs]
     summary["seed"] = seed
     return summary
 
@@ -287,7 +288,7 @@ def plot_linkage(summary):
                         label=label, **_STYLE[name])
         ax.set_ylabel("accordance ratio")
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="lower left", fontsize=8, frameon=False)
+        ax.legend(loc="best", fontsize=8, frameon=False)
     n_tr = f"{summary['parameters']['n_transitions']:,}"
     k = summary["parameters"]["n_clusters"]
     up.set_title(rf"$\chi = 0$, n = {n_tr}, k = {k}; mean $\pm$ SEM over {n} MDPs", fontsize=9)

@@ -161,8 +161,9 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
         out = Path(out)
         outputs = [write_csv(out / "online.csv", rows), out / "online.json", out / "figure2.png"]
         save_figure(plot_online(summary), out / "figure2.png")
-        summary["outputs"] = [str(p) for p in outputs]
+        summary["outputs"] = [p.name for p in outputs]  # in the JSON: names within the directory
         write_summary(out / "online.json", summary, seed=seed)
+        summary["outputs"] = [str(p) for p in outputs]
     summary["seed"] = seed
     return summary
 

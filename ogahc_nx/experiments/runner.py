@@ -173,6 +173,13 @@ def make_executor(*, workers=None, scheduler=None):
     ------
     concurrent.futures.Executor or None
 
+    Raises
+    ------
+    ValueError
+        If the scheduler cannot be reached.
+    ImportError
+        If ``scheduler`` is given and ``distributed`` is not installed.
+
     Notes
     -----
     Pool workers are *spawned* (fresh interpreters, no fork of a possibly multi-threaded
@@ -190,7 +197,10 @@ def make_executor(*, workers=None, scheduler=None):
                 "running on a Dask cluster (scheduler=...) needs the 'distributed' extra: "
                 "pip install 'ogahc_nx[distributed]'"
             ) from None
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler)
+        except OSError as err:  # unreachable or not a scheduler: the user's address
+            raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: {err}") from None
         try:
             yield client.get_executor()
         finally:
