@@ -94,9 +94,40 @@ class Agglomeration:
 
     def __init__(self, G, *, criterion="ncut", weights=None, constraints=None):
         check_criterion(criterion)
-        self.criterion = criterion
         self.weights = resolve_weights(criterion, weights)
-        self.leaves = canonical_order(G)
+        self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
+
+    @classmethod
+    def from_weighted_edges(cls, nodes, edges, *, criterion="ncut", constraints=None):
+        """Algorithm 1 on weights computed elsewhere.
+
+        Parameters
+        ----------
+        nodes : iterable
+            All nodes (isolated ones included).
+        edges : iterable of (u, v, w)
+            Directed edges with non-negative weights w(u, v); self-loops count towards
+            :math:`c(A, V)` only.
+        criterion, constraints :
+            As for :class:`Agglomeration`.
+
+        Examples
+        --------
+        >>> import ogahc_nx as ox
+        >>> edges = [("a", "b", 1.0), ("b", "a", 1.0), ("b", "c", 0.1), ("c", "c", 1.0)]
+        >>> agg = ox.Agglomeration.from_weighted_edges("abc", edges)
+        >>> [sorted(c) for c in agg.run(psi=-0.5)]
+        [['a', 'b'], ['c']]
+        """
+        check_criterion(criterion)
+        self = cls.__new__(cls)
+        self.weights = None
+        self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
+        return self
+
+    def _setup(self, leaves, edges, criterion, constraints, check=False):
+        self.criterion = criterion
+        self.leaves = leaves
         self.n = n = len(self.leaves)
         index = {v: i for i, v in enumerate(self.leaves)}
         self._structured, self._predicates = _split_constraints(constraints)
@@ -111,13 +142,18 @@ class Agglomeration:
         succ = [{} for _ in range(n)]
         pred = [{} for _ in range(n)]
         tails, heads, masses = [], [], []
-        for u, v, wt in weighted_edges(G, self.weights):
-            tails.append(index[u])
-            heads.append(index[v])
-            masses.append(wt)
+        try:
+            for u, v, wt in edges:
+                tails.append(index[u])
+                heads.append(index[v])
+                masses.append(wt)
+        except KeyError as err:
+            raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
         I = np.array(tails, dtype=np.int64)
         J = np.array(heads, dtype=np.int64)
         W = np.array(masses, dtype=np.float64)
+        if check and not (np.isfinite(W).all() and (W >= 0).all()):
+            raise ValueError("edge weights must be finite and non-negative")
         # c(i, V), summed in sorted order of the values: floating-point sums then do not
         # depend on the order in which G's edges were inserted.
         order = np.lexsort((W, I))

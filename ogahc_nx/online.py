@@ -14,7 +14,7 @@ from numbers import Integral
 
 import networkx as nx
 
-from .agglomerative import _check_stop, agglomerative_clustering
+from .agglomerative import Agglomeration, _check_stop, agglomerative_clustering
 from .constraints import PartitionConstraint
 from .linkage import check_criterion
 from .persistence import (
@@ -26,9 +26,9 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .smoothing import _NEIGHBORS, _check_rho, _smooth
+from .smoothing import _NEIGHBORS, _check_rho, _smoothed_weighted_edges
 from .transition_graph import add_transitions, transition_graph
-from .weights import WEIGHT_SCHEMES
+from .weights import WEIGHT_SCHEMES, resolve_weights
 
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering"]
 
@@ -136,16 +136,17 @@ class OGAHC:
         if self.graph.number_of_nodes() == 0:
             self.partition = []
         else:
-            if self.rho == 0:  # SMOOTH(G, 0) = G; the clustering does not modify it
-                smoothed = self.graph
-            else:  # the graph holds only counts added by add_transitions: already valid
-                smoothed = _smooth(self.graph, self.rho, _node_counts(self.graph), self.neighbors,
-                                   self.actions)
-            constraints = PartitionConstraint(self.partition) if self.partition else None
-            self.partition = agglomerative_clustering(
-                smoothed, criterion=self.criterion, weights=self.weights, psi=self.psi,
-                constraints=constraints,
+            # The weights of SMOOTH(G, rho), computed without building G' (the same
+            # numbers as smooth() followed by agglomerative_clustering(), bit for bit);
+            # the graph holds only counts added by add_transitions, so they are valid.
+            edges = _smoothed_weighted_edges(
+                self.graph, self.rho, _node_counts(self.graph),
+                resolve_weights(self.criterion, self.weights), self.neighbors, self.actions,
             )
+            constraints = PartitionConstraint(self.partition) if self.partition else None
+            agg = Agglomeration.from_weighted_edges(
+                self.graph, edges, criterion=self.criterion, constraints=constraints)
+            self.partition = agg.run(psi=self.psi)
         self.history.append(UpdateRecord(self.n_transitions, self.partition, time.perf_counter() - start))
         return self.partition
 

@@ -109,13 +109,7 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
             attrs["action_counts"] = attrs.get("action_counts", {}).copy()
             out[t] = attrs
     if rho > 0:
-        deficits = {}
-        for s in order:
-            counts = nodes[s]["action_counts"]
-            missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
-            if missing:
-                deficits[s] = missing
-        near_all = _neighbor_finder(G, neighbors, k, include_self).many(list(deficits))
+        deficits, near_all = _deficits(G, rho, node_counts, order, actions, neighbors, include_self)
         for s, missing in deficits.items():
             near = near_all[s]
             if not near:
@@ -150,6 +144,73 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
     H._succ.update(succ)
     H._pred.update(pred)
     return H
+
+
+def _deficits(G, rho, node_counts, order, actions, neighbors, include_self):
+    """``{s: [(a, rho - N(s, a)), ...]}`` for under-explored states, and their neighbours."""
+    deficits = {}
+    for s in order:
+        counts = node_counts[s]
+        missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
+        if missing:
+            deficits[s] = missing
+    k = max(5, math.ceil(rho))
+    near_all = _neighbor_finder(G, neighbors, k, include_self).many(list(deficits))
+    return deficits, near_all
+
+
+def _smoothed_weighted_edges(G, rho, node_counts, scheme, neighbors="auto", actions=None,
+                             include_self=False):
+    """``(s, s', w)`` of ``SMOOTH(G, rho)`` under ``scheme``, without building G'.
+
+    The same numbers as ``weighted_edges(_smooth(G, ...), scheme)``, bit for bit: every
+    smoothed count and every sum is formed in the same order. OGAHC needs only these
+    weights, and building G' (a dict per edge and action) costs more than clustering it.
+    """
+    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
+    order = canonical_order(G)
+    deficits, near_all = ({}, {}) if rho == 0 else _deficits(
+        G, rho, node_counts, order, actions, neighbors, include_self)
+    off_policy, uniform = scheme == "off_policy", scheme == "uniform"
+    fsum = math.fsum
+    for s in order:
+        counts = node_counts[s]
+        real = G._succ[s]
+        missing = deficits.get(s)
+        near = near_all.get(s) if missing else None
+        if not near:  # not smoothed: the real counts
+            for t, d in real.items():
+                ec = d.get("action_counts", {})
+                if uniform:
+                    yield s, t, 1
+                elif off_policy:
+                    terms = [n / counts[a] for a, n in ec.items() if n]
+                    yield s, t, (fsum(terms) if len(ec) > 2 else sum(terms, 0.0))
+                else:
+                    yield s, t, sum(n for n in ec.values() if n)
+            continue
+        share = len(near)
+        adds = {a: deficit / share for a, deficit in missing}
+        smoothed = {**counts, **{a: rho for a in adds}}  # N'(s, a)
+        near_set = set(near)
+        targets = list(real) + [t for t in near if t not in real]
+        for t in targets:
+            d = real.get(t)
+            ec = dict(d.get("action_counts", {})) if d is not None else {}
+            if t in near_set:
+                for a, add in adds.items():
+                    ec[a] = ec.get(a, 0) + add
+            if uniform:
+                yield s, t, 1
+            elif off_policy:
+                terms = [n / smoothed[a] for a, n in ec.items() if n]
+                yield s, t, (fsum(terms) if len(ec) > 2 else sum(terms, 0.0))
+            else:
+                total = 0
+                for n in ec.values():
+                    if n:
+                        total += n
+                yield s, t, total
 
 
 def nearest_neighbors(G, s, k, *, metric="auto", include_self=False):

@@ -154,3 +154,31 @@ def test_neighbors_callable_returning_unknown_states():
     c = ox.OGAHC(rho=3, neighbors=lambda G, s, k: ["nowhere"])
     with pytest.raises(ValueError, match="not in G"):
         c.update([(0, 0, 1), (1, 0, 0)])
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 0.5, 1, 3, 7]),
+       st.sampled_from(["off_policy", "on_policy", "uniform"]), st.sampled_from(["hops", "euclidean"]))
+def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, metric):
+    """OGAHC's shortcut gives exactly the weights of smooth() + edge_weights()."""
+    from ogahc_nx.online import _node_counts
+    from ogahc_nx.smoothing import _smoothed_weighted_edges
+
+    rng = np.random.default_rng(seed)
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    T = []
+    for _ in range(int(rng.integers(5, 120))):
+        s = (int(rng.integers(6)), int(rng.integers(6)))
+        a = moves[rng.integers(4)]
+        T.append((s, a, (s[0] + a[0], s[1] + a[1]) if rng.random() < 0.8 else s))
+    G = ox.transition_graph(T, actions=moves)
+    expected = ox.edge_weights(ox.smooth(G, rho, neighbors=metric), scheme)
+    fused = {(u, v): w for u, v, w in _smoothed_weighted_edges(G, rho, _node_counts(G), scheme, metric)}
+    assert fused == expected  # exact float equality, not approximate
+    previous = ox.agglomerative_clustering(G, psi=-0.3)
+    c = ox.OGAHC(rho=rho, psi=-0.2, neighbors=metric, actions=moves,
+                 weights=None if scheme == "off_policy" else scheme)
+    c.graph, c.partition = G, previous
+    assert c.update() == ox.agglomerative_clustering(
+        ox.smooth(G, rho, neighbors=metric, actions=moves), psi=-0.2,
+        weights=scheme, constraints=ox.PartitionConstraint(previous))
