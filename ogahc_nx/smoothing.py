@@ -193,10 +193,22 @@ def _smoothed_weighted_edges(G, rho, node_counts, scheme, neighbors="auto", acti
         adds = {a: deficit / share for a, deficit in missing}
         smoothed = {**counts, **{a: rho for a in adds}}  # N'(s, a)
         near_set = set(near)
-        targets = list(real) + [t for t in near if t not in real]
-        for t in targets:
-            d = real.get(t)
-            ec = dict(d.get("action_counts", {})) if d is not None else {}
+        # Targets reached by pseudo transitions only all get the same weight.
+        if uniform:
+            pseudo_only = 1
+        elif off_policy:
+            terms = [add / rho for add in adds.values() if add]
+            pseudo_only = fsum(terms) if len(adds) > 2 else sum(terms, 0.0)
+        else:
+            pseudo_only = 0
+            for add in adds.values():
+                if add:
+                    pseudo_only += add
+        for t in near:
+            if t not in real:
+                yield s, t, pseudo_only
+        for t, d in real.items():
+            ec = dict(d.get("action_counts", {}))
             if t in near_set:
                 for a, add in adds.items():
                     ec[a] = ec.get(a, 0) + add
