@@ -43,6 +43,7 @@ import numpy as np
 
 from .accordance import accordance
 from .agglomerative import _check_stop, agglomerative_clustering
+from .persistence import jsonable
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .bottlenecks import bottlenecks as _bottlenecks
 from .linkage import check_criterion
@@ -728,7 +729,7 @@ def summary_dict(result):
     from . import __version__
 
     G = result.graph
-    comp = {k: _json_number(v) for k, v in result.comparison.summary.items()}
+    comp = {k: jsonable(v) for k, v in result.comparison.summary.items()}
     counts = {
         "states": G.number_of_nodes(),
         "transitions": result.n_transitions,
@@ -743,9 +744,9 @@ def summary_dict(result):
         counts["online_updates"] = len(result.history)
     out = {
         "ogahc_nx_version": __version__,
-        "source": _jsonable(result.source),
+        "source": jsonable(result.source),
         "counts": counts,
-        "parameters": _jsonable(result.parameters),
+        "parameters": jsonable(result.parameters),
         "comparison": comp,
         "clusters": [
             {"cluster": i, "size": len(c),
@@ -755,7 +756,7 @@ def summary_dict(result):
     }
     if result.ground_truth_accordance is not None:
         out["ground_truth"] = {
-            "accordance": _json_number(result.ground_truth_accordance),
+            "accordance": jsonable(result.ground_truth_accordance),
             "n_true_doors": comp.get("n_true"),
             "tolerance": result.parameters.get("tolerance"),
             "precision_boundary": comp.get("precision_boundary"),
@@ -875,29 +876,6 @@ def _cell(x):
     if isinstance(x, float) and math.isinf(x):
         return ""
     return x
-
-
-def _json_number(x):
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, (Integral, np.integer)):
-        return int(x)
-    if isinstance(x, (Real, np.floating)):
-        x = float(x)
-        return None if math.isnan(x) or math.isinf(x) else x
-    return x
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (str, type(None))):
-        return x
-    if isinstance(x, (bool, Real, np.generic)):
-        return _json_number(x)
-    return str(x)
 
 
 # --------------------------------------------------------------------------------------

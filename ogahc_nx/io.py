@@ -696,7 +696,6 @@ class _TransitionReader:
             if n == 0:
                 continue
             any_rows = True
-            cols = chunk.columns
             rewards = None
             if self.reward is not None:
                 rewards = _reward_values(chunk, self.reward)

@@ -6,6 +6,7 @@ truncated or edited files.
 """
 import hashlib
 import json
+import math
 import os
 from numbers import Integral, Real
 
@@ -15,7 +16,7 @@ import numpy as np
 from .atomic import atomic_path
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
-           "write_json_atomic", "read_checked_json"]
+           "write_json_atomic", "read_checked_json", "jsonable"]
 
 
 class StateFileError(ValueError):
@@ -51,6 +52,29 @@ def decode_value(x):
     if isinstance(x, list):
         raise StateFileError(f"untagged list {x!r} where a state or action was expected")
     return x
+
+
+def jsonable(x):
+    """``x`` with numpy scalars and arrays, tuples and paths turned into plain JSON values.
+
+    Non-finite floats become ``None`` (JSON has no NaN); keys become strings; anything
+    else unknown becomes its ``str``. For summaries and reports, not for state files
+    (those use :func:`encode_value`, which round-trips).
+    """
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [jsonable(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
+    if x is None or isinstance(x, str):
+        return x
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (Integral, np.integer)):
+        return int(x)
+    if isinstance(x, (Real, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return str(x)
 
 
 def _encode_counts(counts):

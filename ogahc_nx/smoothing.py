@@ -91,7 +91,6 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
 def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=False):
     """SMOOTH on a graph whose counts were validated (``node_counts`` from check_counts)."""
     actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
-    k = max(5, math.ceil(rho))
     order = canonical_order(G)
     # Plain dicts first, one NetworkX bulk insert at the end (views cost per access).
     nodes = {}

@@ -2,7 +2,6 @@ import itertools
 from importlib import resources
 
 import networkx as nx
-import numpy as np
 import pytest
 
 from ogahc_nx.envs import FourRoomMaze, read_maze_layout

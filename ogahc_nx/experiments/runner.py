@@ -28,13 +28,15 @@ import json
 import math
 import multiprocessing
 import os
-import tempfile
 import zlib
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
-from numbers import Integral, Real
+from numbers import Integral
 from pathlib import Path
 
 import numpy as np
+
+from ..atomic import atomic_path
+from ..persistence import jsonable
 
 __all__ = [
     "run_tasks",
@@ -306,19 +308,11 @@ def _run_on(executor, func, tasks, bar):
 # -- outputs --------------------------------------------------------------------------------
 @contextlib.contextmanager
 def _atomic_path(path):
-    """Yield a temporary path next to ``path``; rename it to ``path`` if the block succeeds."""
+    """:func:`ogahc_nx.atomic.atomic_path`, creating the target's directory first."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         yield tmp
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def write_csv(path, rows, *, fieldnames=None):
@@ -409,31 +403,12 @@ def write_summary(path, summary, *, parameters=None, seed=None):
     doc.setdefault("seed", None)
     doc["ogahc_nx_version"] = __version__
     doc["versions"] = {"numpy": np.__version__, "scipy": scipy.__version__, "networkx": networkx.__version__}
-    doc = _jsonable(doc)
+    doc = jsonable(doc)
     text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
     with _atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
     return doc
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_jsonable(v) for v in x.tolist()]
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, (Integral, np.integer)):
-        return int(x)
-    if isinstance(x, (Real, np.floating)):
-        x = float(x)
-        return x if math.isfinite(x) else None
-    if isinstance(x, Path):
-        return str(x)
-    return x
 
 
 def save_figure(fig, path, *, dpi=150):
