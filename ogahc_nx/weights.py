@@ -141,7 +141,8 @@ def _check_node_counts(G):
         elif not isinstance(counts, Mapping):
             raise ValueError(f"node {s!r}: 'action_counts' must be a mapping {{a: N(s,a)}}, got {counts!r}")
         for a, n in counts.items():
-            if not is_count(n):
+            t = type(n)
+            if not ((t is int or t is float) and 0 <= n < math.inf) and not is_count(n):
                 raise ValueError(f"node {s!r}: N(s, a={a!r}) = {n!r} is not a finite non-negative count")
         node_counts[s] = counts
     return node_counts
