@@ -6,8 +6,9 @@ total seconds and the median update, next to one offline clustering of the same
 30,000 transitions (the peer). Target: each 60-update run under 2 s.
 
 Part 2 — one update on a 10^5-state cluster grid (every state-action pair tried once, plus
-a consistency constraint from a previous partition), split into smoothing, constraint
-building and clustering, so the slow part is visible.
+a consistency constraint from a previous partition), split as OGAHC.update does it into
+smoothing (the weights of SMOOTH(G, rho)), constraint building and clustering, so the
+slow part is visible.
 
     python benchmarks/bench_online.py [--repeats 3] [--big-size 317] [--quick]
 """
@@ -20,7 +21,7 @@ from _common import fmt_ratio, fmt_seconds, markdown_table, median_time
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
 from ogahc_nx.generators import cluster_grid, cluster_grid_transitions
 from ogahc_nx.online import _node_counts
-from ogahc_nx.smoothing import _smooth
+from ogahc_nx.smoothing import _smoothed_weighted_edges
 
 
 def online_run(transitions, actions, rho, every=500):
@@ -60,10 +61,15 @@ def part2(size, repeats):
     previous = ox.agglomerative_clustering(G, psi=-0.075)
     timings = {}
     for rho in (0, 2):  # every (s, a) was tried once: rho = 2 smooths all of them
-        t_smooth, _, H = median_time(lambda: _smooth(G, rho, _node_counts(G), "hops"), repeats)
+        # The steps of OGAHC.update: the weights of SMOOTH(G, rho), the constraint of the
+        # previous partition, Algorithm 1 on those weights.
+        t_smooth, _, edges = median_time(
+            lambda: list(_smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")),
+            repeats)
         t_constraint, _, C = median_time(lambda: ox.PartitionConstraint(previous), repeats)
         t_cluster, _, P = median_time(
-            lambda: ox.agglomerative_clustering(H, psi=-0.075, constraints=C), repeats)
+            lambda: ox.Agglomeration.from_weighted_edges(G, edges, constraints=C).run(psi=-0.075),
+            repeats)
         timings[rho] = (t_smooth, t_constraint, t_cluster, len(P))
     rows = []
     for rho, (s, c, k, n_p) in timings.items():
