@@ -180,6 +180,9 @@ class Agglomeration:
         self._children = {}
         self.merges = []
         self._heap = self._initial_heap(I, J, W, volume)
+        # Entries with linkage above the running psi can never merge in this run; they
+        # wait here instead of in the heap (dense smoothed graphs push many of them).
+        self._parked, self._park_above = [], math.inf
 
     def _initial_heap(self, I, J, W, volume):
         """Heap entries of all connected pairs of singletons, linkages vectorised."""
@@ -283,6 +286,7 @@ class Agglomeration:
         size_a, vol_a, k_a = size[a], volume[a], key[a]
         ncut = self.criterion == "ncut"
         inn_get = inn.get
+        above, park = self._park_above, self._parked.append
         for y, c_ay in out.items():
             c_ya = inn_get(y, 0.0)
             cut = c_ay + c_ya
@@ -291,7 +295,8 @@ class Agglomeration:
             else:
                 v = _m_value(size_a, size[y], cut)
             k_y = key[y]
-            push(heap, (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t))
+            entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
+            park(entry) if v > above else push(heap, entry)
         for y, c_ya in inn.items():
             if y in out:
                 continue
@@ -300,8 +305,18 @@ class Agglomeration:
             else:
                 v = _m_value(size_a, size[y], c_ya)
             k_y = key[y]
-            push(heap, (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t))
+            entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
+            park(entry) if v > above else push(heap, entry)
         return merge
+
+    def _set_threshold(self, psi):
+        """Park entries above ``psi`` from now on; re-admit parked ones it no longer excludes."""
+        above = math.inf if psi is None else psi
+        if above > self._park_above and self._parked:
+            self._heap.extend(self._parked)
+            heapq.heapify(self._heap)
+            self._parked = []
+        self._park_above = above
 
     def steps(self, *, psi=None, n_clusters=None):
         """Generate the merges of Algorithm 1 one by one, contracting as it goes.
@@ -317,6 +332,7 @@ class Agglomeration:
         Merge
         """
         psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        self._set_threshold(psi)
         while True:
             entry = self._next_pair(psi, n_clusters)
             if entry is None:
@@ -326,6 +342,7 @@ class Agglomeration:
     def run(self, *, psi=None, n_clusters=None):
         """Merge until the stopping rule of :meth:`steps` holds; return the partition."""
         psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        self._set_threshold(psi)
         next_pair, merge = self._next_pair, self._merge
         entry = next_pair(psi, n_clusters)
         while entry is not None:

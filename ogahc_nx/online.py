@@ -26,7 +26,7 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .smoothing import _NEIGHBORS, _check_rho, _smoothed_weighted_edges
+from .smoothing import _NEIGHBORS, _check_rho, _metric, _smoothed_weighted_edges
 from .transition_graph import add_transitions, transition_graph
 from .weights import WEIGHT_SCHEMES, resolve_weights
 
@@ -115,6 +115,7 @@ class OGAHC:
         self.history = []
         self.n_transitions = 0
         self._pending = []
+        self._near, self._near_key = {}, None  # SMOOTH's neighbour lists (a cache)
 
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
@@ -139,9 +140,17 @@ class OGAHC:
             # The weights of SMOOTH(G, rho), computed without building G' (the same
             # numbers as smooth() followed by agglomerative_clustering(), bit for bit);
             # the graph holds only counts added by add_transitions, so they are valid.
+            # SMOOTH's neighbour lists depend on the visited states (euclidean) or also on
+            # the edges (hops); the graph only grows, so equal counts mean equal sets.
+            metric = _metric(self.graph, self.neighbors)
+            key = (self.graph.number_of_nodes(),
+                   None if metric == "euclidean" else self.graph.number_of_edges())
+            if key != self._near_key or callable(metric):
+                self._near, self._near_key = {}, key
             edges = _smoothed_weighted_edges(
                 self.graph, self.rho, _node_counts(self.graph),
                 resolve_weights(self.criterion, self.weights), self.neighbors, self.actions,
+                near_cache=self._near,
             )
             constraints = PartitionConstraint(self.partition) if self.partition else None
             agg = Agglomeration.from_weighted_edges(

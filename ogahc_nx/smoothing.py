@@ -145,21 +145,29 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
     return H
 
 
-def _deficits(G, rho, node_counts, order, actions, neighbors, include_self):
-    """``{s: [(a, rho - N(s, a)), ...]}`` for under-explored states, and their neighbours."""
+def _deficits(G, rho, node_counts, order, actions, neighbors, include_self, near_cache=None):
+    """``{s: [(a, rho - N(s, a)), ...]}`` for under-explored states, and their neighbours.
+
+    ``near_cache``: a dict of neighbour lists found before for the same node set and
+    parameters (filled in here); neighbours depend on the visited states alone.
+    """
     deficits = {}
     for s in order:
         counts = node_counts[s]
         missing = [(a, rho - counts.get(a, 0)) for a in actions if counts.get(a, 0) < rho]
         if missing:
             deficits[s] = missing
-    k = max(5, math.ceil(rho))
-    near_all = _neighbor_finder(G, neighbors, k, include_self).many(list(deficits))
-    return deficits, near_all
+    if near_cache is None:
+        near_cache = {}
+    todo = [s for s in deficits if s not in near_cache]
+    if todo:
+        k = max(5, math.ceil(rho))
+        near_cache.update(_neighbor_finder(G, neighbors, k, include_self).many(todo))
+    return deficits, near_cache
 
 
 def _smoothed_weighted_edges(G, rho, node_counts, scheme, neighbors="auto", actions=None,
-                             include_self=False):
+                             include_self=False, near_cache=None):
     """``(s, s', w)`` of ``SMOOTH(G, rho)`` under ``scheme``, without building G'.
 
     The same numbers as ``weighted_edges(_smooth(G, ...), scheme)``, bit for bit: every
@@ -169,7 +177,7 @@ def _smoothed_weighted_edges(G, rho, node_counts, scheme, neighbors="auto", acti
     actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
     order = canonical_order(G)
     deficits, near_all = ({}, {}) if rho == 0 else _deficits(
-        G, rho, node_counts, order, actions, neighbors, include_self)
+        G, rho, node_counts, order, actions, neighbors, include_self, near_cache)
     off_policy, uniform = scheme == "off_policy", scheme == "uniform"
     fsum = math.fsum
     for s in order:
@@ -263,14 +271,20 @@ class _Finder:
         return {s: self._one(s) for s in states}
 
 
+def _metric(G, neighbors):
+    """What ``neighbors`` means for G: "euclidean", "hops" or the callable itself."""
+    if callable(neighbors) or neighbors != "auto":
+        return neighbors
+    coords = _coordinates(G)
+    return "euclidean" if coords is not None and _all_tuples(coords[0]) else "hops"
+
+
 def _neighbor_finder(G, neighbors, k, include_self):
     if callable(neighbors):
         return _Finder(_callable_finder(G, neighbors, k))
     if neighbors not in _NEIGHBORS:
         raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
-    if neighbors == "auto":
-        coords = _coordinates(G)
-        neighbors = "euclidean" if coords is not None and _all_tuples(coords[0]) else "hops"
+    neighbors = _metric(G, neighbors)
     if neighbors == "euclidean":
         coords = _coordinates(G)
         if coords is None:

@@ -210,3 +210,14 @@ def test_bad_counts_in_supplied_graph():
         ox.agglomerative_clustering(G, psi=0)
     with pytest.raises(TypeError, match="DiGraph"):
         ox.agglomerative_clustering(nx.Graph([(0, 1)]), psi=0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seeds, st.floats(-1.5, -0.05), st.floats(-1.5, -0.05))
+def test_resuming_with_a_larger_psi_equals_one_run(seed, psi1, psi2):
+    low, high = sorted((psi1, psi2))
+    G = random_graph(seed, n_max=30)
+    agg = ox.Agglomeration(G)
+    agg.run(psi=low)
+    assert agg.run(psi=high) == ox.agglomerative_clustering(G, psi=high)
+    assert agg.run(n_clusters=1) == ox.agglomerative_clustering(G, n_clusters=1)

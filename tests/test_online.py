@@ -182,3 +182,19 @@ def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, met
     assert c.update() == ox.agglomerative_clustering(
         ox.smooth(G, rho, neighbors=metric, actions=moves), psi=-0.2,
         weights=scheme, constraints=ox.PartitionConstraint(previous))
+
+
+@pytest.mark.parametrize("metric", ["hops", "euclidean"])
+def test_updates_equal_smooth_then_cluster_each_time(metric):
+    """Every update (neighbour cache, fused weights) equals Algorithm 2 written out."""
+    T, _, _, moves = room_walk(1500, 11, n_rooms=3)
+    c = ox.OGAHC(rho=3, neighbors=metric, actions=moves)
+    G, previous = None, []
+    for i in range(0, len(T), 150):
+        P = c.update(T[i:i + 150])
+        G = ox.transition_graph(T[:i + 150])
+        expected = ox.agglomerative_clustering(
+            ox.smooth(G, 3, neighbors=metric, actions=moves), psi=-0.075,
+            constraints=ox.PartitionConstraint(previous) if previous else None)
+        assert P == expected
+        previous = P

@@ -23,7 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..online import OGAHC, offline_clustering
+from ..agglomerative import agglomerative_clustering
+from ..online import OGAHC
+from ..transition_graph import add_transitions, transition_graph
 from .linkage import cluster_grid_mdp, score, trajectory
 from .runner import (
     add_runner_arguments,
@@ -82,8 +84,16 @@ def online_task(task):
                          "accordance": score(P, truth, states), "n_clusters": len(P)})
         seconds[f"ogahc_rho_{rho:g}"] = time.perf_counter() - start
     start = time.perf_counter()
+    # offline_clustering(D, m) for every m, with one graph grown from m to m' instead of
+    # a new graph from all m transitions each time (the same graph, the same partition).
+    G, seen = None, 0
     for m in p["ms"]:
-        P = offline_clustering(D, m, psi=p["psi"], criterion="ncut")
+        if G is None or m < seen:
+            G = transition_graph(D[:m])
+        else:
+            add_transitions(G, D[seen:m])
+        seen = m
+        P = agglomerative_clustering(G, psi=p["psi"], criterion="ncut")
         acc, k = score(P, truth, states), len(P)
         for t in times:
             before = t < m
