@@ -80,7 +80,7 @@ def test_penalty_for_leaving_the_region():
     assert agent.upper_q[0, 1].tolist() == [-0.5, -0.5]
 
 
-def test_skills_never_disappear_and_restart_on_a_new_objective(chain_agent):
+def test_skills_never_disappear_and_forget_failures_on_a_new_objective(chain_agent):
     agent = chain_agent
     agent.learn(0, 0, RIGHT, -1.0, 1, False)
     learnt = [row[:] for row in agent.skills[0].q]
@@ -90,10 +90,13 @@ def test_skills_never_disappear_and_restart_on_a_new_objective(chain_agent):
     assert agent.skills[0].q == learnt
     smaller = SkillPrototype("terminal", (0,), frozenset({1}), frozenset({2}), frozenset({1, 2}), -100.0, 2)
     assert agent.set_skills({"to 2": smaller}) == 0
-    assert agent.skills[0].q[0] == [0.0, 0.0]  # a changed objective is learnt afresh
+    assert agent.skills[0].q[0] == learnt[0]  # what was learnt is kept ...
     assert (agent.upper_q == upper).all()  # the option and its values stay
     assert agent.available_options(0) == [0]
     assert agent.set_skills({}) == 0 and agent.n_options == 2
+    agent.skills[0].q[1][RIGHT] = -101.0  # ... except values learnt from a failure
+    agent.set_skills({"to 2": to_two()})
+    assert agent.skills[0].q[1][RIGHT] == 0.0 and agent.skills[0].q[0] == learnt[0]
 
 
 def test_changed_skill_is_not_trapped_by_an_old_penalty():

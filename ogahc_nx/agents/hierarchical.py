@@ -142,9 +142,9 @@ class HierarchicalAgent:
         ----------
         skills : mapping
             ``{key: SkillPrototype}``; a key seen before updates that skill's prototype
-            (its option values are kept; its own action values restart from ``q_init``
-            when the prototype differs, see :meth:`SkillOption.set_prototype`), a new key
-            adds an option whose values start at ``q_init``.
+            (its option values are kept, and its action values too, except those learnt
+            from failing the old objective, see :meth:`SkillOption.set_prototype`), a
+            new key adds an option whose values start at ``q_init``.
 
         Returns
         -------
@@ -162,8 +162,8 @@ class HierarchicalAgent:
                 self.skills.append(option)
                 added += 1
             elif option.prototype is not prototype:
-                if option.prototype != prototype:  # a new objective: learn it afresh
-                    option.set_prototype(prototype, reset=True)
+                if option.prototype != prototype:
+                    option.set_prototype(prototype, forget_failures=True)
                 changed += 1
         if added:
             q_init = self.q_init

@@ -8,9 +8,9 @@ over the state indices ``0 .. n_states - 1`` together with the skill's action va
 
 When a re-clustering changes a skill's prototype, :meth:`SkillOption.set_prototype`
 swaps the tables: the skill (its key and its option values at the upper level) stays,
-it never disappears. The agent restarts the skill's own action values for a changed
-prototype: values learnt for the old region can trap a greedy policy (see
-:meth:`SkillOption.set_prototype`).
+it never disappears. For a changed prototype the agent forgets the action values that
+were learnt from failing the old objective: they could trap a greedy policy (see
+:meth:`SkillOption.set_prototype`); all other values are kept.
 """
 from numbers import Integral
 
@@ -66,18 +66,26 @@ class SkillOption:
         self.n_actions = _check_count("n_actions", n_actions)
         self.q_init = float(q_init)
         self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
+        self.prototype = None
         self.set_prototype(prototype)
 
-    def set_prototype(self, prototype, *, reset=False):
+    def set_prototype(self, prototype, *, forget_failures=False):
         """Use a new prototype (after a re-clustering).
 
-        With ``reset=True`` the action values restart from ``q_init``. A changed prototype
-        is a changed objective: an action once penalised for leaving the old region
-        (value about ``r_p + r``, below the ``r / (1 - gamma)`` of wandering forever) would
-        never be tried again by a greedy policy, even where it now reaches the target.
+        With ``forget_failures=True`` every action value at or below the old penalty
+        ``r_p`` restarts from ``q_init``. Such a value was learnt from leaving the old
+        region (an exit is worth ``r + r_p``; with the paper's r = -1, gamma = 0.99 and
+        r_p = -100, wandering inside the region forever is worth more than -100). Under the
+        new prototype the same move may lead into the region or to the target, but a
+        greedy policy would never try it again: the skill would be trapped. All other
+        values are kept, so a skill whose region only grows keeps what it learnt.
         """
-        if reset:
-            self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
+        if forget_failures and self.prototype is not None:
+            floor, q_init = self.r_p, self.q_init
+            for row in self.q:
+                for a, value in enumerate(row):
+                    if value <= floor:
+                        row[a] = q_init
         n = self.n_states
         self.prototype = prototype
         self.initiation = _mask(prototype.initiation_set, n)
