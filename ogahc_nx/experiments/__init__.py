@@ -46,6 +46,7 @@ __all__ = [
     "derive_seed",
     "write_csv",
     "write_summary",
+    "write_outputs",
     "save_figure",
     "add_runner_arguments",
     "mean_sem",

@@ -33,11 +33,9 @@ from .runner import (
     derive_seed,
     mean_sem,
     run_tasks,
-    save_figure,
     task_seeds,
     ttest_pvalue,
-    write_csv,
-    write_summary,
+    write_outputs,
 )
 
 __all__ = ["linkage_experiment", "plot_linkage", "CRITERIA", "EPSILON_DECAYS", "CHIS", "PAPER"]
@@ -180,14 +178,8 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     summary["timing"] = {"wall_seconds": wall, "task_seconds_total": sum(res["seconds"] for res in results),
                          "workers": workers, "scheduler": scheduler}
     if out is not None:
-        from pathlib import Path
-
-        out = Path(out)
-        outputs = [write_csv(out / "linkage.csv", rows), out / "linkage.json", out / "figure1.png"]
-        save_figure(plot_linkage(summary), out / "figure1.png")
-        summary["outputs"] = [p.name for p in outputs]  # in the JSON: names within the directory
-        write_summary(out / "linkage.json", summary, seed=seed)
-        summary["outputs"] = [str(p) for p in outputs]
+        write_outputs(out, "linkage", summary, tables=[("linkage.csv", rows)],
+                      figures=[("figure1.png", plot_linkage(summary))], seed=seed)
     summary["seed"] = seed
     return summary
 

@@ -54,11 +54,9 @@ from .runner import (
     derive_seed,
     mean_sem,
     run_tasks,
-    save_figure,
     task_seeds,
     ttest_pvalue,
-    write_csv,
-    write_summary,
+    write_outputs,
 )
 
 __all__ = [
@@ -262,18 +260,16 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
                          "task_seconds_by_strategy": _seconds_by_strategy(results),
                          "workers": workers, "scheduler": scheduler}
     if out is not None:
-        out = Path(out)
-        outputs = [
-            write_csv(out / "multitask_runs.csv", [r["row"] for r in results]),
-            write_csv(out / "multitask_episodes.csv", _episode_rows(results)),
-            save_figure(plot_figure4(summary), out / "figure4.png"),
-            save_figure(plot_learning_curves(summary), out / "figure4_curves.png"),
-            out / "multitask.json",
-        ]
-        summary["outputs"] = [str(p) for p in outputs]
-        write_summary(out / "multitask.json", summary, seed=seed)
+        write_outputs(out, "multitask", summary,
+                      tables=[("multitask_runs.csv", [r["row"] for r in results]),
+                              ("multitask_episodes.csv", _episode_rows(results))],
+                      figures=_figures(summary), seed=seed)
     summary["seed"] = seed
     return summary
+
+
+def _figures(summary):
+    return [("figure4.png", plot_figure4(summary)), ("figure4_curves.png", plot_learning_curves(summary))]
 
 
 def load_results(out):
@@ -335,14 +331,8 @@ def _replot(out, seed):
     summary = summarize_multitask(results, params)
     if "timing" in old:
         summary["timing"] = old["timing"]
-    outputs = [out / "multitask_runs.csv", out / "multitask_episodes.csv",
-               save_figure(plot_figure4(summary), out / "figure4.png"),
-               save_figure(plot_learning_curves(summary), out / "figure4_curves.png"), out / "multitask.json"]
-    summary["outputs"] = [str(p) for p in outputs]
-    seed = old.get("seed", seed)
-    write_summary(out / "multitask.json", summary, seed=seed)
-    summary["seed"] = seed
-    return summary
+    return write_outputs(out, "multitask", summary, kept=["multitask_runs.csv", "multitask_episodes.csv"],
+                         figures=_figures(summary), seed=old.get("seed", seed))
 
 
 def _seconds_by_strategy(results):

@@ -19,7 +19,6 @@ setting is the mean over those 60 measurements. States are grid coordinates, so 
 "k nearest neighbours" are Euclidean neighbours on the grid (ties by state order).
 """
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -31,11 +30,9 @@ from .runner import (
     add_runner_arguments,
     mean_sem,
     run_tasks,
-    save_figure,
     task_seeds,
     ttest_pvalue,
-    write_csv,
-    write_summary,
+    write_outputs,
 )
 
 __all__ = ["online_experiment", "plot_online", "RHOS", "PAPER"]
@@ -168,12 +165,8 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     summary["timing"] = {"wall_seconds": wall, "task_seconds_total": sum(task_seconds.values()),
                          "task_seconds_by_part": task_seconds, "workers": workers, "scheduler": scheduler}
     if out is not None:
-        out = Path(out)
-        outputs = [write_csv(out / "online.csv", rows), out / "online.json", out / "figure2.png"]
-        save_figure(plot_online(summary), out / "figure2.png")
-        summary["outputs"] = [p.name for p in outputs]  # in the JSON: names within the directory
-        write_summary(out / "online.json", summary, seed=seed)
-        summary["outputs"] = [str(p) for p in outputs]
+        write_outputs(out, "online", summary, tables=[("online.csv", rows)],
+                      figures=[("figure2.png", plot_online(summary))], seed=seed)
     summary["seed"] = seed
     return summary
 

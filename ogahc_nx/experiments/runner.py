@@ -45,6 +45,7 @@ __all__ = [
     "derive_seed",
     "write_csv",
     "write_summary",
+    "write_outputs",
     "save_figure",
     "add_runner_arguments",
     "mean_sem",
@@ -409,6 +410,37 @@ def write_summary(path, summary, *, parameters=None, seed=None):
         with open(tmp, "w", encoding="utf-8") as f:
             f.write(text)
     return doc
+
+
+def write_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=None):
+    """Write an experiment's outputs into ``out`` and its summary as ``{name}.json``.
+
+    Parameters
+    ----------
+    out : path-like
+    name : str
+        The experiment's name: the summary goes to ``out / f"{name}.json"``.
+    summary : dict
+        Updated in place: ``"outputs"`` lists the files — by name in the JSON (so a
+        results folder can move), as full paths in the returned dict — and ``"seed"``.
+    tables : iterable of (file name, rows)
+        Tidy CSVs (see :func:`write_csv`).
+    figures : iterable of (file name, matplotlib figure)
+        Saved with :func:`save_figure` (and closed).
+    kept : iterable of file names
+        Outputs already in ``out`` that this call does not rewrite (listed only).
+    seed : int, optional
+    """
+    out = Path(out)
+    paths = [write_csv(out / file, rows) for file, rows in tables]
+    paths += [out / file for file in kept]
+    paths += [save_figure(fig, out / file) for file, fig in figures]
+    paths.append(out / f"{name}.json")
+    summary["outputs"] = [p.name for p in paths]
+    write_summary(out / f"{name}.json", summary, seed=seed)
+    summary["outputs"] = [str(p) for p in paths]
+    summary["seed"] = seed
+    return summary
 
 
 def save_figure(fig, path, *, dpi=150):
