@@ -14,6 +14,7 @@ import scipy.sparse as sp
 from networkx.utils import create_random_state
 
 from ..generators import GRID_ACTIONS, _successor_table, cluster_grid
+from ._actions import action_index
 
 __all__ = ["ClusterGridMDP"]
 
@@ -227,12 +228,7 @@ class ClusterGridMDP:
         return [(states[s], actions[a], states[t]) for s, a, t in arr.tolist()]
 
     def _action_index(self, action):
-        if isinstance(action, (Integral, np.integer)) and not isinstance(action, bool):
-            if 0 <= action < self.n_actions:
-                return int(action)
-        elif isinstance(action, tuple) and action in self.actions:
-            return self.actions.index(action)
-        raise ValueError(f"action must be an index in [0, {self.n_actions}) or one of {self.actions}, got {action!r}")
+        return action_index(action, self.actions)
 
     # -- planning ---------------------------------------------------------------
     def value_iteration(self, *, gamma=1.0, tol=1e-10, max_iter=100_000):

@@ -17,6 +17,7 @@ from networkx.utils import create_random_state
 from scipy import ndimage
 
 from ..generators import GRID_ACTIONS
+from ._actions import action_index
 
 __all__ = ["FourRoomMaze", "read_maze_layout"]
 
@@ -309,12 +310,7 @@ class FourRoomMaze:
         return self.floor[self.next_state[self.encode_state(state), self._action_index(action)]]
 
     def _action_index(self, action):
-        if isinstance(action, (Integral, np.integer)) and not isinstance(action, bool):
-            if 0 <= action < self.n_actions:
-                return int(action)
-        elif isinstance(action, tuple) and action in self.actions:
-            return self.actions.index(action)
-        raise ValueError(f"action must be an index in [0, {self.n_actions}) or one of {self.actions}, got {action!r}")
+        return action_index(action, self.actions)
 
     def _task_index(self, task):
         if isinstance(task, bool) or not isinstance(task, (Integral, np.integer)) or not 0 <= task < self.n_tasks:
