@@ -18,13 +18,13 @@ Needs the ``io`` extra (pyarrow, pandas).
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
 import time
 
 import numpy as np
+from _common import memory, reset_peak
 
 
 def random_walk(rows, width, seed=0):
@@ -58,30 +58,6 @@ def write_files(folder, rows, width):
     return csv_path, pq_path, distinct
 
 
-def _memory():
-    """(resident bytes now, peak resident bytes) of this process.
-
-    On Linux the peak is the kernel's ``VmHWM``, reset by :func:`_reset_peak`;
-    elsewhere ``ru_maxrss`` (which an exec'd child may inherit from its parent).
-    """
-    try:
-        with open("/proc/self/status") as f:
-            fields = dict(line.split(":", 1) for line in f)
-        return (int(fields["VmRSS"].split()[0]) * 1024, int(fields["VmHWM"].split()[0]) * 1024)
-    except OSError:
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        peak *= 1 if sys.platform == "darwin" else 1024
-        return peak, peak
-
-
-def _reset_peak():
-    try:
-        with open("/proc/self/clear_refs", "w") as f:
-            f.write("5")  # resets VmHWM to the current RSS
-    except OSError:
-        pass
-
-
 def measure(case, path):
     """Run one case in this process; return seconds and peak memory above baseline."""
     import networkx  # noqa: F401
@@ -91,8 +67,8 @@ def measure(case, path):
 
     from ogahc_nx.io import read_transitions
 
-    _reset_peak()
-    base, _ = _memory()
+    reset_peak()
+    base, _ = memory()
     start = time.perf_counter()
     if case == "read_transitions":
         G = read_transitions(path)
@@ -109,7 +85,7 @@ def measure(case, path):
     else:
         raise ValueError(case)
     seconds = time.perf_counter() - start
-    peak = _memory()[1] - base
+    peak = memory()[1] - base
     return {"seconds": seconds, "peak_bytes": max(peak, 0), "result": result}
 
 

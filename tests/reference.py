@@ -75,3 +75,18 @@ def grid_rooms(width=5, height=5, n_rooms=2, repeats=2):
     rooms = [frozenset(c for c in cells if r * (width + 1) <= c[0] < r * (width + 1) + width)
              for r in range(n_rooms)]
     return transitions, rooms, doors
+
+
+GRID_MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+
+
+def grid_world(cells):
+    """Transition graph of deterministic four-neighbour moves on ``cells``; a move into a
+    wall stays put. Actions are indices into :data:`GRID_MOVES`."""
+    cells = set(cells)
+    moves = []
+    for r, c in sorted(cells):
+        for a, (dr, dc) in enumerate(GRID_MOVES):
+            nxt = (r + dr, c + dc)
+            moves.append(((r, c), a, nxt if nxt in cells else (r, c)))
+    return ox.transition_graph(moves)

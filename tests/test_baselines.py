@@ -5,26 +5,13 @@ import networkx as nx
 import pytest
 
 import ogahc_nx as ox
+from reference import grid_world
 from ogahc_nx.baselines import (
     BetweennessMaximum,
     betweenness_bottlenecks,
     compare_bottlenecks,
     transition_distances,
 )
-
-MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1)]
-
-
-def grid_world(cells):
-    """Deterministic four-neighbour moves; bumping into a wall stays put."""
-    cells = set(cells)
-    moves = []
-    for r, c in sorted(cells):
-        for a, (dr, dc) in enumerate(MOVES):
-            nxt = (r + dr, c + dc)
-            moves.append(((r, c), a, nxt if nxt in cells else (r, c)))
-    return ox.transition_graph(moves)
-
 
 def undirected_moves(pairs):
     return [(u, v, v) for a, b in pairs for u, v in ((a, b), (b, a))]

@@ -14,24 +14,12 @@ from matplotlib.colors import to_rgb  # noqa: E402
 
 import ogahc_nx as ox  # noqa: E402
 from ogahc_nx.draw import draw_dendrogram, draw_online, draw_partition, grid_positions  # noqa: E402
-
-MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1)]
-
+from reference import grid_world  # noqa: E402
 
 @pytest.fixture(autouse=True)
 def close_figures():
     yield
     plt.close("all")
-
-
-def grid_world(cells):
-    cells = set(cells)
-    moves = []
-    for r, c in sorted(cells):
-        for a, (dr, dc) in enumerate(MOVES):
-            nxt = (r + dr, c + dc)
-            moves.append(((r, c), a, nxt if nxt in cells else (r, c)))
-    return ox.transition_graph(moves)
 
 
 DOOR = (2, 5)

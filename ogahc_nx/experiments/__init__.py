@@ -21,6 +21,7 @@ atomic outputs — is :mod:`ogahc_nx.experiments.runner`.
 """
 import importlib
 
+from . import runner
 from .runner import (  # noqa: F401
     SINGLE_THREAD_ENV,
     add_runner_arguments,
@@ -35,24 +36,8 @@ from .runner import (  # noqa: F401
     write_summary,
 )
 
-__all__ = [
-    "EXPERIMENTS",
-    "available_experiments",
-    "get_experiment",
-    "register_experiment",
-    "run_tasks",
-    "make_executor",
-    "task_seeds",
-    "derive_seed",
-    "write_csv",
-    "write_summary",
-    "write_outputs",
-    "save_figure",
-    "add_runner_arguments",
-    "mean_sem",
-    "ttest_pvalue",
-    "SINGLE_THREAD_ENV",
-]
+__all__ = ["EXPERIMENTS", "available_experiments", "get_experiment", "register_experiment"]
+__all__ += runner.__all__
 
 #: Experiment name -> module path. Modules that do not exist are skipped.
 EXPERIMENTS = {
