@@ -1,6 +1,6 @@
 """Algorithm 1 (``ogahc_nx.agglomerative_clustering``) on cluster grids against its peers.
 
-The graphs are the random cluster grids of Section 4 (``ogahc_nx.generators.cluster_grid``:
+The graphs are the random cluster grids of Section 4 (``ogahc_nx.envs.generators.cluster_grid``:
 a square grid split into Voronoi regions, one door per pair of adjacent regions) with
 about 57 states per region, as in the paper's 400 states / 7 clusters. Every state-action
 pair is tried once (``cluster_grid_transitions``), so the sample transition graph has the
@@ -74,7 +74,7 @@ def grid_shape(n_states):
 
 def write_instance(n_states, folder):
     """Generate the cluster grid; save transitions and ground-truth labels to a .npz."""
-    from ogahc_nx.generators import cluster_grid, cluster_grid_transitions
+    from ogahc_nx.envs.generators import cluster_grid, cluster_grid_transitions
 
     side, regions = grid_shape(n_states)
     start = time.perf_counter()

@@ -1,6 +1,6 @@
 """Full-scale Figure 2 (Section 4.2): wall time and where the time goes.
 
-Runs ``ogahc_nx.experiments.online.online_experiment`` at the paper's scale (50 MDPs,
+Runs ``ogahc_nx.experiments.figure2.online_experiment`` at the paper's scale (50 MDPs,
 n = 30,000, OGAHC every 500 steps for 9 values of rho, offline clustering for 60 values
 of m) on a process pool, then reports the wall time and the task time per part
 (sampling, each rho, offline). With ``--profile`` it also profiles one MDP in-process
@@ -31,7 +31,7 @@ def main(argv=None):
     parser.add_argument("--no-run", action="store_true", help="only the profile")
     args = parser.parse_args(argv)
 
-    from ogahc_nx.experiments.online import online_experiment, online_task, _FULL, EVERY, PSI
+    from ogahc_nx.experiments.figure2 import online_experiment, online_task, _FULL, EVERY, PSI
     from ogahc_nx.experiments.runner import task_seeds
 
     report = {"n_mdps": args.n_mdps, "workers": args.workers, "cpus": os.cpu_count()}

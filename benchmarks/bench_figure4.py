@@ -29,7 +29,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import time  # noqa: E402
 
 from ogahc_nx.agents import run_multitask  # noqa: E402
-from ogahc_nx.experiments.multitask import PARAMETER, settings  # noqa: E402
+from ogahc_nx.experiments.figure4 import PARAMETER, settings  # noqa: E402
 
 STEP_CASES = [
     ("none (prototype option only)", "none", {}),

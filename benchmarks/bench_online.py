@@ -19,7 +19,7 @@ import time
 import ogahc_nx as ox
 from _common import fmt_ratio, fmt_seconds, markdown_table, median_time
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
-from ogahc_nx.generators import cluster_grid, cluster_grid_transitions
+from ogahc_nx.envs.generators import cluster_grid, cluster_grid_transitions
 from ogahc_nx.online import _node_counts
 from ogahc_nx.smoothing import _smoothed_weighted_edges
 

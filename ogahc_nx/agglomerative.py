@@ -24,7 +24,7 @@ import networkx as nx
 import numpy as np
 
 from .constraints import PartitionConstraint
-from .linkage import LOWER_BOUND, check_criterion
+from .linkages import LOWER_BOUND, check_criterion
 from .partitions import canonical_order
 from .weights import resolve_weights, weighted_edges
 

@@ -41,16 +41,16 @@ from pathlib import Path
 import networkx as nx
 import numpy as np
 
-from .accordance import accordance
+from .metrics import accordance
 from .agglomerative import _check_stop, agglomerative_clustering
 from .persistence import jsonable
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
-from .bottlenecks import bottlenecks as _bottlenecks
-from .linkage import check_criterion
+from .boundaries import bottlenecks as _bottlenecks
+from .linkages import check_criterion
 from .online import OGAHC
 from .partitions import canonical_order
 from .smoothing import _check_rho, smooth
-from .transition_graph import add_transitions
+from .sample_graph import add_transitions
 from .weights import WEIGHT_SCHEMES
 
 __all__ = [
@@ -496,6 +496,10 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
+            if env_id.startswith("ogahc_nx/"):
+                from .envs import register_envs
+
+                register_envs()
             env = gym.make(env_id, **(env_kwargs or {}))
         except gym.error.Error as err:  # its warnings would only repeat the error
             raise ValueError(f"cannot make environment {env_id!r}: {_plain(err)}") from None

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import networkx as nx
 
-from .bottlenecks import bottlenecks
+from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
 from .weights import edge_weights
 
@@ -159,7 +159,7 @@ def betweenness_bottlenecks(
     -------
     list of BetweennessMaximum
         ``(state, score)`` named tuples, highest score first; equal scores in
-        :func:`ogahc_nx.canonical_order` of the states.
+        :func:`ogahc_nx.partitions.canonical_order` of the states.
 
     Raises
     ------

@@ -15,7 +15,7 @@ from numbers import Real
 import networkx as nx
 import numpy as np
 
-from .bottlenecks import bottlenecks as _bottlenecks
+from .boundaries import bottlenecks as _bottlenecks
 from .partitions import canonical_order, check_partition
 from .weights import edge_weights
 

@@ -34,7 +34,7 @@ from numbers import Integral, Real
 import networkx as nx
 import numpy as np
 
-from .transition_graph import _add_counts, add_transitions
+from .sample_graph import _add_counts, add_transitions
 
 __all__ = [
     "TransitionFileError",

@@ -16,7 +16,7 @@ import networkx as nx
 
 from .agglomerative import Agglomeration, _check_stop, agglomerative_clustering
 from .constraints import PartitionConstraint
-from .linkage import check_criterion
+from .linkages import check_criterion
 from .persistence import (
     StateFileError,
     decode_value,
@@ -27,7 +27,7 @@ from .persistence import (
     write_json_atomic,
 )
 from .smoothing import _NEIGHBORS, _check_rho, _metric, _smoothed_weighted_edges
-from .transition_graph import add_transitions, transition_graph
+from .sample_graph import add_transitions, transition_graph
 from .weights import WEIGHT_SCHEMES, resolve_weights
 
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering"]

@@ -11,7 +11,7 @@ from collections.abc import Hashable, Mapping
 import networkx as nx
 
 from .io import _hashable
-from .transition_graph import add_transitions
+from .sample_graph import add_transitions
 
 try:
     import gymnasium as gym

@@ -18,7 +18,7 @@ and for a terminal state :math:`s_t` adjacent to a cluster A:
 import math
 from dataclasses import dataclass, field
 
-from .bottlenecks import bottlenecks
+from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
 
 __all__ = ["SkillPrototype", "skill_prototypes"]

@@ -242,7 +242,8 @@ def nearest_neighbors(G, s, k, *, metric="auto", include_self=False):
     --------
     >>> import ogahc_nx as ox
     >>> G = ox.transition_graph([((x, 0), 0, (x + 1, 0)) for x in range(6)])
-    >>> ox.nearest_neighbors(G, (2, 0), 3)
+    >>> from ogahc_nx.smoothing import nearest_neighbors
+    >>> nearest_neighbors(G, (2, 0), 3)
     [(1, 0), (3, 0), (0, 0)]
     """
     return _neighbor_finder(G, metric, k, include_self)(s)

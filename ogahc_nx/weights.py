@@ -14,7 +14,7 @@ from collections.abc import Mapping
 
 import networkx as nx
 
-from .transition_graph import is_count
+from .sample_graph import is_count
 
 __all__ = ["edge_weights", "weighted_edges", "WEIGHT_SCHEMES"]
 

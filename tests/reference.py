@@ -2,6 +2,7 @@
 from itertools import combinations
 
 import ogahc_nx as ox
+from ogahc_nx.partitions import canonical_order
 
 
 def literal_algorithm_1(G, constraints=(), *, criterion="ncut", weights=None, psi=None, n_clusters=None):
@@ -10,7 +11,7 @@ def literal_algorithm_1(G, constraints=(), *, criterion="ncut", weights=None, ps
     Ties are broken as documented for the fast implementation: by the canonical ranks of
     the two clusters' first nodes.
     """
-    rank = {v: i for i, v in enumerate(ox.canonical_order(G))}
+    rank = {v: i for i, v in enumerate(canonical_order(G))}
     P = [frozenset([v]) for v in G]
 
     def connected(p1, p2):

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.envs import ClusterGridMDP, epsilon_schedule, sample_trajectory
-from ogahc_nx.generators import GRID_ACTIONS, cluster_grid
+from ogahc_nx.envs.generators import GRID_ACTIONS, cluster_grid
 
 try:
     import gymnasium

@@ -7,8 +7,8 @@ import pytest
 import ogahc_nx as ox
 from ogahc_nx.envs import epsilon_schedule, sample_trajectory
 from ogahc_nx.experiments import derive_seed, task_seeds
-from ogahc_nx.experiments.linkage import CHIS, EPSILON_DECAYS, cluster_grid_mdp, score, trajectory
-from ogahc_nx.experiments.online import online_task
+from ogahc_nx.experiments.figure1 import CHIS, EPSILON_DECAYS, cluster_grid_mdp, score, trajectory
+from ogahc_nx.experiments.figure2 import online_task
 
 
 @pytest.fixture(scope="module")

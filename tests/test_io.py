@@ -15,7 +15,7 @@ from ogahc_nx.io import (
     iter_transition_chunks,
     read_transitions,
 )
-from ogahc_nx.transition_graph import transition_graph
+from ogahc_nx.sample_graph import transition_graph
 
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
@@ -308,7 +308,7 @@ def test_iter_transition_chunks_shapes(tmp_path):
     assert with_r == [[(0, 1, 1.0, 1), (1, 1, 0.0, 2), (2, 0, 1.0, 1)]]
     G = nx.DiGraph()
     for chunk in iter_transition_chunks(path, reward="reward", chunk_size=1):
-        from ogahc_nx.transition_graph import add_transitions
+        from ogahc_nx.sample_graph import add_transitions
 
         add_transitions(G, chunk)
     assert triple_counts(G) == {(0, 1, 1): 1, (1, 1, 2): 1, (2, 0, 1): 1}

@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
+from ogahc_nx.smoothing import nearest_neighbors
 from reference import random_transitions
 
 
@@ -27,7 +28,7 @@ def test_smooth_by_hand():
     G = line_graph()
     H = ox.smooth(G, 2, neighbors="hops")
     # k = max(5, 2) = 5 hop-nearest neighbours of 3, ties by canonical order: 2, 4, 1, 5, 0
-    assert ox.nearest_neighbors(G, 3, 5, metric="hops") == [2, 4, 1, 5, 0]
+    assert nearest_neighbors(G, 3, 5, metric="hops") == [2, 4, 1, 5, 0]
     assert H.nodes[3]["action_counts"] == {"r": 2, "l": 2}
     assert H.nodes[3]["pseudo_counts"] == {"r": 1, "l": 2}
     for t in (2, 1, 5, 0):
@@ -68,12 +69,12 @@ def test_euclidean_neighbors_for_coordinates_and_ties():
     T = [((x, y), 0, (x, y)) for x in range(5) for y in range(5)]
     G = ox.transition_graph(T)
     # 4 states at distance 1, then 4 at sqrt(2): ties broken by sorted order
-    assert ox.nearest_neighbors(G, (2, 2), 5) == [(1, 2), (2, 1), (2, 3), (3, 2), (1, 1)]
-    assert ox.nearest_neighbors(G, (2, 2), 2, include_self=True) == [(2, 2), (1, 2)]
+    assert nearest_neighbors(G, (2, 2), 5) == [(1, 2), (2, 1), (2, 3), (3, 2), (1, 1)]
+    assert nearest_neighbors(G, (2, 2), 2, include_self=True) == [(2, 2), (1, 2)]
     # integer states are indices: "auto" uses hops for them
     G2 = ox.transition_graph([(0, 0, 5), (5, 0, 9), (9, 0, 1)])
-    assert ox.nearest_neighbors(G2, 0, 2) == [5, 9]
-    assert ox.nearest_neighbors(G2, 0, 2, metric="euclidean") == [1, 5]
+    assert nearest_neighbors(G2, 0, 2) == [5, 9]
+    assert nearest_neighbors(G2, 0, 2, metric="euclidean") == [1, 5]
 
 
 @settings(max_examples=30, deadline=None)

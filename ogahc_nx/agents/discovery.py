@@ -32,7 +32,7 @@ from numbers import Integral, Real
 
 from ..lgp import LocalGraphPartitioning
 from ..skills import SkillPrototype, skill_prototypes
-from ..transition_graph import add_transitions, transition_graph
+from ..sample_graph import add_transitions, transition_graph
 
 __all__ = [
     "SkillDiscovery",

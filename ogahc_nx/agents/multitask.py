@@ -11,7 +11,7 @@ from numbers import Integral
 import numpy as np
 from networkx.utils import create_py_random_state
 
-from ..transition_graph import transition_graph
+from ..sample_graph import transition_graph
 from .discovery import OGAHCDiscovery, OfflineClustering, LGPDiscovery, make_discovery
 from .hierarchical import HierarchicalAgent
 

@@ -6,11 +6,11 @@ r"""Environments of the paper's experiments.
 
 Both are pure NumPy. Their Gymnasium versions :class:`ClusterGridEnv` and
 :class:`FourRoomMazeEnv` (ids ``ogahc_nx/ClusterGrid-v0`` and
-``ogahc_nx/FourRoomMaze-v0``) need the ``gym`` extra; they are loaded on first access,
-and the ids are registered on ``import ogahc_nx.envs`` whenever Gymnasium is installed.
+``ogahc_nx/FourRoomMaze-v0``) need the ``gym`` extra; they are loaded on first access. Importing this package does not
+import Gymnasium: the ids are registered by ``import ogahc_nx.envs.gym_envs``, by
+:func:`register_envs`, or in one go by
+``gymnasium.make("ogahc_nx.envs.gym_envs:ogahc_nx/FourRoomMaze-v0")``.
 """
-import importlib.util
-
 from .cluster_grid import *  # noqa: F401,F403
 from .four_room import *  # noqa: F401,F403
 from .trajectories import *  # noqa: F401,F403
@@ -43,7 +43,7 @@ def __getattr__(name):
 def register_envs():
     """Register the Gymnasium ids (idempotent); needs the ``gym`` extra.
 
-    Called on ``import ogahc_nx.envs`` when Gymnasium is installed.
+    Called on ``import ogahc_nx.envs.gym_envs``.
 
     Raises
     ------
@@ -57,7 +57,3 @@ def register_envs():
     for env_id, entry_point in GYMNASIUM_ENVS.items():
         if env_id not in registry:
             register(id=env_id, entry_point=entry_point)
-
-
-if importlib.util.find_spec("gymnasium") is not None:
-    register_envs()

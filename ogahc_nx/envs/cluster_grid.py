@@ -1,9 +1,9 @@
 r"""The random cluster-grid MDPs of Section 4, as a pure-NumPy model.
 
 A :class:`ClusterGridMDP` is defined by a random connectivity graph :math:`G_c` from
-:func:`ogahc_nx.generators.cluster_grid` and a stochasticity :math:`\chi`. States are
+:func:`ogahc_nx.envs.generators.cluster_grid` and a stochasticity :math:`\chi`. States are
 the grid cells ``(x, y)``, coded as integers ``x * size + y``; actions are the indices
-0–3 of :data:`~ogahc_nx.generators.GRID_ACTIONS` ``((-1, 0), (1, 0), (0, -1), (0, 1))``.
+0–3 of :data:`~ogahc_nx.envs.generators.GRID_ACTIONS` ``((-1, 0), (1, 0), (0, -1), (0, 1))``.
 The Gymnasium version is :class:`ogahc_nx.envs.ClusterGridEnv` (needs the ``gym`` extra).
 """
 from bisect import bisect_right
@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from networkx.utils import create_random_state
 
-from ..generators import GRID_ACTIONS, _successor_table, cluster_grid
+from .generators import GRID_ACTIONS, _successor_table, cluster_grid
 from ._actions import action_index
 
 __all__ = ["ClusterGridMDP"]
@@ -28,7 +28,7 @@ class ClusterGridMDP:
     r"""A random MDP on a grid with a hidden cluster structure (Section 4 of [1]_).
 
     The connectivity graph :math:`G_c` and its ground-truth partition come from
-    :func:`ogahc_nx.generators.cluster_grid`. Every step gives reward :math:`-1`;
+    :func:`ogahc_nx.envs.generators.cluster_grid`. Every step gives reward :math:`-1`;
     episodes start in :math:`s_0 = (0, 0)` and end on entering
     :math:`s_t = (size - 1, size - 1)`. The deterministic successor is
     :math:`d(s, a) = s + a` if :math:`(s, s + a)` is an edge of :math:`G_c`, else
@@ -66,7 +66,7 @@ class ClusterGridMDP:
     Attributes
     ----------
     connectivity_graph : networkx.Graph
-        :math:`G_c`, see :func:`ogahc_nx.generators.cluster_grid`.
+        :math:`G_c`, see :func:`ogahc_nx.envs.generators.cluster_grid`.
     ground_truth : list of frozenset
         The clusters of :math:`G_c` as frozensets of ``(x, y)``.
     states : list of tuple

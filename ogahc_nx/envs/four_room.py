@@ -16,7 +16,7 @@ import numpy as np
 from networkx.utils import create_random_state
 from scipy import ndimage
 
-from ..generators import GRID_ACTIONS
+from .generators import GRID_ACTIONS
 from ._actions import action_index
 
 __all__ = ["FourRoomMaze", "read_maze_layout"]
@@ -120,7 +120,7 @@ class FourRoomMaze:
 
     States are the floor cells ``(row, col)`` (zero-based from the top-left character of
     the layout), indexed in row-major order. Four deterministic moves
-    ``(drow, dcol)`` = :data:`~ogahc_nx.generators.GRID_ACTIONS` (up, down, left,
+    ``(drow, dcol)`` = :data:`~ogahc_nx.envs.generators.GRID_ACTIONS` (up, down, left,
     right); a move into a wall (or off the layout) leaves the state unchanged. Every step
     gives reward :math:`-1`. A task is an ordered pair :math:`(s_0, s_t)` of distinct
     special states; each episode draws a task uniformly at random, starts in

@@ -1,10 +1,10 @@
 r"""Gymnasium versions of the cluster-grid MDPs and of the four-room maze.
 
 This module imports :mod:`gymnasium` (the ``gym`` extra: ``pip install ogahc_nx[gym]``);
-the rest of :mod:`ogahc_nx.envs` works without it. Importing :mod:`ogahc_nx.envs`
-registers the ids ``ogahc_nx/ClusterGrid-v0`` and ``ogahc_nx/FourRoomMaze-v0`` when
-Gymnasium is installed; ``gymnasium.make("ogahc_nx.envs:ogahc_nx/ClusterGrid-v0")``
-imports and registers in one go.
+the rest of :mod:`ogahc_nx.envs` works without it. Importing this module registers the ids
+``ogahc_nx/ClusterGrid-v0`` and ``ogahc_nx/FourRoomMaze-v0``;
+``gymnasium.make("ogahc_nx.envs.gym_envs:ogahc_nx/ClusterGrid-v0")`` imports and registers
+in one go.
 """
 import gymnasium as gym
 import numpy as np
@@ -21,7 +21,7 @@ class ClusterGridEnv(gym.Env):
 
     Observations are state indices ``x * size + y`` in ``Discrete(size ** 2)``
     (``info["state"]`` is the cell ``(x, y)``), actions are ``Discrete(4)`` indices into
-    :data:`~ogahc_nx.generators.GRID_ACTIONS`. Reward :math:`-1` per step; the episode
+    :data:`~ogahc_nx.envs.generators.GRID_ACTIONS`. Reward :math:`-1` per step; the episode
     terminates on entering :math:`(size - 1, size - 1)` and is never truncated by the
     environment itself (pass ``max_episode_steps`` to :func:`gymnasium.make` for a
     limit). The step randomness comes from ``self.np_random``, seeded by
@@ -190,3 +190,8 @@ class FourRoomMazeEnv(gym.Env):
             s: {a: [(1.0, int(t), self.maze.reward, False)] for a, t in enumerate(row)}
             for s, row in enumerate(self.maze.next_state.tolist())
         }
+
+
+from . import register_envs as _register_envs  # noqa: E402  (after the classes it names)
+
+_register_envs()

@@ -5,7 +5,7 @@ from numbers import Integral, Real
 import numpy as np
 from networkx.utils import np_random_state
 
-from ..generators import _random_integers
+from .generators import _random_integers
 
 __all__ = ["epsilon_schedule", "sample_trajectory"]
 

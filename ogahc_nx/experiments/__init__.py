@@ -1,10 +1,11 @@
 r"""The paper's experiments, reproducible from the command line: ``ogahc-nx experiment NAME``.
 
 * ``linkage`` — Figure 1 (Section 4.1): linkage criteria under biased exploration and
-  stochastic transitions (:mod:`ogahc_nx.experiments.linkage`);
+  stochastic transitions (:mod:`ogahc_nx.experiments.figure1`);
 * ``online`` — Figure 2 (Section 4.2): OGAHC against offline clustering over time
-  (:mod:`ogahc_nx.experiments.online`);
-* ``multitask`` — Figure 4 (Section 5), when :mod:`ogahc_nx.experiments.multitask` exists.
+  (:mod:`ogahc_nx.experiments.figure2`);
+* ``multitask`` — Figure 4 (Section 5): the hierarchical agent in the multi-task maze
+  (:mod:`ogahc_nx.experiments.figure4`).
 
 Every experiment is a module with
 
@@ -14,9 +15,9 @@ Every experiment is a module with
 * ``run(args) -> dict`` — run it from parsed arguments, write the outputs into
   ``args.out`` and return the summary (with ``"outputs"``: the files written).
 
-:data:`EXPERIMENTS` maps names to module paths; a module that is not there is skipped,
-so an experiment is added by adding its module (and, if its name is new, one line here
-or a call to :func:`register_experiment`). The generic machinery — executors, seeds,
+:data:`EXPERIMENTS` maps names to module paths; an experiment is added by adding its module
+and one line here (or a call to :func:`register_experiment`). A registered module that
+cannot be imported is an error, never silently skipped. The generic machinery — executors, seeds,
 atomic outputs — is :mod:`ogahc_nx.experiments.runner`.
 """
 import importlib
@@ -39,11 +40,11 @@ from .runner import (  # noqa: F401
 __all__ = ["EXPERIMENTS", "available_experiments", "get_experiment", "register_experiment"]
 __all__ += runner.__all__
 
-#: Experiment name -> module path. Modules that do not exist are skipped.
+#: Experiment name -> module path.
 EXPERIMENTS = {
-    "linkage": "ogahc_nx.experiments.linkage",
-    "online": "ogahc_nx.experiments.online",
-    "multitask": "ogahc_nx.experiments.multitask",
+    "linkage": "ogahc_nx.experiments.figure1",
+    "online": "ogahc_nx.experiments.figure2",
+    "multitask": "ogahc_nx.experiments.figure4",
 }
 
 _REQUIRED = ("add_arguments", "run")
@@ -64,35 +65,22 @@ def get_experiment(name):
     Raises
     ------
     ValueError
-        If no such experiment is registered or its module does not exist.
+        If no such experiment is registered.
     """
     if name not in EXPERIMENTS:
-        raise ValueError(f"unknown experiment {name!r}; expected one of {sorted(available_experiments())}")
-    module = _load(name, EXPERIMENTS[name])
-    if module is None:
-        raise ValueError(f"experiment {name!r} is registered but its module {EXPERIMENTS[name]!r} is not installed")
-    return module
+        raise ValueError(f"unknown experiment {name!r}; expected one of {sorted(EXPERIMENTS)}")
+    return _load(name, EXPERIMENTS[name])
 
 
 def available_experiments():
-    """``{name: module}`` of the registered experiments whose modules exist, in registry order."""
-    out = {}
-    for name, module in EXPERIMENTS.items():
-        mod = _load(name, module)
-        if mod is not None:
-            out[name] = mod
-    return out
+    """``{name: module}`` of the registered experiments, in registry order."""
+    return {name: _load(name, module) for name, module in EXPERIMENTS.items()}
 
 
 def _load(name, module):
     if not isinstance(module, str):
         return module
-    try:
-        mod = importlib.import_module(module)
-    except ModuleNotFoundError as err:
-        if err.name != module:  # the module exists but one of its imports is missing
-            raise
-        return None
+    mod = importlib.import_module(module)
     _check_module(name, mod)
     return mod
 

@@ -14,7 +14,7 @@ and scored against the ground truth with the accordance ratio. Upper panel:
 :math:`\epsilon_{decay} = 0`. The point (χ = 0, ε_decay = 0) of both panels is the same
 trajectory.
 
-Conventions the paper leaves open (shared with :mod:`ogahc_nx.experiments.online`):
+Conventions the paper leaves open (shared with :mod:`ogahc_nx.experiments.figure2`):
 accordance is measured over all :math:`|S| = 400` states, and states the trajectory never
 visited count as one extra cluster. As a diagnostic the CSV also holds
 ``accordance_visited``, the accordance over the visited states only. MDP ``i`` of a seed is the same MDP here and in the
@@ -24,10 +24,10 @@ import time
 
 import numpy as np
 
-from ..accordance import accordance
+from ..metrics import accordance
 from ..agglomerative import agglomerative_clustering
 from ..envs import ClusterGridMDP, sample_trajectory
-from ..transition_graph import transition_graph
+from ..sample_graph import transition_graph
 from .runner import (
     add_runner_arguments,
     derive_seed,

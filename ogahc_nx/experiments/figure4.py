@@ -106,7 +106,7 @@ def settings(rhos=RHOS, t_os=T_OS, ms=MS):
 
     Examples
     --------
-    >>> from ogahc_nx.experiments.multitask import settings
+    >>> from ogahc_nx.experiments.figure4 import settings
     >>> settings(rhos=(10,), t_os=(5,), ms=(30000,))
     [('none', None), ('predefined', None), ('ogahc', 10), ('offline', 30000), ('lgp', 5)]
     """
@@ -213,7 +213,7 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
 
     Examples
     --------
-    >>> from ogahc_nx.experiments.multitask import multitask_experiment
+    >>> from ogahc_nx.experiments.figure4 import multitask_experiment
     >>> s = multitask_experiment(runs=2, episodes=10, rhos=(), t_os=(), ms=(), workers=1, progress=False)
     >>> [e["label"] for e in s["settings"]]
     ['none', 'predefined']

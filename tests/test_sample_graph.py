@@ -76,7 +76,7 @@ def test_add_transitions_needs_digraph():
 
 
 def test_is_count():
-    from ogahc_nx.transition_graph import is_count
+    from ogahc_nx.sample_graph import is_count
 
     assert is_count(0) and is_count(2.5) and is_count(np.int64(3))
     assert not is_count(-1) and not is_count(math.nan) and not is_count(True) and not is_count("1")

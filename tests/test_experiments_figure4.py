@@ -1,4 +1,4 @@
-"""ogahc_nx.experiments.multitask (Figure 4): a real, seeded --quick run and its determinism."""
+"""ogahc_nx.experiments.figure4 (Figure 4): a real, seeded --quick run and its determinism."""
 import csv
 import json
 
@@ -7,7 +7,7 @@ import pytest
 
 from ogahc_nx.cli import main
 from ogahc_nx.experiments import get_experiment, task_seeds
-from ogahc_nx.experiments.multitask import (
+from ogahc_nx.experiments.figure4 import (
     MS,
     RHOS,
     T_OS,
@@ -140,7 +140,7 @@ def test_figures_from_the_summary(quick):
 
 
 def test_registered_and_bad_arguments(tmp_path, capsys):
-    assert get_experiment("multitask").__name__ == "ogahc_nx.experiments.multitask"
+    assert get_experiment("multitask").__name__ == "ogahc_nx.experiments.figure4"
     assert main(["experiment", "multitask", "--out", str(tmp_path), "--runs", "0"]) == 2
     assert "runs must be a positive int" in capsys.readouterr().err
     with pytest.raises(SystemExit):

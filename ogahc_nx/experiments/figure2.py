@@ -1,7 +1,7 @@
 r"""Figure 2 (Section 4.2): OGAHC against offline clustering, over time.
 
 For each of ``n_mdps`` random cluster-grid MDPs (the same MDPs as
-:mod:`ogahc_nx.experiments.linkage` for the same seed), one trajectory of n = 30,000
+:mod:`ogahc_nx.experiments.figure1` for the same seed), one trajectory of n = 30,000
 transitions of a uniformly random agent (:math:`\epsilon_{decay} = 0`, :math:`\chi = 0`) is
 sampled. On it
 
@@ -24,8 +24,8 @@ import numpy as np
 
 from ..agglomerative import agglomerative_clustering
 from ..online import OGAHC
-from ..transition_graph import add_transitions, transition_graph
-from .linkage import cluster_grid_mdp, score, trajectory
+from ..sample_graph import add_transitions, transition_graph
+from .figure1 import cluster_grid_mdp, score, trajectory
 from .runner import (
     add_runner_arguments,
     mean_sem,

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from networkx.utils import create_random_state
 
 import ogahc_nx as ox
-from ogahc_nx.generators import (
+from ogahc_nx.envs.generators import (
     GRID_ACTIONS,
     _voronoi_labels,
     cluster_grid,

@@ -111,7 +111,7 @@ def cluster_grid(size=20, n_clusters=7, *, seed=None):
     Examples
     --------
     >>> import networkx as nx
-    >>> from ogahc_nx.generators import cluster_grid
+    >>> from ogahc_nx.envs.generators import cluster_grid
     >>> Gc, ground_truth = cluster_grid(20, 7, seed=42)
     >>> Gc.number_of_nodes(), len(ground_truth)
     (400, 7)
@@ -284,7 +284,7 @@ def encode_grid_state(state, size):
 
     Examples
     --------
-    >>> from ogahc_nx.generators import encode_grid_state
+    >>> from ogahc_nx.envs.generators import encode_grid_state
     >>> encode_grid_state((2, 3), 20)
     43
     """
@@ -323,7 +323,7 @@ def decode_grid_state(index, size):
 
     Examples
     --------
-    >>> from ogahc_nx.generators import decode_grid_state
+    >>> from ogahc_nx.envs.generators import decode_grid_state
     >>> decode_grid_state(43, 20)
     (2, 3)
     """
@@ -412,7 +412,7 @@ def cluster_grid_transitions(Gc, *, states="tuple"):
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> from ogahc_nx.generators import cluster_grid, cluster_grid_transitions
+    >>> from ogahc_nx.envs.generators import cluster_grid, cluster_grid_transitions
     >>> Gc, ground_truth = cluster_grid(20, 7, seed=1)
     >>> T = cluster_grid_transitions(Gc)
     >>> len(T), T[0]
