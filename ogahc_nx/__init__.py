@@ -33,10 +33,10 @@ from .agglomerative import Agglomeration, Merge, agglomerative_clustering
 from .metrics import accordance
 from .smoothing import smooth
 from .online import OGAHC, UpdateRecord, offline_clustering
-from .persistence import StateFileError
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
-from .io import TransitionFileError, from_episodes, read_transitions
+from .errors import InputError, ParameterError, StateFileError, TransitionFileError
+from .io import from_episodes, read_transitions
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
 
 __all__ = [
@@ -73,6 +73,9 @@ __all__ = [
     "betweenness_bottlenecks",
     "compare_bottlenecks",
     "LocalGraphPartitioning",
+    # errors a user can act on (the command line reports them in one line)
+    "InputError",
+    "ParameterError",
     # subpackages
     "agents",
     "draw",

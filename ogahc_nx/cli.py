@@ -2,14 +2,23 @@
 
 Each subcommand lives in a module of :mod:`ogahc_nx.commands` that defines
 ``add_parser(subparsers)``; the parser it returns sets ``func(args) -> int``.
-User errors (bad arguments, bad input files) end with exit code 2 and one line on
-stderr, never a traceback.
+
+Exit codes and messages:
+
+* a user error (:class:`ogahc_nx.InputError`: a bad input file, a bad state file, bad
+  arguments; an input or output path that does not exist, is of the wrong kind or may
+  not be used; a missing optional extra) ends with exit code 2 and one line on stderr;
+  ``--traceback`` shows its traceback as well;
+* anything else is a bug: its traceback and one line asking to report it, exit code 1;
+* Ctrl-C ends with exit code 130; a closed pipe (``ogahc-nx demo | head``) quietly.
 """
 import argparse
 import importlib
 import sys
+import traceback
 
 from . import __version__
+from .errors import InputError
 
 #: Subcommand name -> module under ogahc_nx.commands.
 COMMANDS = {
@@ -18,9 +27,12 @@ COMMANDS = {
     "experiment": "experiment",
 }
 
+#: Errors of the operating system about a path the user gave: user errors.
+PATH_ERRORS = (FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError,
+               PermissionError)
 
-class UserError(Exception):
-    """An error caused by the user's arguments or input (exit code 2, no traceback)."""
+#: How the message of an ImportError about a missing optional extra names the extra.
+EXTRA_HINT = "pip install 'ogahc_nx["
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -31,24 +43,59 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def build_parser():
+    """The parser of ``ogahc-nx`` with every subcommand of :data:`COMMANDS`.
+
+    A subcommand module that cannot be imported is an error (the installation is broken),
+    never skipped.
+
+    Examples
+    --------
+    >>> from ogahc_nx.cli import build_parser
+    >>> args = build_parser().parse_args(["--traceback", "demo", "--no-plot"])
+    >>> args.command, args.traceback, args.no_plot
+    ('demo', True, True)
+    """
     parser = ArgumentParser(
         prog="ogahc-nx",
         description="Skills and bottlenecks in RL state-transition graphs (OGAHC).",
     )
     parser.add_argument("--version", action="version", version=f"ogahc_nx {__version__}")
+    parser.add_argument("--traceback", action="store_true",
+                        help="show the traceback of user errors too (bugs always show it)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
-    for name, module in COMMANDS.items():
-        try:
-            mod = importlib.import_module(f"ogahc_nx.commands.{module}")
-        except ModuleNotFoundError as err:
-            if err.name != f"ogahc_nx.commands.{module}":
-                raise
-            continue
-        mod.add_parser(sub)
+    for module in COMMANDS.values():
+        importlib.import_module(f"ogahc_nx.commands.{module}").add_parser(sub)
     return parser
 
 
+def is_user_error(err):
+    """Whether ``err`` is the user's to fix (one line, exit 2) rather than a bug.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.cli import is_user_error
+    >>> is_user_error(ox.TransitionFileError("log.csv", "missing value"))
+    True
+    >>> is_user_error(ImportError("reading Parquet files needs pyarrow: pip install 'ogahc_nx[io]'"))
+    True
+    >>> is_user_error(ValueError("an error inside the library"))
+    False
+    """
+    if isinstance(err, (InputError,) + PATH_ERRORS):
+        return True
+    return isinstance(err, ImportError) and EXTRA_HINT in str(err)
+
+
 def main(argv=None):
+    """Run ``ogahc-nx`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
+
+    Examples
+    --------
+    >>> from ogahc_nx.cli import main
+    >>> main(["analyse", "missing.csv", "--out", "results"])
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
@@ -62,9 +109,15 @@ def main(argv=None):
     except BrokenPipeError:  # e.g. `ogahc-nx demo | head`
         sys.stderr.close()
         return 0
-    except (UserError, ValueError, TypeError, FileNotFoundError, IsADirectoryError,
-            PermissionError, ImportError) as err:
-        # ImportError: a missing optional extra; its message names the extra.
+    except Exception as err:
+        if not is_user_error(err):
+            traceback.print_exc()
+            print(f"ogahc-nx {args.command}: internal error ({type(err).__name__}): this is a "
+                  f"bug in ogahc_nx {__version__}; please report it with the traceback above",
+                  file=sys.stderr)
+            return 1
+        if args.traceback:
+            traceback.print_exc()
         print(f"ogahc-nx {args.command}: error: {err}", file=sys.stderr)
         return 2
 

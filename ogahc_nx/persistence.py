@@ -14,13 +14,10 @@ import networkx as nx
 import numpy as np
 
 from .atomic import atomic_path
+from .errors import StateFileError
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
            "write_json_atomic", "read_checked_json", "jsonable"]
-
-
-class StateFileError(ValueError):
-    """A saved state file is missing, truncated, edited or of another format."""
 
 
 def encode_value(x, *, what="value"):

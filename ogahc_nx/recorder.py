@@ -10,7 +10,7 @@ from collections.abc import Hashable, Mapping
 
 import networkx as nx
 
-from .io import _hashable
+from .io.coding import hashable as _hashable
 from .sample_graph import add_transitions
 
 try:

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from ogahc_nx import analysis
+from ogahc_nx.analysis import plots
 from ogahc_nx.analysis import (
     DEMO_COLUMNS,
     analyse_transitions,
@@ -195,7 +195,7 @@ def test_failed_write_leaves_outputs_untouched(tmp_path, monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(analysis, "_plot_partition", broken)
+    monkeypatch.setattr(plots, "plot_partition", broken)
     with pytest.raises(RuntimeError):
         write_outputs(analyse_transitions(moves, n_clusters=3), out)
     assert {p: (out / p).read_bytes() for p in os.listdir(out)} == before
@@ -219,14 +219,14 @@ def test_shipped_log_is_reproducible(tmp_path):
     (["analyse", "{log}", "--state", "x", "--out", "{out}"], "'x'"),
     (["analyse", "{log}", "--psi", "nan", "--out", "{out}"], "NaN"),
     (["analyse", "{log}", "--psi", "abc", "--out", "{out}"], "--psi"),
-    (["analyse", "{log}", "--psi", "-0.1", "--n-clusters", "3", "--out", "{out}"], "not both"),
+    (["analyse", "{log}", "--psi", "-0.1", "--n-clusters", "3", "--out", "{out}"], "exactly one of psi"),
     (["analyse", "--env", "NoSuchEnv-v0", "--steps", "10", "--out", "{out}"], "NoSuchEnv"),
     (["analyse", "--out", "{out}"], "PATH or --env"),
     (["analyse", "{log}", "--env", "FrozenLake-v1", "--out", "{out}"], "PATH or --env"),
     (["analyse", "{log}"], "--out"),
     (["analyse", "{log}", "--online-every", "0", "--out", "{out}"], "--online-every"),
     (["analyse", "{log}", "--n-clusters", "2", "--online-every", "5", "--out", "{out}"],
-     "--online-every"),
+     "cannot be used with online_every"),
     (["analyse", "{log}", "--out", "{file}"], "not a directory"),
     (["demo", "--psi", "x"], "--psi"),
 ])

@@ -1,8 +1,10 @@
 """``ogahc-nx analyse``: cluster a transition log, find its bottlenecks, write the results.
 
 The work is done by :mod:`ogahc_nx.analysis`; this module parses the options, reads the
-input (a file, or a random-policy run of a Gymnasium environment), prints the summary and
-turns bad input into one-line errors.
+input (a file, or a random-policy run of a Gymnasium environment) and prints the summary.
+The clustering options are checked by the pipeline
+(:func:`ogahc_nx.analysis.check_parameters`), not here; this module checks only which
+options go together with a file or with ``--env``.
 """
 import argparse
 import math
@@ -13,12 +15,14 @@ from ..analysis import (
     EXACT_BETWEENNESS_LIMIT,
     OUTPUT_FILES,
     SAMPLED_BETWEENNESS_K,
-    analyse_transitions,
+    check_parameters,
     format_summary,
     read_log,
     record_environment,
+    run_analysis,
     write_outputs,
 )
+from ..errors import ParameterError
 
 DESCRIPTION = """\
 Read a log of transitions (s, a, s'), cluster its sample transition graph with OGAHC's
@@ -116,25 +120,21 @@ def add_clustering_options(p):
 def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
-    if args.psi is not None and args.n_clusters is not None:
-        raise ValueError("give either --psi or --n-clusters, not both")
-    if args.n_clusters is not None and args.online_every is not None:
-        raise ValueError("--n-clusters cannot be used with --online-every "
-                         "(online clustering stops at the threshold --psi)")
+    parameters = clustering_parameters(args)
     if (args.path is None) == (args.env is None):
-        raise ValueError("give a log file PATH or --env ID (one of them)")
+        raise ParameterError("give a log file PATH or --env ID (one of them)")
     cells = actions = None
     if args.env is not None:
         for name in ("format", "state", "action", "next_state", "episode"):
             if getattr(args, name) is not None:
-                raise ValueError(f"--{name.replace('_', '-')} is for log files, not --env")
+                raise ParameterError(f"--{name.replace('_', '-')} is for log files, not --env")
         steps = 10000 if args.steps is None else args.steps
         transitions, info = record_environment(args.env, steps, seed=args.seed)
         source, actions, cells = info["source"], info["actions"], info["cells"]
         data, state_columns, title = transitions, None, args.env
     else:
         if args.steps is not None:
-            raise ValueError("--steps is for --env, not for a log file")
+            raise ParameterError("--steps is for --env, not for a log file")
         data, source = read_log(
             args.path, format=args.format,
             state=_one(args.state) if args.state else "state",
@@ -147,27 +147,35 @@ def run(args):
 
         title = Path(args.path).name
     analyse_and_report(
-        data, args, source=source, read_seconds=time.perf_counter() - start,
+        data, parameters, args, source=source, read_seconds=time.perf_counter() - start,
         actions=actions, cells=cells, state_columns=state_columns, title=title,
         read_key="record" if args.env is not None else "read",
     )
     return 0
 
 
-def analyse_and_report(data, args, *, source, read_seconds, actions=None, cells=None,
-                       state_columns=None, title=None, ground_truth=None, out=None,
+def clustering_parameters(args):
+    """The clustering options of ``args``, checked by :func:`ogahc_nx.analysis.check_parameters`.
+
+    Called before the input is read, so that a bad combination of options fails at once.
+    """
+    return check_parameters(
+        criterion=args.criterion, weights=args.weights, psi=args.psi,
+        n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
+        betweenness_k=args.betweenness_k, seed=args.seed,
+    )
+
+
+def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=None,
+                       cells=None, state_columns=None, title=None, ground_truth=None, out=None,
                        header=True, read_key="read"):
-    """Analyse ``data`` with the options in ``args``, write the files, print the summary.
+    """Analyse ``data`` with the checked ``parameters``, write the files, print the summary.
 
     Returns the result (an :class:`ogahc_nx.analysis.AnalysisResult`).
     """
     out = sys.stdout if out is None else out
-    result = analyse_transitions(
-        data, criterion=args.criterion, weights=args.weights, psi=args.psi,
-        n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
-        actions=actions, betweenness_k=args.betweenness_k, seed=args.seed,
-        ground_truth=ground_truth, progress=True,
-    )
+    result = run_analysis(data, parameters, actions=actions, ground_truth=ground_truth,
+                          progress=True)
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     if not args.no_plot:

@@ -19,7 +19,7 @@ from ..analysis import (
     read_log,
 )
 from ..partitions import canonical_order
-from .analyse import add_clustering_options, analyse_and_report
+from .analyse import add_clustering_options, analyse_and_report, clustering_parameters
 
 DEFAULT_OUT = "ogahc-demo"
 
@@ -49,11 +49,7 @@ def add_parser(subparsers):
 
 def run(args, out=None):
     """Run ``ogahc-nx demo``; return the exit code."""
-    if args.psi is not None and args.n_clusters is not None:
-        raise ValueError("give either --psi or --n-clusters, not both")
-    if args.n_clusters is not None and args.online_every is not None:
-        raise ValueError("--n-clusters cannot be used with --online-every "
-                         "(online clustering stops at the threshold --psi)")
+    parameters = clustering_parameters(args)
     out = sys.stdout if out is None else out
     start = time.perf_counter()
     path = demo_log_path()
@@ -64,7 +60,7 @@ def run(args, out=None):
           f"ClusterGridMDP({mdp})", file=out)
     print(f"same as: {_equivalent_command(path, args)}", file=out)
     result = analyse_and_report(
-        data, args, source={**source, "demo_mdp": dict(DEMO_MDP),
+        data, parameters, args, source={**source, "demo_mdp": dict(DEMO_MDP),
                             "demo_trajectory": dict(DEMO_TRAJECTORY)},
         read_seconds=read_seconds, state_columns=DEMO_COLUMNS["state"],
         title="example log", ground_truth=demo_ground_truth(), out=out, header=False,

@@ -5,6 +5,8 @@ exist; each adds its own options (``ogahc-nx experiment NAME --help``).
 """
 import sys
 
+from ..errors import ParameterError
+
 
 def add_parser(subparsers):
     from ..experiments import available_experiments
@@ -35,10 +37,17 @@ def _runner(module):
         for name in ("n_mdps", "workers", "n_transitions"):
             value = getattr(args, name, None)
             if value is not None and value < 1:
-                raise ValueError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
+                raise ParameterError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
         if getattr(args, "seed", 0) < 0:
-            raise ValueError(f"--seed must be a non-negative integer, got {args.seed}")
-        summary = module.run(args) or {}
+            raise ParameterError(f"--seed must be a non-negative integer, got {args.seed}")
+        try:
+            summary = module.run(args) or {}
+        except ValueError as err:
+            if isinstance(err, ParameterError):
+                raise
+            # The experiment modules report bad options (and a finished sweep that is
+            # missing for --replot) as ValueError: the user's to fix.
+            raise ParameterError(str(err)) from err
         for path in summary.get("outputs", []):
             print(f"wrote {path}")
         wall = summary.get("timing", {}).get("wall_seconds")

@@ -1,0 +1,416 @@
+r"""The analysis pipeline: cluster, find bottlenecks, compare with betweenness maxima.
+
+:func:`analyse_transitions` is what ``ogahc-nx analyse`` runs, usable from a notebook as
+well: it clusters a sample transition graph (Algorithm 1, or OGAHC's Algorithm 2 when
+``online_every`` is given), takes the bottleneck boundaries :math:`b_G(A, B)` of the
+partition, computes the betweenness maxima of Şimşek & Barto (2009) and compares the two
+(and both with a ground truth, when there is one). Its parameters are checked once, by
+:func:`check_parameters`.
+
+Defaults
+--------
+Offline analysis of a complete log uses the paper's off-policy :math:`\hat N_{cut}`
+linkage with :math:`\psi = -0.075` and **no smoothing** (:math:`\rho = 0`). SMOOTH's
+pseudo transitions ("high connectivity in the face of uncertainty", Section 3.4) keep an
+*online* clusterer from committing to bottlenecks before the states around them are
+explored; once the whole log is in, they would only blur the estimate, and offline
+clustering in the paper (Mannor et al.'s approach) uses none. With ``online_every`` the
+default is the paper's best online value, :math:`\rho = 1` (Section 4.2).
+"""
+import time
+from dataclasses import dataclass, field
+from numbers import Integral
+
+import networkx as nx
+import numpy as np
+
+from ..agglomerative import _check_stop, agglomerative_clustering
+from ..baselines import betweenness_bottlenecks, compare_bottlenecks
+from ..boundaries import bottlenecks as boundaries_of
+from ..errors import ParameterError
+from ..linkages import check_criterion
+from ..metrics import accordance
+from ..online import OGAHC
+from ..sample_graph import add_transitions
+from ..smoothing import _check_rho, smooth
+from ..weights import WEIGHT_SCHEMES
+from .progress import progress_bar
+
+__all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis", "DEFAULT_PSI",
+           "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K"]
+
+#: The paper's threshold ψ (Sections 4 and 5).
+DEFAULT_PSI = -0.075
+#: Betweenness is exact up to this many states and sampled above.
+EXACT_BETWEENNESS_LIMIT = 2000
+#: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
+SAMPLED_BETWEENNESS_K = 500
+
+
+@dataclass
+class AnalysisResult:
+    """The result of :func:`analyse_transitions`.
+
+    Attributes
+    ----------
+    graph : networkx.DiGraph
+        The sample transition graph (real counts, no pseudo transitions).
+    partition : list of frozenset
+        The clusters; cluster ``i`` is ``partition[i]``.
+    bottlenecks : dict
+        ``{(i, j): set of states}``: the boundary of each connected cluster pair
+        (:func:`ogahc_nx.bottlenecks`).
+    betweenness : list of BetweennessMaximum or None
+        Betweenness maxima, best first; None if the baseline was skipped.
+    comparison : BottleneckComparison
+        :func:`ogahc_nx.baselines.compare_bottlenecks` of the boundaries and the maxima
+        (with ground-truth columns and ratios when a ground truth was given).
+    parameters : dict
+        Every parameter used, defaults filled in.
+    timings : dict
+        Seconds per stage (``read``, ``cluster``, ``bottlenecks``, ``betweenness``, ...).
+    n_transitions : int
+        Transitions in the graph.
+    history : list of UpdateRecord or None
+        The OGAHC updates (online analysis only).
+    ground_truth_accordance : float or None
+        :func:`ogahc_nx.accordance` of the partition and the ground truth over the
+        visited states.
+    source : dict
+        Where the transitions came from (file and columns, or environment and steps).
+    state_columns : list of str or None
+        Names of the components of tuple states (e.g. ``["x", "y"]``) for the CSV files.
+    cells : dict or None
+        ``{state: (row, col)}`` for drawing states that are cells of a map.
+    notes : list of str
+        Remarks worth showing the user (sampled betweenness, skipped plots, ...).
+    """
+
+    graph: nx.DiGraph
+    partition: list
+    bottlenecks: dict
+    betweenness: list
+    comparison: object
+    parameters: dict
+    timings: dict
+    n_transitions: int
+    history: list = None
+    ground_truth_accordance: float = None
+    source: dict = field(default_factory=dict)
+    state_columns: list = None
+    cells: dict = None
+    notes: list = field(default_factory=list)
+
+    @property
+    def boundary_states(self):
+        """The union of all bottleneck boundaries."""
+        return set().union(*self.bottlenecks.values())
+
+
+def analyse_transitions(
+    transitions,
+    *,
+    criterion="ncut",
+    weights=None,
+    psi=None,
+    n_clusters=None,
+    rho=None,
+    online_every=None,
+    actions=None,
+    betweenness_k=None,
+    seed=None,
+    ground_truth=None,
+    tolerance=1,
+    progress=False,
+):
+    r"""Cluster transitions, find bottlenecks and compare them with betweenness maxima.
+
+    Parameters
+    ----------
+    transitions : networkx.DiGraph, sequence of (s, a, s_next) or integer array
+        A sample transition graph (offline analysis only), or the transitions in the
+        order they were observed: tuples, or an ``int`` array of shape ``(n, 3)``.
+    criterion : {"ncut", "m"}, default "ncut"
+        The linkage criterion.
+    weights : {"uniform", "on_policy", "off_policy"} or None
+        Edge weights; ``None`` pairs N̂cut with off-policy and M with uniform weights.
+    psi : float, optional
+        Threshold ψ; default -0.075 (the paper's value) unless ``n_clusters`` is given.
+    n_clusters : int, optional
+        Stop at this many clusters instead of using ψ (offline only: OGAHC's granularity
+        grows with the data through ψ, Section 3.4).
+    rho : float, optional
+        ρ of SMOOTH. Default 0 offline (a complete log needs no pseudo transitions;
+        see the module notes) and 1 with ``online_every``.
+    online_every : int, optional
+        Run OGAHC (Algorithm 2), re-clustering after every ``online_every``
+        transitions, in order, and a last time after the final one.
+    actions : iterable, optional
+        The full action set (actions never tried get pseudo counts when ρ > 0).
+    betweenness_k : int, optional
+        Source states sampled for betweenness. Default: exact up to 2,000 states,
+        500 sampled sources above. 0 skips the baseline.
+    seed : int, optional
+        Seed of the sampled betweenness sources.
+    ground_truth : list of sets, optional
+        A true partition: adds its accordance with the clusters and the precision and
+        recall of boundaries and maxima against the true doors (the boundary of the
+        true partition).
+    tolerance : int, default 1
+        Hops within which a found state matches a true door.
+    progress : bool, default False
+        Show a progress bar over the online updates.
+
+    Returns
+    -------
+    AnalysisResult
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        (a ``ValueError`` and ``TypeError``) For bad parameters (the message names the
+        argument, see :func:`check_parameters`), ``online_every`` with a graph, or no
+        transitions.
+
+    Examples
+    --------
+    Two rooms {0, 1, 2} and {3, 4, 5} joined by a door between 2 and 3:
+
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    >>> result = analyse_transitions(moves + [(2, 3, 3), (3, 2, 2)], psi=-0.6)
+    >>> result.partition
+    [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+    >>> result.bottlenecks
+    {(0, 1): {2, 3}}
+    >>> [(m.state, round(m.score, 2)) for m in result.betweenness]
+    [(2, 0.6), (3, 0.6)]
+    >>> result.comparison.summary["jaccard"]
+    1.0
+    """
+    parameters = check_parameters(
+        criterion=criterion, weights=weights, psi=psi, n_clusters=n_clusters, rho=rho,
+        online_every=online_every, betweenness_k=betweenness_k, seed=seed, tolerance=tolerance,
+    )
+    return run_analysis(transitions, parameters, actions=actions, ground_truth=ground_truth,
+                        progress=progress)
+
+
+def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, progress=False):
+    """:func:`analyse_transitions` with parameters already checked by :func:`check_parameters`.
+
+    For callers that check the parameters before a long step (the command line checks
+    its options before it reads the log): the parameters are not checked again.
+
+    Parameters
+    ----------
+    transitions : networkx.DiGraph, sequence of (s, a, s_next) or integer array
+        As for :func:`analyse_transitions`.
+    parameters : dict
+        What :func:`check_parameters` returned.
+    actions, ground_truth, progress
+        As for :func:`analyse_transitions`.
+
+    Returns
+    -------
+    AnalysisResult
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import check_parameters, run_analysis
+    >>> parameters = check_parameters(n_clusters=2)
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> run_analysis(moves, parameters).partition
+    [frozenset({0, 1, 2, 3}), frozenset({4, 5, 6})]
+    """
+    start = time.perf_counter()
+    p = dict(parameters, actions=None if actions is None else list(actions))
+    criterion, betweenness_k, seed = p["criterion"], p["betweenness_k"], p["seed"]
+    tolerance = p["tolerance"]
+    timings = {}
+    t = time.perf_counter()
+    G, n_transitions, history = _sample_graph(transitions, p, progress)
+    if history is None:
+        t = time.perf_counter()
+        H = smooth(G, p["rho"], actions=p["actions"]) if p["rho"] > 0 else G
+        partition = agglomerative_clustering(
+            H, criterion=criterion, weights=p["weights"], psi=p["psi"],
+            n_clusters=p["n_clusters"],
+        )
+    else:
+        partition = history[-1].partition
+    timings["cluster"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    pairs = boundaries_of(G, partition)
+    timings["bottlenecks"] = time.perf_counter() - t
+
+    notes = []
+    t = time.perf_counter()
+    maxima, bt_mode = _betweenness(G, betweenness_k, seed, notes)
+    timings["betweenness"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    comparison = compare_bottlenecks(
+        G, partition, maxima or [], ground_truth=ground_truth, tolerance=tolerance
+    )
+    acc = None
+    if ground_truth is not None:
+        acc = accordance(partition, ground_truth, nodes=G.nodes)
+    timings["comparison"] = time.perf_counter() - t
+    timings["analysis"] = time.perf_counter() - start
+
+    parameters = {
+        "criterion": criterion,
+        "weights": p["weights"] if p["weights"] is not None else (
+            "off_policy" if criterion == "ncut" else "uniform"),
+        "psi": p["psi"],
+        "n_clusters": p["n_clusters"],
+        "rho": p["rho"],
+        "online_every": p["online_every"],
+        "betweenness": bt_mode,
+        "betweenness_k": betweenness_k,
+        "seed": seed,
+        "tolerance": tolerance if ground_truth is not None else None,
+    }
+    return AnalysisResult(
+        graph=G, partition=partition, bottlenecks=pairs, betweenness=maxima,
+        comparison=comparison, parameters=parameters, timings=timings,
+        n_transitions=int(n_transitions), history=history, ground_truth_accordance=acc,
+        notes=notes,
+    )
+
+
+def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
+                     online_every=None, betweenness_k=None, seed=None, tolerance=1):
+    r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
+
+    This is the one place they are checked: :func:`analyse_transitions` calls it, and the
+    command line calls it before reading its input and then :func:`run_analysis`, which
+    does not check them again.
+
+    Parameters
+    ----------
+    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance
+        As for :func:`analyse_transitions`.
+
+    Returns
+    -------
+    dict
+        The parameters by name, ``psi`` and ``rho`` with their defaults filled in, for
+        :func:`run_analysis`.
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        (a ``ValueError`` and ``TypeError``) If a parameter is invalid or two conflict; the
+        message names the parameter.
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import check_parameters
+    >>> p = check_parameters(online_every=100)
+    >>> p["psi"], p["rho"]
+    (-0.075, 1)
+    >>> check_parameters(psi=-0.1, n_clusters=3)
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold) and n_clusters ...
+    """
+    _as_parameter_error(check_criterion, criterion)
+    if weights is not None and weights not in WEIGHT_SCHEMES:
+        raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
+    if psi is None and n_clusters is None:
+        psi = DEFAULT_PSI
+    psi, n_clusters = _as_parameter_error(_check_stop, psi, n_clusters, required=True)
+    if online_every is not None:
+        if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:
+            raise ParameterError(f"online_every must be a positive int, got {online_every!r}")
+        if n_clusters is not None:
+            raise ParameterError(
+                "n_clusters cannot be used with online_every: online clustering stops at "
+                "the threshold psi, so that clusters refine as data arrives"
+            )
+    rho = (0 if online_every is None else 1) if rho is None else _as_parameter_error(_check_rho, rho)
+    if betweenness_k is not None and (
+        isinstance(betweenness_k, bool) or not isinstance(betweenness_k, Integral) or betweenness_k < 0
+    ):
+        raise ParameterError(f"betweenness_k must be a non-negative int, got {betweenness_k!r}")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, Integral) or tolerance < 0:
+        raise ParameterError(f"tolerance must be a non-negative int, got {tolerance!r}")
+    return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
+            "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
+            "seed": seed, "tolerance": tolerance}
+
+
+def _as_parameter_error(check, *args, **kwargs):
+    """``check(*args, **kwargs)``, its ValueError or TypeError raised as ParameterError."""
+    try:
+        return check(*args, **kwargs)
+    except (ValueError, TypeError) as err:
+        raise ParameterError(str(err)) from None
+
+
+def _sample_graph(transitions, p, progress):
+    """The sample transition graph, the number of transitions, and the OGAHC history."""
+    history = None
+    actions = p["actions"]
+    if isinstance(transitions, nx.DiGraph):
+        if p["online_every"] is not None:
+            raise ParameterError(
+                "online_every needs the transitions in the order they were observed, "
+                "not a transition graph"
+            )
+        G = transitions
+        n_transitions = sum(c for _, _, ac in G.edges(data="action_counts") for c in ac.values())
+    else:
+        if isinstance(transitions, np.ndarray) and transitions.ndim != 2:
+            raise ParameterError(f"a transition array must have shape (n, 3), got {transitions.shape}")
+        if p["online_every"] is None:
+            G = nx.DiGraph()
+            G.graph["actions"] = set()
+            n_transitions = add_transitions(G, transitions)
+        else:
+            clusterer = OGAHC(criterion=p["criterion"], weights=p["weights"], psi=p["psi"],
+                              rho=p["rho"], actions=actions)
+            n_transitions = _run_online(clusterer, transitions, p["online_every"], progress)
+            G = clusterer.graph
+            history = clusterer.history
+    if G.number_of_nodes() == 0 or n_transitions == 0:
+        raise ParameterError("no transitions to analyse")
+    if actions is not None:
+        G.graph.setdefault("actions", set()).update(actions)
+    return G, n_transitions, history
+
+
+def _betweenness(G, betweenness_k, seed, notes):
+    """The betweenness maxima (None if skipped) and how they were computed."""
+    n = G.number_of_nodes()
+    if betweenness_k == 0:
+        notes.append("betweenness baseline skipped (betweenness_k=0)")
+        return None, "skipped"
+    k = betweenness_k
+    if k is None and n > EXACT_BETWEENNESS_LIMIT:
+        k = SAMPLED_BETWEENNESS_K
+    if k is not None and k >= n:
+        k = None
+    maxima = betweenness_bottlenecks(G, k=k, seed=seed)
+    bt_mode = "exact" if k is None else f"sampled from {k:,} of {n:,} source states"
+    if k is not None and betweenness_k is None:
+        notes.append(f"betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and "
+                     f"sampled above (betweenness_k; --betweenness-k K, 0 skips it)")
+    return maxima, bt_mode
+
+
+def _run_online(clusterer, transitions, every, progress):
+    """Feed ``transitions`` to ``clusterer`` in batches of ``every``; return their number."""
+    if not isinstance(transitions, np.ndarray):
+        transitions = list(transitions)
+    batches = (transitions[i:i + every] for i in range(0, len(transitions), every))
+    total = -(-len(transitions) // every)
+    with progress_bar(progress, total=total, desc="clustering online", unit="update") as bar:
+        for batch in batches:
+            clusterer.update(batch)
+            bar.update(1)
+    return clusterer.n_transitions

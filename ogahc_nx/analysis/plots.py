@@ -1,0 +1,98 @@
+"""The pictures of an analysis: ``partition.png`` and ``online.png``."""
+from numbers import Real
+
+import networkx as nx
+
+from .summary import count
+
+__all__ = ["plot_skipped", "plot_partition", "plot_online", "PLOT_LIMIT_LAYOUT", "PLOT_LIMIT_GRID"]
+
+
+#: Without grid coordinates, graphs larger than this are not drawn (the layout is slow).
+PLOT_LIMIT_LAYOUT = 3000
+#: With grid coordinates, graphs larger than this are not drawn.
+PLOT_LIMIT_GRID = 40000
+
+
+def plot_skipped(result):
+    """Why the plots of ``result`` are not drawn (too many states), or None."""
+    n = result.graph.number_of_nodes()
+    grid = result.cells is not None or all(
+        isinstance(v, tuple) and len(v) == 2 and all(isinstance(x, Real) for x in v)
+        for v in result.graph
+    )
+    limit = PLOT_LIMIT_GRID if grid else PLOT_LIMIT_LAYOUT
+    if n > limit:
+        return (f"plots skipped: {n} states {'on a grid' if grid else 'without grid coordinates'}"
+                f" (more than {limit} would take too long to draw)")
+    return None
+
+
+def _drawable(result):
+    """Graph, partition, maxima and coords as drawn (integer map states as (row, col))."""
+    G, P, maxima, coords = result.graph, result.partition, result.betweenness, "xy"
+    if result.cells is not None:
+        cells = result.cells
+        G = nx.relabel_nodes(G, cells, copy=True)
+        P = [frozenset(cells[v] for v in c) for c in P]
+        maxima = None if maxima is None else [(cells[m.state], m.score) for m in maxima]
+        coords = "rowcol"
+    return G, P, maxima, coords
+
+
+def plot_partition(result, path, title):
+    """Draw the clusters, boundary states and betweenness maxima of ``result`` to ``path``."""
+    from matplotlib.figure import Figure
+
+    from ..draw import draw_partition
+
+    G, P, maxima, coords = _drawable(result)
+    grid = result.cells is not None or all(
+        isinstance(v, tuple) and len(v) == 2 for v in G
+    )
+    if grid:
+        xs = [v[1] if coords == "rowcol" else v[0] for v in G]
+        ys = [v[0] if coords == "rowcol" else v[1] for v in G]
+        w, h = max(xs) - min(xs) + 1, max(ys) - min(ys) + 1
+        cell = min(0.6, 6.5 / max(w, h))
+        size = (max(w * cell, 2.5) + 2.4, max(h * cell, 2.0) + 1.3)
+    else:
+        size = (8.5, 7.0)
+    fig = Figure(figsize=size, layout="constrained")
+    ax = fig.add_subplot()
+    n_max = 0 if maxima is None else len(maxima)
+    head = f"{title}: " if title else ""
+    text = (f"{head}{count(len(P), 'cluster')}, "
+            f"{count(len(result.boundary_states), 'boundary state')} (ringed)"
+            + (f"\n{count(n_max, 'betweenness maximum', 'betweenness maxima')} (stars)"
+               if maxima is not None else ""))
+    draw_partition(G, P, ax=ax, coords=coords, betweenness=maxima or False, title=text)
+    if grid:  # room for the markers of the outermost cells
+        ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
+        lo, hi = min(ys) - 0.7, max(ys) + 0.7
+        ax.set_ylim((hi, lo) if coords == "rowcol" else (lo, hi))
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+
+
+def plot_online(result, path, title):
+    """Draw the OGAHC partitions over time of an online ``result`` to ``path``."""
+    import matplotlib.pyplot as plt
+
+    from ..draw import draw_online
+
+    G, _, _, coords = _drawable(result)
+    history = result.history
+    if result.cells is not None:
+        cells = result.cells
+        from ..online import UpdateRecord
+
+        history = [UpdateRecord(r.n_transitions, [frozenset(cells[v] for v in c) for c in r.partition],
+                                r.seconds) for r in history]
+    head = f"{title}: " if title else ""
+    fig = draw_online(history, G, coords=coords,
+                      suptitle=f"{head}OGAHC partitions over time (every "
+                               f"{result.parameters['online_every']} transitions)")
+    try:
+        fig.savefig(path, dpi=100, bbox_inches="tight")
+    finally:
+        plt.close(fig)

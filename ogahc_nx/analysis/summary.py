@@ -1,0 +1,153 @@
+"""Summaries of an analysis: the JSON summary and the text ``ogahc-nx analyse`` prints."""
+import math
+import os
+
+from ..persistence import jsonable
+
+__all__ = ["summary_dict", "format_summary", "count"]
+
+
+def summary_dict(result):
+    """The JSON-ready summary of an :class:`AnalysisResult` (without timings of writing).
+
+    Parameters
+    ----------
+    result : AnalysisResult
+
+    Returns
+    -------
+    dict
+        ``counts``, ``parameters``, ``comparison``, ``clusters``, ``timings``, the
+        ``source`` and the package version (and ``ground_truth`` if there was one).
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions, summary_dict
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> summary = summary_dict(analyse_transitions(moves, n_clusters=2))
+    >>> summary["counts"]["states"], summary["counts"]["clusters"]
+    (7, 2)
+    """
+    from .. import __version__
+
+    G = result.graph
+    comp = {k: jsonable(v) for k, v in result.comparison.summary.items()}
+    counts = {
+        "states": G.number_of_nodes(),
+        "transitions": result.n_transitions,
+        "distinct_state_pairs": G.number_of_edges(),
+        "actions": len(G.graph.get("actions", ())),
+        "clusters": len(result.partition),
+        "bottleneck_pairs": len(result.bottlenecks),
+        "boundary_states": len(result.boundary_states),
+        "betweenness_maxima": None if result.betweenness is None else len(result.betweenness),
+    }
+    if result.history is not None:
+        counts["online_updates"] = len(result.history)
+    out = {
+        "ogahc_nx_version": __version__,
+        "source": jsonable(result.source),
+        "counts": counts,
+        "parameters": jsonable(result.parameters),
+        "comparison": comp,
+        "clusters": [
+            {"cluster": i, "size": len(c),
+             "neighbours": sorted({j for p in result.bottlenecks for j in p if i in p} - {i})}
+            for i, c in enumerate(result.partition)
+        ],
+    }
+    if result.ground_truth_accordance is not None:
+        out["ground_truth"] = {
+            "accordance": jsonable(result.ground_truth_accordance),
+            "n_true_doors": comp.get("n_true"),
+            "tolerance": result.parameters.get("tolerance"),
+            "precision_boundary": comp.get("precision_boundary"),
+            "recall_boundary": comp.get("recall_boundary"),
+            "precision_betweenness": comp.get("precision_betweenness"),
+            "recall_betweenness": comp.get("recall_betweenness"),
+        }
+    out["timings"] = {k: round(v, 4) for k, v in result.timings.items()}
+    return out
+
+
+def format_summary(result, *, out_dir=None, files=None):
+    """The short, readable summary that ``ogahc-nx analyse`` prints.
+
+    Parameters
+    ----------
+    result : AnalysisResult
+    out_dir : str or os.PathLike, optional
+        With ``files``: the directory the files were written to (a last line says so).
+    files : list of str, optional
+        The names of the files written.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions, format_summary
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> print(format_summary(analyse_transitions(moves, n_clusters=2)))  # doctest: +ELLIPSIS
+    states       7 (12 transitions, 12 distinct state pairs, 2 actions)
+    clusters     2 (ncut linkage, off_policy weights, n_clusters 2, offline)
+    bottlenecks  2 boundary states between 1 connected cluster pair
+    betweenness  1 local maximum (exact): 1 on a boundary, Jaccard 0.50, mean distance 0.0 hops
+    time         ... s (cluster ..., betweenness ...)
+    """
+    p = result.parameters
+    G = result.graph
+    lines = []
+    lines.append(
+        f"states       {G.number_of_nodes():,} ({result.n_transitions:,} transitions, "
+        f"{G.number_of_edges():,} distinct state pairs, "
+        f"{count(len(G.graph.get('actions', ())), 'action')})"
+    )
+    stop = f"n_clusters {p['n_clusters']}" if p["n_clusters"] is not None else f"psi {p['psi']:g}"
+    mode = (f"online, re-clustered every {p['online_every']:,} transitions "
+            f"({count(len(result.history), 'update')})" if p["online_every"] else "offline")
+    smooth_txt = f", rho {p['rho']:g}" if p["rho"] or p["online_every"] else ""
+    lines.append(f"clusters     {len(result.partition):,} ({p['criterion']} linkage, {p['weights']} weights, "
+                 f"{stop}{smooth_txt}, {mode})")
+    n_pairs = len(result.bottlenecks)
+    lines.append(f"bottlenecks  {count(len(result.boundary_states), 'boundary state')} between "
+                 f"{count(n_pairs, 'connected cluster pair')}")
+    s = result.comparison.summary
+    if result.betweenness is None:
+        lines.append("betweenness  skipped")
+    else:
+        mean = s["mean_distance"]
+        mean_txt = "" if math.isnan(mean) else f", mean distance {mean:.1f} hops"
+        jac = "" if math.isnan(s["jaccard"]) else f", Jaccard {s['jaccard']:.2f}"
+        lines.append(
+            f"betweenness  {count(s['n_maxima'], 'local maximum', 'local maxima')} ({p['betweenness']}): "
+            f"{s['n_overlap']} on a boundary{jac}{mean_txt}"
+        )
+    if result.ground_truth_accordance is not None:
+        tol = p["tolerance"]
+        lines.append(f"truth        accordance {result.ground_truth_accordance:.3f} with the true partition")
+        lines.append(f"doors        {count(s['n_true'], 'true door state')} (matched within "
+                     f"{count(tol, 'hop')}): boundaries precision "
+                     f"{_ratio(s['precision_boundary'])}, recall {_ratio(s['recall_boundary'])}")
+        lines.append(f"             betweenness maxima precision {_ratio(s['precision_betweenness'])}, "
+                     f"recall {_ratio(s['recall_betweenness'])}")
+    t = result.timings
+    total = sum(t.get(k, 0) for k in ("analysis", "read", "record", "tables", "plot"))
+    parts = [f"{k} {t[k]:.2f}" for k in ("read", "record", "cluster", "betweenness", "plot")
+             if k in t]
+    lines.append(f"time         {total:.2f} s ({', '.join(parts)})")
+    for note in result.notes:
+        lines.append(f"note         {note}")
+    if out_dir is not None and files:
+        lines.append(f"wrote        {os.path.join(os.fspath(out_dir), '')}: {', '.join(files)}")
+    return "\n".join(lines)
+
+
+def count(n, one, many=None):
+    """``"1 cluster"``, ``"2 clusters"``: ``n`` with the singular or plural noun."""
+    return f"{n:,} {one if n == 1 else (many or one + 's')}"
+
+
+def _ratio(x):
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2f}"

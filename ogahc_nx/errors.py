@@ -1,0 +1,106 @@
+"""The errors a user can act on: bad input files, bad state files, bad arguments.
+
+Library code raises these at its boundaries (where a file is read, a state file loaded,
+or the arguments of a pipeline checked). The command line catches only
+:class:`InputError` (one line on stderr, exit code 2); any other exception is a bug and
+shows its traceback. Each type also derives from ``ValueError``, which these errors were
+before they had types of their own, so ``except ValueError`` keeps working.
+"""
+import os
+
+__all__ = ["InputError", "TransitionFileError", "StateFileError", "ParameterError"]
+
+
+class InputError(Exception):
+    """Base class of the errors caused by the user's input, not by a bug.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> issubclass(ox.TransitionFileError, ox.InputError)
+    True
+    >>> issubclass(ox.StateFileError, ox.InputError), issubclass(ox.InputError, ValueError)
+    (True, False)
+    """
+
+
+class TransitionFileError(InputError, ValueError):
+    """A transition file cannot be read as transitions.
+
+    The message names the file, the line (text formats, counted from 1 with the header as
+    line 1) or row (binary formats, counted from 0) and the column. They are also kept as
+    attributes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (for a Parquet data set: the file inside it).
+    problem : str
+        What is wrong, as a phrase that follows the location.
+    location : str, optional
+        ``"line N"`` or ``"row N"``; None if the problem concerns the whole file.
+    column : str, optional
+        The column concerned, if any.
+
+    Attributes
+    ----------
+    path : str
+    location : str or None
+    column : str or None
+
+    Examples
+    --------
+    >>> from ogahc_nx.errors import TransitionFileError
+    >>> err = TransitionFileError("log.csv", "missing value", location="line 3", column="action")
+    >>> print(err)
+    log.csv, line 3, column 'action': missing value
+    >>> err.location, err.column
+    ('line 3', 'action')
+    """
+
+    def __init__(self, path, problem, *, location=None, column=None):
+        self.path = os.fspath(path)
+        self.location = location
+        self.column = column
+        where = [self.path]
+        if location is not None:
+            where.append(location)
+        if column is not None:
+            where.append(f"column {column!r}")
+        super().__init__(f"{', '.join(where)}: {problem}")
+
+
+class StateFileError(InputError, ValueError):
+    """A saved state file is missing, truncated, edited or of another format.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.persistence import decode_value
+    >>> try:
+    ...     decode_value([1, 2])
+    ... except ox.StateFileError as err:
+    ...     print(err)
+    untagged list [1, 2] where a state or action was expected
+    """
+
+
+class ParameterError(InputError, ValueError, TypeError):
+    """An argument (of a pipeline or a command-line option) is invalid or conflicts with another.
+
+    Raised where arguments enter a pipeline (for example
+    :func:`ogahc_nx.analysis.analyse_transitions` and the commands of ``ogahc-nx``); the
+    message names the argument and the bad value. It is both a ``ValueError`` and a
+    ``TypeError`` (a bad value or a value of the wrong type), the types such checks
+    raised before.
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.errors import ParameterError
+    >>> try:
+    ...     analyse_transitions([(0, 0, 1)], online_every=0)
+    ... except ParameterError as err:
+    ...     print(err)
+    online_every must be a positive int, got 0
+    """

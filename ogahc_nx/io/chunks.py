@@ -1,0 +1,70 @@
+"""Chunks of columns, the unit every format reader yields.
+
+Internal to :mod:`ogahc_nx.io`: each format module (:mod:`~ogahc_nx.io.delimited`,
+:mod:`~ogahc_nx.io.jsonl`, :mod:`~ogahc_nx.io.npz`, :mod:`~ogahc_nx.io.parquet`) yields
+:class:`Chunk` objects of at most ``chunk_size`` rows; a chunk knows how to name the line
+or row of each of its rows in an error.
+"""
+from ..errors import TransitionFileError
+
+__all__ = ["Chunk", "CodedChunk", "check_columns", "require_pyarrow"]
+
+
+class Chunk:
+    """Columns of a run of rows: ``columns[name]`` is a numpy or pyarrow array."""
+
+    __slots__ = ("path", "columns", "first_row", "lines", "unit", "missing")
+
+    def __init__(self, path, columns, first_row, *, lines=None, unit="row", missing=None):
+        self.path = path
+        self.columns = columns
+        self.missing = missing or {}
+        self.first_row = first_row
+        self.lines = lines  # explicit line numbers (JSON Lines) or None
+        self.unit = unit
+
+    def __len__(self):
+        return len(next(iter(self.columns.values())))
+
+    def locate(self, i):
+        """The line or row of the chunk's ``i``-th row."""
+        if self.lines is not None:
+            return f"line {int(self.lines[i])}"
+        if self.unit == "line":
+            return f"line {self.first_row + i + 2}"  # line 1 is the header
+        return f"row {self.first_row + i}"
+
+    def error(self, i, column, problem):
+        loc = None if i is None else self.locate(i)
+        return TransitionFileError(self.path, problem, location=loc, column=column)
+
+
+class CodedChunk:
+    """The ``(n, 3)`` coded triples of a chunk and its rewards (or None)."""
+
+    __slots__ = ("codes", "rewards")
+
+    def __init__(self, codes, rewards):
+        self.codes = codes
+        self.rewards = rewards
+
+
+def require_pyarrow(what):
+    """Raise an ImportError naming the ``io`` extra if pyarrow is missing."""
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        raise ImportError(
+            f"reading {what} files needs pyarrow: pip install 'ogahc_nx[io]'"
+        ) from None
+
+
+def check_columns(path, available, needed, where="the header"):
+    """Raise :class:`TransitionFileError` naming the first column of ``needed`` missing."""
+    missing = [c for c in needed if c not in available]
+    if missing:
+        raise TransitionFileError(
+            path,
+            f"{where} has no column {missing[0]!r} (columns: {', '.join(map(str, available))})",
+            column=missing[0],
+        )

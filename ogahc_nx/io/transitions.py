@@ -1,0 +1,256 @@
+r"""Transition files: the sample transition graph of a file, or its transitions in chunks.
+
+:func:`read_transitions` turns a file into the sample transition graph of Section 3.1
+without ever holding the rows as Python objects: the file is read in chunks of
+``chunk_size`` rows, every state and action column is coded to integers per chunk
+(integer columns are their own codes) and the triples :math:`(s, a, s')` are counted in a
+vectorised pass. Only the distinct triples, with their counts, become Python objects.
+:func:`iter_transition_chunks` hands out the same chunks for code that streams
+transitions itself.
+"""
+from collections.abc import Hashable
+
+import networkx as nx
+import numpy as np
+
+from ..errors import ParameterError, TransitionFileError
+from ..sample_graph import _add_counts
+from .reader import TransitionReader
+
+__all__ = ["read_transitions", "iter_transition_chunks", "DEFAULT_CHUNK_SIZE"]
+
+#: Default number of rows per chunk.
+DEFAULT_CHUNK_SIZE = 1 << 18
+
+
+def read_transitions(
+    path,
+    *,
+    format=None,
+    state="state",
+    action="action",
+    next_state=None,
+    reward=None,
+    episode=None,
+    graph=None,
+    actions=None,
+    chunk_size=DEFAULT_CHUNK_SIZE,
+):
+    r"""Read a sample transition graph from a file of transitions.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A CSV, TSV, JSON Lines, ``.npz`` or Parquet file, or a directory of Parquet files
+        (read as one data set, files in the order of their paths).
+    format : {"csv", "tsv", "jsonl", "npz", "parquet"}, optional
+        By default from the file's extension (``.csv``, ``.tsv``/``.tab``,
+        ``.jsonl``/``.ndjson``, ``.npz``, ``.parquet``/``.pq``; a directory is Parquet).
+    state : str or list of str, default "state"
+        The state column, or several columns whose values form tuple states
+        (``state=["x", "y"]`` gives states ``(x, y)``). In a ``.npz`` file a 2-D member also
+        gives tuple states (one per row).
+    action : str, default "action"
+        The action column.
+    next_state : str or list of str, optional
+        The successor state column(s), matching ``state``: by default ``"next_state"`` for a
+        single state column; required for several state columns. Not allowed with
+        ``episode``.
+    reward : str, optional
+        A reward column. Rewards are not part of the graph (skills are task independent,
+        Section 3); the column is only checked (present, numeric, no missing value) here
+        and handed out by :func:`iter_transition_chunks`.
+    episode : str, optional
+        Read episode rows: one row per time step, ``episode`` naming the column that tells
+        the episodes apart. See Notes.
+    graph : networkx.DiGraph, optional
+        Add the transitions to this sample transition graph instead of a new one. It is
+        changed only once the whole file has been read and checked: after an error it is
+        as it was.
+    actions : iterable, optional
+        The full action set, added to ``G.graph["actions"]`` (as for
+        :func:`~ogahc_nx.transition_graph`).
+    chunk_size : int, default 262144
+        Rows read and counted at a time. Memory grows with ``chunk_size`` and with the
+        number of distinct :math:`(s, a, s')`, not with the length of the file.
+
+    Returns
+    -------
+    G : networkx.DiGraph
+        The sample transition graph (``graph`` if given) with ``"action_counts"`` node and
+        edge attributes as built by :func:`~ogahc_nx.transition_graph`. States read from
+        integer columns are Python ints, from float columns floats, from string columns
+        strings; several state columns give tuples.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    TransitionFileError
+        (a ``ValueError``) If the file cannot be read as transitions: a missing column, a
+        column of the wrong type (not integers, floats, strings or booleans, or changing
+        type within the file), a missing, empty or NaN value, a ragged row, an empty file
+        or one without a single transition. The message names the file, the line or row
+        and the column.
+    ogahc_nx.ParameterError
+        (a ``ValueError`` and ``TypeError``) If ``format`` is unknown, the column
+        arguments do not fit together, ``chunk_size`` is not a positive int or ``graph``
+        is not a ``networkx.DiGraph``.
+    TypeError
+        If an action of ``actions`` is not hashable.
+    ImportError
+        If reading Parquet and ``pyarrow`` is missing (``ogahc_nx[io]``).
+
+    See Also
+    --------
+    iter_transition_chunks : the same rows as a stream of chunks.
+    from_episodes : transitions from in-memory episode records.
+
+    Notes
+    -----
+    In episode rows, row :math:`t` and row :math:`t + 1` make the transition
+    :math:`(s_t, a_t, s_{t+1})` when both belong to the same episode. The last row of an
+    episode has no successor: its action is dropped (it may even be missing), and the
+    state is still counted as the successor of the row before it. The last row of each
+    chunk is carried over to the next chunk, so the chunk size never changes the result.
+    The rows of an episode must be contiguous and in time order: an episode id seen again
+    after another episode raises :class:`TransitionFileError`. Episodes may continue
+    across the files of a Parquet data set.
+
+    Line numbers of CSV files assume one record per line (no quoted line breaks).
+
+    Examples
+    --------
+    >>> import json, os, tempfile
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.io import read_transitions
+    >>> path = os.path.join(tempfile.mkdtemp(), "steps.jsonl")
+    >>> rows = [(0, 0, "r"), (0, 1, "r"), (0, 2, None), (1, 5, "l"), (1, 4, None)]
+    >>> with open(path, "w") as f:
+    ...     for ep, s, a in rows:
+    ...         print(json.dumps({"episode": ep, "state": s, "action": a}), file=f)
+    >>> G = read_transitions(path, episode="episode")
+    >>> sorted(G.edges(data="action_counts"))
+    [(0, 1, {'r': 1}), (1, 2, {'r': 1}), (5, 4, {'l': 1})]
+    """
+    if graph is None:
+        G = nx.DiGraph()
+        G.graph["actions"] = set()
+    elif not isinstance(graph, nx.DiGraph):
+        raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
+    else:
+        G = graph
+    if actions is not None:
+        actions = list(actions)
+        for a in actions:
+            if not isinstance(a, Hashable):
+                raise TypeError(f"actions must be hashable, got {a!r}")
+    reader = TransitionReader(
+        path, format, state, action, next_state, reward, episode, chunk_size
+    )
+    triples = np.empty((0, 3), dtype=np.int64)
+    weights = np.empty(0, dtype=np.int64)
+    for chunk in reader.chunks():
+        # Count in numpy: the chunk's distinct coded triples are merged with those so far.
+        if len(chunk.codes):
+            triples, weights = unique_triples(
+                np.concatenate([triples, chunk.codes]),
+                np.concatenate([weights, np.ones(len(chunk.codes), dtype=np.int64)]),
+            )
+    if not len(triples):
+        raise TransitionFileError(reader.path, "no transitions in the file")
+    s_dec, a_dec = reader.state_coder.decode_many, reader.action_coder.decode_many
+    s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
+    n = len(triples)
+    counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
+    # Nothing above touched G: it is updated only now, when the whole file is read.
+    G.graph.setdefault("actions", set())
+    if actions is not None:
+        G.graph["actions"].update(actions)
+    _add_counts(G, counts)
+    return G
+
+
+
+def iter_transition_chunks(
+    path,
+    *,
+    format=None,
+    state="state",
+    action="action",
+    next_state=None,
+    reward=None,
+    episode=None,
+    chunk_size=DEFAULT_CHUNK_SIZE,
+):
+    r"""Stream the transitions of a file, one chunk at a time, in file order.
+
+    Parameters are as for :func:`read_transitions`.
+
+    Yields
+    ------
+    chunk : numpy.ndarray or list of tuples
+        What :func:`~ogahc_nx.add_transitions` takes: an ``int64`` array of shape
+        ``(n, 3)`` (``s, a, s_next``), or ``(n, 4)`` (``s, a, r, s_next``) with ``reward``,
+        when all these columns hold integers; otherwise a list of ``(s, a, s_next)`` or
+        ``(s, a, r, s_next)`` tuples. A chunk holds at most ``chunk_size`` transitions;
+        chunks without a transition are skipped.
+
+    Raises
+    ------
+    TransitionFileError, FileNotFoundError, ParameterError, ImportError
+        As for :func:`read_transitions`, when the bad chunk is reached: chunks before it
+        have already been yielded.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> from ogahc_nx.io import iter_transition_chunks
+    >>> path = os.path.join(tempfile.mkdtemp(), "walk.npz")
+    >>> np.savez(path, state=[0, 1, 2, 1], action=[1, 1, 0, 0], next_state=[1, 2, 1, 0])
+    >>> for chunk in iter_transition_chunks(path, chunk_size=3):
+    ...     print(chunk.tolist())
+    [[0, 1, 1], [1, 1, 2], [2, 0, 1]]
+    [[1, 0, 0]]
+    """
+    reader = TransitionReader(
+        path, format, state, action, next_state, reward, episode, chunk_size
+    )
+    for chunk in reader.chunks():
+        codes = chunk.codes
+        if len(codes) == 0:
+            continue
+        s_id, a_id = reader.state_coder.identity, reader.action_coder.identity
+        r = chunk.rewards
+        if s_id and a_id and (r is None or r.dtype.kind in "iu"):
+            if r is None:
+                yield codes
+            else:
+                yield np.column_stack([codes[:, 0], codes[:, 1], r, codes[:, 2]])
+            continue
+        s_vals = reader.state_coder.decode_many(np.concatenate([codes[:, 0], codes[:, 2]]))
+        n = len(codes)
+        a_vals = reader.action_coder.decode_many(codes[:, 1])
+        if r is None:
+            yield list(zip(s_vals[:n], a_vals, s_vals[n:]))
+        else:
+            yield list(zip(s_vals[:n], a_vals, r.tolist(), s_vals[n:]))
+
+
+
+def unique_triples(triples, weights):
+    """Distinct rows of an ``(n, 3)`` int64 array and the sums of their ``weights``."""
+    lo = triples.min(axis=0)
+    span = (triples.max(axis=0) - lo + 1).tolist()
+    if span[0] * span[1] * span[2] < 2**62:
+        shifted = triples - lo
+        key = (shifted[:, 0] * span[1] + shifted[:, 1]) * span[2] + shifted[:, 2]
+        uniq, inverse = np.unique(key, return_inverse=True)
+        rest, t = np.divmod(uniq, span[2])
+        s, a = np.divmod(rest, span[1])
+        rows = np.column_stack([s, a, t]) + lo
+    else:
+        rows, inverse = np.unique(triples, axis=0, return_inverse=True)
+    sums = np.bincount(inverse.reshape(-1), weights=weights, minlength=len(rows))
+    return rows, np.rint(sums).astype(np.int64)
