@@ -36,7 +36,19 @@ EXTRA_HINT = "pip install 'ogahc_nx["
 
 
 class ArgumentParser(argparse.ArgumentParser):
-    """An argument parser that reports bad arguments in one line on stderr (exit code 2)."""
+    """An argument parser that reports bad arguments in one line on stderr (exit code 2).
+
+    Examples
+    --------
+    >>> from ogahc_nx.cli import ArgumentParser
+    >>> parser = ArgumentParser(prog="tool")
+    >>> _ = parser.add_argument("--n", type=int)
+    >>> try:
+    ...     parser.parse_args(["--n", "x"])
+    ... except SystemExit as exit:
+    ...     print(exit.code)
+    2
+    """
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

@@ -84,6 +84,14 @@ class AnalysisResult:
         ``{state: (row, col)}`` for drawing states that are cells of a map.
     notes : list of str
         Remarks worth showing the user (sampled betweenness, skipped plots, ...).
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> result = analyse_transitions(moves, n_clusters=2)
+    >>> result.n_transitions, result.boundary_states, result.parameters["weights"]
+    (12, {3, 4}, 'off_policy')
     """
 
     graph: nx.DiGraph

@@ -15,7 +15,19 @@ PLOT_LIMIT_GRID = 40000
 
 
 def plot_skipped(result):
-    """Why the plots of ``result`` are not drawn (too many states), or None."""
+    """Why the plots of ``result`` are not drawn (too many states), or None.
+
+    Graphs with more than :data:`PLOT_LIMIT_GRID` states on a grid, or more than
+    :data:`PLOT_LIMIT_LAYOUT` without grid coordinates, would take too long to draw.
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.plots import plot_skipped
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> plot_skipped(analyse_transitions(moves, n_clusters=2)) is None
+    True
+    """
     n = result.graph.number_of_nodes()
     grid = result.cells is not None or all(
         isinstance(v, tuple) and len(v) == 2 and all(isinstance(x, Real) for x in v)
@@ -41,7 +53,22 @@ def _drawable(result):
 
 
 def plot_partition(result, path, title):
-    """Draw the clusters, boundary states and betweenness maxima of ``result`` to ``path``."""
+    """Draw the clusters, boundary states and betweenness maxima of ``result`` to ``path``.
+
+    States that are pairs of numbers (or have ``result.cells``) are drawn as grid cells,
+    others with a spring layout; ``title`` (optional) prefixes the plot's title.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.plots import plot_partition
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> path = os.path.join(tempfile.mkdtemp(), "partition.png")
+    >>> plot_partition(analyse_transitions(moves, n_clusters=2), path, "corridor")
+    >>> os.path.getsize(path) > 0
+    True
+    """
     from matplotlib.figure import Figure
 
     from ..draw import draw_partition
@@ -75,7 +102,20 @@ def plot_partition(result, path, title):
 
 
 def plot_online(result, path, title):
-    """Draw the OGAHC partitions over time of an online ``result`` to ``path``."""
+    """Draw the OGAHC partitions over time of an online ``result`` to ``path``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.plots import plot_online
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> result = analyse_transitions(moves * 2, online_every=12)
+    >>> path = os.path.join(tempfile.mkdtemp(), "online.png")
+    >>> plot_online(result, path, None)
+    >>> os.path.getsize(path) > 0
+    True
+    """
     import matplotlib.pyplot as plt
 
     from ..draw import draw_online

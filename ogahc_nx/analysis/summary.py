@@ -145,7 +145,14 @@ def format_summary(result, *, out_dir=None, files=None):
 
 
 def count(n, one, many=None):
-    """``"1 cluster"``, ``"2 clusters"``: ``n`` with the singular or plural noun."""
+    """``n`` with the singular noun ``one`` or the plural ``many`` (default ``one + "s"``).
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis.summary import count
+    >>> count(1, "cluster"), count(1200, "cluster"), count(2, "maximum", "maxima")
+    ('1 cluster', '1,200 clusters', '2 maxima')
+    """
     return f"{n:,} {one if n == 1 else (many or one + 's')}"
 
 

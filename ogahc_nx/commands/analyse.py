@@ -158,6 +158,15 @@ def clustering_parameters(args):
     """The clustering options of ``args``, checked by :func:`ogahc_nx.analysis.check_parameters`.
 
     Called before the input is read, so that a bad combination of options fails at once.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> from ogahc_nx.commands.analyse import add_clustering_options, clustering_parameters
+    >>> parser = argparse.ArgumentParser()
+    >>> add_clustering_options(parser)
+    >>> clustering_parameters(parser.parse_args(["--online-every", "500"]))["rho"]
+    1
     """
     return check_parameters(
         criterion=args.criterion, weights=args.weights, psi=args.psi,

@@ -19,7 +19,7 @@ from ..sample_graph import _add_counts, add_transitions
 from ..errors import ParameterError
 from .coding import hashable
 
-__all__ = ["episode_transitions", "from_episodes", "EpisodeRows"]
+__all__ = ["episode_transitions", "from_episodes"]
 
 _MISSING_ACTION = (
     "missing action before the end of the episode (only the last row of an episode may "
