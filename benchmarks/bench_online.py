@@ -21,7 +21,7 @@ from _common import fmt_ratio, fmt_seconds, markdown_table, median_time
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
 from ogahc_nx.envs.generators import cluster_grid, cluster_grid_transitions
 from ogahc_nx.online import _node_counts
-from ogahc_nx.smoothing import _smoothed_weighted_edges
+from ogahc_nx.smoothing import smoothed_weighted_edges
 
 
 def online_run(transitions, actions, rho, every=500):
@@ -64,7 +64,7 @@ def part2(size, repeats):
         # The steps of OGAHC.update: the weights of SMOOTH(G, rho), the constraint of the
         # previous partition, Algorithm 1 on those weights.
         t_smooth, _, edges = median_time(
-            lambda: list(_smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")),
+            lambda: list(smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", neighbors="hops")),
             repeats)
         t_constraint, _, C = median_time(lambda: ox.PartitionConstraint(previous), repeats)
         t_cluster, _, P = median_time(

@@ -17,14 +17,15 @@ first. The result therefore does not depend on node insertion order.
 """
 import heapq
 import math
+import warnings
 from collections import namedtuple
-from numbers import Integral, Real
-
 import networkx as nx
 import numpy as np
+from networkx.utils import not_implemented_for
 
 from .constraints import PartitionConstraint
-from .linkages import LOWER_BOUND, check_criterion
+from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
+from .validation import check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
 from .weights import resolve_weights, weighted_edges
 
@@ -65,6 +66,15 @@ class Agglomeration:
         connectivity mass between them (edge attribute ``mass`` = :math:`c(A, B)`).
     merges : list of Merge
         The merges performed so far.
+    n_clusters_ : int
+        The number of clusters now (``n`` before the first merge). Named with a
+        trailing underscore, as scikit-learn names fitted quantities, to keep it apart
+        from the ``n_clusters=`` stopping rule; ``n_clusters`` is a deprecated alias.
+
+    References
+    ----------
+    .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
+       EWRL 2012, Algorithm 1.
 
     Examples
     --------
@@ -93,6 +103,7 @@ class Agglomeration:
     """
 
     def __init__(self, G, *, criterion="ncut", weights=None, constraints=None):
+        check_transition_graph(G)
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
         self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
@@ -169,7 +180,7 @@ class Agglomeration:
             pred[j][i] = wt
         self._succ, self._pred = succ, pred
         self._alive = [True] * n
-        self.n_clusters = n
+        self.n_clusters_ = n
         self._volume = volume.tolist()
         self._size = [1] * n
         self._stamp = [-1] * n
@@ -194,17 +205,21 @@ class Agglomeration:
         c_lohi = np.bincount(inverse, weights=np.where(forward, W, 0.0), minlength=len(pair))
         c_hilo = np.bincount(inverse, weights=np.where(forward, 0.0, W), minlength=len(pair))
         a, b = pair // self.n, pair % self.n
-        cut = c_lohi + c_hilo
         if self.criterion == "ncut":
-            with np.errstate(divide="ignore", invalid="ignore"):
-                value = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
-            value = np.where(cut > 0, value, 0.0)
-        else:  # M of two singletons: log(1) = 0 in the numerator
+            value = ncut_linkage_values(c_lohi, c_hilo, volume[a], volume[b])
+        else:  # m_linkage_value(1, 1, ...) = 0: log(1) = 0 in the numerator
             value = np.zeros(len(pair))
         a, b = a.tolist(), b.tolist()
         heap = list(zip(value.tolist(), a, b, a, b, [-1] * len(a)))
         heapq.heapify(heap)
         return heap
+
+    @property
+    def n_clusters(self):
+        """Deprecated alias of :attr:`n_clusters_` (the live count), removed in 0.3."""
+        warnings.warn("Agglomeration.n_clusters is deprecated and will be removed in 0.3; "
+                      "use Agglomeration.n_clusters_", DeprecationWarning, stacklevel=2)
+        return self.n_clusters_
 
     # -- admissibility -------------------------------------------------------------------
     def _admissible(self, a, b):
@@ -222,7 +237,7 @@ class Agglomeration:
         """Pop stale/inadmissible entries; return the best admissible entry or None."""
         heap, alive, stamp, pop = self._heap, self._alive, self._stamp, heapq.heappop
         constrained = bool(self._labels or self._predicates)
-        if n_clusters is not None and self.n_clusters <= n_clusters:
+        if n_clusters is not None and self.n_clusters_ <= n_clusters:
             return None
         while heap:
             entry = heap[0]
@@ -261,7 +276,7 @@ class Agglomeration:
                 inn[y] = sy[a] = m
         succ[b] = pred[b] = None
         self._alive[b] = False
-        self.n_clusters -= 1
+        self.n_clusters_ -= 1
         size, volume, key, sid = self._size, self._volume, self._key, self._sid
         size[a] += size[b]
         volume[a] += volume[b]
@@ -289,21 +304,20 @@ class Agglomeration:
         above, park = self._park_above, self._parked.append
         for y, c_ay in out.items():
             c_ya = inn_get(y, 0.0)
-            cut = c_ay + c_ya
-            if ncut:  # the N̂cut formula of ogahc_nx.linkage, on aggregated masses
-                v = -(cut / (vol_a + c_ya) + cut / (volume[y] + c_ay)) if cut > 0 else 0.0
+            if ncut:
+                v = ncut_linkage_value(c_ay, c_ya, vol_a, volume[y])
             else:
-                v = _m_value(size_a, size[y], cut)
+                v = m_linkage_value(size_a, size[y], c_ay, c_ya)
             k_y = key[y]
             entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
             park(entry) if v > above else push(heap, entry)
         for y, c_ya in inn.items():
             if y in out:
                 continue
-            if ncut:
-                v = -(c_ya / (vol_a + c_ya) + c_ya / volume[y]) if c_ya > 0 else 0.0
+            if ncut:  # c(a, y) = 0
+                v = ncut_linkage_value(0.0, c_ya, vol_a, volume[y])
             else:
-                v = _m_value(size_a, size[y], c_ya)
+                v = m_linkage_value(size_a, size[y], 0.0, c_ya)
             k_y = key[y]
             entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
             park(entry) if v > above else push(heap, entry)
@@ -331,7 +345,7 @@ class Agglomeration:
         ------
         Merge
         """
-        psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        psi, n_clusters = check_stop(psi, n_clusters, required=False)
         self._set_threshold(psi)
         while True:
             entry = self._next_pair(psi, n_clusters)
@@ -341,7 +355,7 @@ class Agglomeration:
 
     def run(self, *, psi=None, n_clusters=None):
         """Merge until the stopping rule of :meth:`steps` holds; return the partition."""
-        psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        psi, n_clusters = check_stop(psi, n_clusters, required=False)
         self._set_threshold(psi)
         next_pair, merge = self._next_pair, self._merge
         entry = next_pair(psi, n_clusters)
@@ -420,6 +434,8 @@ class Agglomeration:
         return np.array(rows, dtype=np.float64).reshape(-1, 4)
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def agglomerative_clustering(
     G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None
 ):
@@ -479,37 +495,13 @@ def agglomerative_clustering(
     >>> ox.agglomerative_clustering(G, psi=-0.5)
     [frozenset({0, 1, 2, 3, 4, 5})]
     """
-    psi, n_clusters = _check_stop(psi, n_clusters, required=True)
+    psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters)
 
 
-def _m_value(size_a, size_b, cut):
-    numerator = min(size_a, size_b) * math.log(max(size_a, size_b))
-    if cut <= 0:
-        return 0.0 if numerator == 0 else math.inf
-    return numerator / cut
-
-
-def _check_stop(psi, n_clusters, *, required):
-    if required and (psi is None) == (n_clusters is None):
-        raise ValueError(
-            "give exactly one of psi (linkage threshold) and n_clusters (number of clusters); "
-            f"got psi={psi!r}, n_clusters={n_clusters!r}"
-        )
-    if psi is not None:
-        if isinstance(psi, bool) or not isinstance(psi, Real):
-            raise TypeError(f"psi must be a real number, got {psi!r}")
-        if math.isnan(psi):
-            raise ValueError("psi must not be NaN")
-        psi = float(psi)
-    if n_clusters is not None:
-        if isinstance(n_clusters, bool) or not isinstance(n_clusters, Integral):
-            raise TypeError(f"n_clusters must be an int, got {n_clusters!r}")
-        if n_clusters < 1:
-            raise ValueError(f"n_clusters must be >= 1, got {n_clusters}")
-        n_clusters = int(n_clusters)
-    return psi, n_clusters
+#: Deprecated private name, kept for callers inside the package that still use it.
+_check_stop = check_stop
 
 
 def _split_constraints(constraints):

@@ -1,21 +1,36 @@
-r"""Connectivity mass and the linkage criteria of Section 3.2, evaluated directly.
+r"""Connectivity mass and the linkage criteria of Section 3.2: their one definition.
 
-These functions evaluate the formulas on explicit node sets. They are the reference for
-teaching and tests; :mod:`ogahc_nx.agglomerative` evaluates the same formulas on
-aggregated cluster-graph quantities (:func:`m_linkage_value`, :func:`ncut_linkage_value`).
+:func:`m_linkage_value` (Mannor's M) and :func:`ncut_linkage_value` (:math:`-\hat N_{cut}`)
+are the only scalar definitions of the two criteria; they take cluster sizes and
+connectivity masses. :func:`linkage` evaluates them on explicit node sets of a graph (the
+reference for teaching and tests), :class:`ogahc_nx.Agglomeration` on the aggregated
+masses of its cluster graph after every merge. :func:`ncut_linkage_values` is the same
+N̂cut formula on arrays, used where many pairs are evaluated at once (the initial heap of
+the clustering, the prefix splits of :mod:`ogahc_nx.lgp`); it is tested bit for bit
+against the scalar one.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.2.
 """
 import math
 
+import numpy as np
+from networkx.utils import not_implemented_for
+
+from .validation import CRITERIA, PAPER_PSI, check_criterion
 from .weights import edge_weights, resolve_weights
 
-__all__ = ["connectivity_mass", "linkage", "CRITERIA", "m_linkage_value", "ncut_linkage_value"]
-
-CRITERIA = ("ncut", "m")
+__all__ = ["connectivity_mass", "linkage", "CRITERIA", "PAPER_PSI", "m_linkage_value",
+           "ncut_linkage_value", "ncut_linkage_values"]
 
 #: Smallest value each linkage can take; the dendrogram height is ``linkage - LOWER_BOUND``.
 LOWER_BOUND = {"ncut": -2.0, "m": 0.0}
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def connectivity_mass(G, A, B, *, weights="off_policy"):
     r"""Directed connectivity mass :math:`c(A, B) = \sum_{e \in E \cap (A \times B)} w(e)`.
 
@@ -46,6 +61,8 @@ def connectivity_mass(G, A, B, *, weights="off_policy"):
     return _mass(G, w, A, B)
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def linkage(G, A, B, *, criterion="ncut", weights=None):
     r"""Linkage :math:`l(A, B)` of two disjoint node sets; large values mean "bottleneck".
 
@@ -107,7 +124,18 @@ def linkage(G, A, B, *, criterion="ncut", weights=None):
 
 
 def m_linkage_value(size_a, size_b, c_ab, c_ba):
-    """Mannor's M(A, B) from sizes and connectivity masses (conventions: see :func:`linkage`)."""
+    """Mannor's M(A, B) from sizes and connectivity masses (conventions: see :func:`linkage`).
+
+    The one definition of M; :class:`ogahc_nx.Agglomeration` calls it after every merge.
+
+    Examples
+    --------
+    >>> from ogahc_nx.linkages import m_linkage_value
+    >>> round(m_linkage_value(2, 4, 1.0, 0.5), 4)  # 2 * log(4) / 1.5
+    1.8484
+    >>> m_linkage_value(3, 5, 0, 0)
+    inf
+    """
     numerator = min(size_a, size_b) * math.log(max(size_a, size_b))
     denominator = c_ab + c_ba
     if denominator <= 0:
@@ -116,7 +144,26 @@ def m_linkage_value(size_a, size_b, c_ab, c_ba):
 
 
 def ncut_linkage_value(c_ab, c_ba, c_av, c_bv):
-    """:math:`-\\hat N_{cut}(A, B)` from connectivity masses (conventions: see :func:`linkage`)."""
+    r""":math:`-\hat N_{cut}(A, B)` from connectivity masses (conventions: see :func:`linkage`).
+
+    The one scalar definition of the N̂cut linkage; :class:`ogahc_nx.Agglomeration` calls
+    it after every merge, :func:`ncut_linkage_values` is its array form.
+
+    Parameters
+    ----------
+    c_ab, c_ba : float
+        :math:`c(A, B)` and :math:`c(B, A)`.
+    c_av, c_bv : float
+        :math:`c(A, V)` and :math:`c(B, V)`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.linkages import ncut_linkage_value
+    >>> ncut_linkage_value(1.0, 1.0, 1.0, 1.0)  # two states that always swap
+    -2.0
+    >>> ncut_linkage_value(0.0, 0.0, 3.0, 2.0)  # not connected
+    0.0
+    """
     cut = c_ab + c_ba
     if cut <= 0:
         return 0.0
@@ -124,9 +171,29 @@ def ncut_linkage_value(c_ab, c_ba, c_av, c_bv):
     return -(cut / (c_av + c_ba) + cut / (c_bv + c_ab))
 
 
-def check_criterion(criterion):
-    if criterion not in CRITERIA:
-        raise ValueError(f"unknown criterion {criterion!r}; expected one of {CRITERIA}")
+def ncut_linkage_values(c_ab, c_ba, c_av, c_bv):
+    r""":func:`ncut_linkage_value` on arrays of pairs, element by element (float64).
+
+    The vectorised form, for callers that evaluate many pairs at once (the initial heap
+    of :class:`ogahc_nx.Agglomeration` over all edges, the prefix splits of
+    :mod:`ogahc_nx.lgp`): a Python call per pair costs several times the arithmetic
+    there. Each element equals :func:`ncut_linkage_value` on the same four numbers, bit
+    for bit (the same operations in the same order; tested).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.linkages import ncut_linkage_values
+    >>> ncut_linkage_values(np.array([1.0, 0.0]), np.array([1.0, 0.0]),
+    ...                     np.array([1.0, 3.0]), np.array([1.0, 2.0]))
+    array([-2.,  0.])
+    """
+    c_ab, c_ba = np.asarray(c_ab, dtype=np.float64), np.asarray(c_ba, dtype=np.float64)
+    c_av, c_bv = np.asarray(c_av, dtype=np.float64), np.asarray(c_bv, dtype=np.float64)
+    cut = c_ab + c_ba
+    with np.errstate(divide="ignore", invalid="ignore"):
+        value = -(cut / (c_av + c_ba) + cut / (c_bv + c_ab))
+    return np.where(cut > 0, value, 0.0)
 
 
 def _node_set(G, nodes, name):
@@ -141,10 +208,11 @@ def _node_set(G, nodes, name):
 
 
 def _mass(G, w, A, B):
-    total = 0
+    # Exactly rounded (math.fsum): the same value whatever the order in which the edges
+    # were inserted or the sets iterate. A plain running sum differed from the
+    # clustering's masses in the last bit and broke an exact tie the wrong way.
     succ = G.succ
-    for u in A:
-        for v in succ[u]:
-            if v in B:
-                total += w[u, v]
-    return total
+    terms = [w[u, v] for u in A for v in succ[u] if v in B]
+    if all(type(t) is int for t in terms):
+        return sum(terms)
+    return math.fsum(terms)

@@ -10,13 +10,11 @@ Algorithm 2's growing constraint set.
 """
 import time
 from dataclasses import dataclass
-from numbers import Integral
 
 import networkx as nx
 
-from .agglomerative import Agglomeration, _check_stop, agglomerative_clustering
+from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
-from .linkages import check_criterion
 from .persistence import (
     StateFileError,
     decode_value,
@@ -26,9 +24,18 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .smoothing import _NEIGHBORS, _check_rho, _metric, _smoothed_weighted_edges
 from .sample_graph import add_transitions, transition_graph
-from .weights import WEIGHT_SCHEMES, resolve_weights
+from .smoothing import resolve_neighbors, smoothed_weighted_edges
+from .validation import (
+    PAPER_PSI,
+    check_criterion,
+    check_neighbors,
+    check_positive_int,
+    check_psi,
+    check_rho,
+    check_scheme,
+)
+from .weights import resolve_weights
 
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering"]
 
@@ -94,19 +101,16 @@ class OGAHC:
     [14, 56]
     """
 
-    def __init__(self, *, criterion="ncut", weights=None, psi=-0.075, rho=1, neighbors="auto",
+    def __init__(self, *, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1, neighbors="auto",
                  actions=None, every=None):
         check_criterion(criterion)
-        if weights is not None and weights not in WEIGHT_SCHEMES:
-            raise ValueError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
-        self.psi, _ = _check_stop(psi, None, required=False)
-        if self.psi is None:
+        check_scheme(weights)
+        if psi is None:
             raise ValueError("psi must be a real number, not None")
-        self.rho = _check_rho(rho)
-        if not callable(neighbors) and neighbors not in _NEIGHBORS:
-            raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
-        if every is not None and (isinstance(every, bool) or not isinstance(every, Integral) or every < 1):
-            raise ValueError(f"every must be a positive int or None, got {every!r}")
+        self.psi = check_psi(psi)
+        self.rho = check_rho(rho)
+        check_neighbors(neighbors)
+        check_positive_int(every, "every", allow_none=True)
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
         self.actions = None if actions is None else list(actions)
         self.every = None if every is None else int(every)
@@ -142,15 +146,15 @@ class OGAHC:
             # the graph holds only counts added by add_transitions, so they are valid.
             # SMOOTH's neighbour lists depend on the visited states (euclidean) or also on
             # the edges (hops); the graph only grows, so equal counts mean equal sets.
-            metric = _metric(self.graph, self.neighbors)
+            metric = resolve_neighbors(self.graph, self.neighbors)
             key = (self.graph.number_of_nodes(),
                    None if metric == "euclidean" else self.graph.number_of_edges())
             if key != self._near_key or callable(metric):
                 self._near, self._near_key = {}, key
-            edges = _smoothed_weighted_edges(
+            edges = smoothed_weighted_edges(
                 self.graph, self.rho, _node_counts(self.graph),
-                resolve_weights(self.criterion, self.weights), self.neighbors, self.actions,
-                near_cache=self._near,
+                resolve_weights(self.criterion, self.weights), neighbors=self.neighbors,
+                actions=self.actions, near_cache=self._near,
             )
             constraints = PartitionConstraint(self.partition) if self.partition else None
             agg = Agglomeration.from_weighted_edges(
@@ -271,11 +275,10 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
     [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
     """
     if m is not None:
-        if isinstance(m, bool) or not isinstance(m, Integral) or m < 1:
-            raise ValueError(f"m must be a positive int, got {m!r}")
+        check_positive_int(m, "m")
         transitions = transitions[:m]
     if psi is None and n_clusters is None:
-        psi = -0.075
+        psi = PAPER_PSI
     G = transition_graph(transitions)
     return agglomerative_clustering(G, psi=psi, n_clusters=n_clusters, **kw)
 

@@ -7,19 +7,26 @@ For every state-action pair with :math:`N(s, a) < \rho`, the pseudo count
 not place bottlenecks there prematurely.
 """
 import math
-from numbers import Number, Real
+import warnings
+from collections import namedtuple
+from numbers import Number
 
 import networkx as nx
 import numpy as np
+from networkx.utils import not_implemented_for
 
 from .partitions import canonical_order
-from .weights import check_counts
+from .validation import NEIGHBORS, check_neighbors, check_rho
+from .weights import SCHEME_WEIGHTS, check_counts
 
-__all__ = ["smooth", "nearest_neighbors"]
+__all__ = ["smooth", "nearest_neighbors", "pseudo_counts", "PseudoCounts", "smoothed_node_counts",
+           "smoothed_edge_counts", "smoothed_weighted_edges", "resolve_neighbors"]
 
-_NEIGHBORS = ("auto", "euclidean", "hops")
+_NEIGHBORS = NEIGHBORS
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
     r"""SMOOTH(G, ρ): a copy of ``G`` with pseudo transitions for under-explored states.
 
@@ -84,20 +91,26 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
     >>> ox.smooth(G, 0).edges[0, 1]["action_counts"]
     {'r': 2}
     """
-    rho = _check_rho(rho)
+    rho = check_rho(rho)
     return _smooth(G, rho, check_counts(G), neighbors, actions, include_self)
 
 
 def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=False):
     """SMOOTH on a graph whose counts were validated (``node_counts`` from check_counts)."""
-    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
-    order = canonical_order(G)
+    pseudo = pseudo_counts(G, rho, node_counts, neighbors=neighbors, actions=actions,
+                           include_self=include_self)
     # Plain dicts first, one NetworkX bulk insert at the end (views cost per access).
+    order = canonical_order(G)
     nodes = {}
     for s in order:
         attrs = G._node[s].copy()
         attrs.pop("pseudo_counts", None)
-        attrs["action_counts"] = node_counts[s].copy()
+        p = pseudo.get(s)
+        if p is None:
+            attrs["action_counts"] = node_counts[s].copy()
+        else:
+            attrs["action_counts"] = smoothed_node_counts(node_counts[s], p, rho)
+            attrs["pseudo_counts"] = dict(p.node)
         nodes[s] = attrs
     succ = {}
     for s in order:
@@ -107,34 +120,22 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
             attrs.pop("pseudo_counts", None)
             attrs["action_counts"] = attrs.get("action_counts", {}).copy()
             out[t] = attrs
-    if rho > 0:
-        deficits, near_all = _deficits(G, rho, node_counts, order, actions, neighbors, include_self)
-        for s, missing in deficits.items():
-            near = near_all[s]
-            if not near:
-                continue
-            counts = nodes[s]["action_counts"]
-            pseudo_node = nodes[s]["pseudo_counts"] = {}
-            out = succ[s]
-            share = len(near)
-            for a, deficit in missing:
-                counts[a] = rho
-                pseudo_node[a] = deficit
-                add = deficit / share
-                for t in near:
-                    d = out.get(t)
-                    if d is None:
-                        d = out[t] = {"action_counts": {}}
-                    ec = d["action_counts"]
-                    ec[a] = ec.get(a, 0) + add
-                    pc = d.setdefault("pseudo_counts", {})
-                    pc[a] = pc.get(a, 0) + add
+        p = pseudo.get(s)
+        if p is not None:
+            for t in p.near:
+                d = out.get(t)
+                if d is None:
+                    d = out[t] = {"action_counts": {}}
+                d["action_counts"] = smoothed_edge_counts(d["action_counts"], p)
+                d["pseudo_counts"] = smoothed_edge_counts({}, p)
+    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
     H = nx.DiGraph()
     H.graph.update(G.graph)
     H.graph["actions"] = set(G.graph.get("actions", ())) | set(actions)
     H.graph["rho"] = rho
-    # Fill the DiGraph's adjacency storage directly (what add_edges_from would build,
-    # without copying every attribute dict once more).
+    # Fill the new DiGraph's adjacency storage directly (what add_edges_from would build,
+    # without copying every attribute dict once more). H is new and unused, so there is
+    # no cached view to invalidate; clear the cache anyway, as NetworkX's own mutators do.
     H._node.update(nodes)
     pred = {s: {} for s in nodes}
     for s, out in succ.items():
@@ -142,15 +143,104 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
             pred[t][s] = d
     H._succ.update(succ)
     H._pred.update(pred)
+    _clear_cache(H)
     return H
 
 
-def _deficits(G, rho, node_counts, order, actions, neighbors, include_self, near_cache=None):
-    """``{s: [(a, rho - N(s, a)), ...]}`` for under-explored states, and their neighbours.
+def _clear_cache(G):
+    clear = getattr(nx, "_clear_cache", None)
+    if clear is not None:
+        clear(G)
 
-    ``near_cache``: a dict of neighbour lists found before for the same node set and
-    parameters (filled in here); neighbours depend on the visited states alone.
+
+PseudoCounts = namedtuple("PseudoCounts", ["near", "node", "edge"])
+PseudoCounts.__doc__ = r"""SMOOTH's pseudo counts of one under-explored state s.
+
+``near``: the neighbours s' that get pseudo transitions; ``node``: ``{a: ρ - N(s, a)}``,
+the pseudo part of :math:`N'(s, a)`; ``edge``: ``{a: (ρ - N(s, a)) / len(near)}``, the
+pseudo part of :math:`N'(s, a, s')` for every s' in ``near``.
+"""
+
+
+def pseudo_counts(G, rho, node_counts, *, neighbors="auto", actions=None, include_self=False,
+                  near_cache=None):
+    r"""SMOOTH(G, ρ) as data: the pseudo counts of every state it changes.
+
+    The one source of smoothed counts: :func:`smooth` builds G' from them, and
+    :func:`smoothed_weighted_edges` (OGAHC) turns them into edge weights directly.
+
+    Parameters
+    ----------
+    G : networkx.DiGraph
+        A sample transition graph with valid counts.
+    rho : float >= 0
+    node_counts : dict
+        ``{s: {a: N(s, a)}}`` of ``G`` (from :func:`ogahc_nx.weights.check_counts`).
+    neighbors, actions, include_self :
+        As for :func:`smooth`.
+    near_cache : dict, optional
+        Neighbour lists found before for the same node set and parameters (filled in
+        here); neighbours depend on the visited states alone.
+
+    Returns
+    -------
+    dict
+        ``{s: PseudoCounts(near, node, edge)}`` for the states with :math:`N(s, a) < 
+ho`
+        for some action and at least one neighbour, in canonical order.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.smoothing import pseudo_counts
+    >>> from ogahc_nx.weights import check_counts
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2)], actions=["r"])
+    >>> pseudo_counts(G, 2, check_counts(G))[0]
+    PseudoCounts(near=[1, 2], node={'r': 1}, edge={'r': 0.5})
     """
+    if rho == 0:
+        return {}
+    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
+    deficits, near_all = _deficits(G, rho, node_counts, canonical_order(G), actions, neighbors,
+                                   include_self, near_cache)
+    out = {}
+    for s, missing in deficits.items():
+        near = near_all[s]
+        if near:
+            share = len(near)
+            out[s] = PseudoCounts(near, dict(missing), {a: deficit / share for a, deficit in missing})
+    return out
+
+
+def smoothed_node_counts(counts, pseudo, rho):
+    r""":math:`N'(s, a)`: ρ for the actions SMOOTH tops up, the real count otherwise.
+
+    Examples
+    --------
+    >>> from ogahc_nx.smoothing import PseudoCounts, smoothed_node_counts
+    >>> smoothed_node_counts({"r": 1, "l": 5}, PseudoCounts([1], {"r": 2}, {"r": 2.0}), 3)
+    {'r': 3, 'l': 5}
+    """
+    return {**counts, **{a: rho for a in pseudo.node}}
+
+
+def smoothed_edge_counts(edge_counts, pseudo):
+    r""":math:`N'(s, a, s') = N(s, a, s') + (\rho - N(s, a)) / k` for a neighbour s' of s.
+
+    Examples
+    --------
+    >>> from ogahc_nx.smoothing import PseudoCounts, smoothed_edge_counts
+    >>> smoothed_edge_counts({"r": 1}, PseudoCounts([1, 2], {"r": 1, "l": 3}, {"r": 0.5, "l": 1.5}))
+    {'r': 1.5, 'l': 1.5}
+    """
+    ec = dict(edge_counts)
+    for a, add in pseudo.edge.items():
+        ec[a] = ec.get(a, 0) + add
+    return ec
+
+
+def _deficits(G, rho, node_counts, order, actions, neighbors, include_self, near_cache=None):
+    """``{s: [(a, rho - N(s, a)), ...]}`` for under-explored states, and their neighbours."""
     deficits = {}
     for s in order:
         counts = node_counts[s]
@@ -166,77 +256,76 @@ def _deficits(G, rho, node_counts, order, actions, neighbors, include_self, near
     return deficits, near_cache
 
 
-def _smoothed_weighted_edges(G, rho, node_counts, scheme, neighbors="auto", actions=None,
-                             include_self=False, near_cache=None):
+def smoothed_weighted_edges(G, rho, node_counts, scheme, *, neighbors="auto", actions=None,
+                            include_self=False, near_cache=None):
     """``(s, s', w)`` of ``SMOOTH(G, rho)`` under ``scheme``, without building G'.
 
-    The same numbers as ``weighted_edges(_smooth(G, ...), scheme)``, bit for bit: every
-    smoothed count and every sum is formed in the same order. OGAHC needs only these
-    weights, and building G' (a dict per edge and action) costs more than clustering it.
+    The same numbers as ``weighted_edges(smooth(G, rho, ...), scheme)``, bit for bit
+    (tested): the counts come from :func:`pseudo_counts`, :func:`smoothed_node_counts`
+    and :func:`smoothed_edge_counts`, the weights from the scheme's function in
+    :data:`ogahc_nx.weights.SCHEME_WEIGHTS`, as on the graph path. OGAHC needs only
+    these weights, and building G' (a dict per edge and action) costs more than
+    clustering it. ``G``'s counts must be valid (``node_counts`` as for
+    :func:`pseudo_counts`).
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.smoothing import smoothed_weighted_edges
+    >>> from ogahc_nx.weights import check_counts
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2)], actions=["r"])
+    >>> sorted(smoothed_weighted_edges(G, 2, check_counts(G), "on_policy"))[:3]
+    [(0, 1, 1.5), (0, 2, 0.5), (1, 0, 0.5)]
     """
-    actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
-    order = canonical_order(G)
-    deficits, near_all = ({}, {}) if rho == 0 else _deficits(
-        G, rho, node_counts, order, actions, neighbors, include_self, near_cache)
-    off_policy, uniform = scheme == "off_policy", scheme == "uniform"
-    fsum = math.fsum
-    for s in order:
+    weight = SCHEME_WEIGHTS[scheme]
+    pseudo = pseudo_counts(G, rho, node_counts, neighbors=neighbors, actions=actions,
+                           include_self=include_self, near_cache=near_cache)
+    succ = G._succ
+    for s in canonical_order(G):
         counts = node_counts[s]
-        real = G._succ[s]
-        missing = deficits.get(s)
-        near = near_all.get(s) if missing else None
-        if not near:  # not smoothed: the real counts
+        real = succ[s]
+        p = pseudo.get(s)
+        if p is None:  # not smoothed: the real counts
             for t, d in real.items():
-                ec = d.get("action_counts", {})
-                if uniform:
-                    yield s, t, 1
-                elif off_policy:
-                    terms = [n / counts[a] for a, n in ec.items() if n]
-                    yield s, t, (fsum(terms) if len(ec) > 2 else sum(terms, 0.0))
-                else:
-                    yield s, t, sum(n for n in ec.values() if n)
+                yield s, t, weight(d.get("action_counts", _EMPTY), counts)
             continue
-        share = len(near)
-        adds = {a: deficit / share for a, deficit in missing}
-        smoothed = {**counts, **{a: rho for a in adds}}  # N'(s, a)
-        near_set = set(near)
-        # Targets reached by pseudo transitions only all get the same weight.
-        if uniform:
-            pseudo_only = 1
-        elif off_policy:
-            terms = [add / rho for add in adds.values() if add]
-            pseudo_only = fsum(terms) if len(adds) > 2 else sum(terms, 0.0)
-        else:
-            pseudo_only = 0
-            for add in adds.values():
-                if add:
-                    pseudo_only += add
-        for t in near:
+        smoothed = smoothed_node_counts(counts, p, rho)
+        # Targets reached by pseudo transitions only all get the same weight
+        # (their counts are smoothed_edge_counts({}, p), equal to p.edge).
+        pseudo_only = weight(p.edge, smoothed)
+        for t in p.near:
             if t not in real:
                 yield s, t, pseudo_only
+        near_set = set(p.near)
         for t, d in real.items():
-            ec = dict(d.get("action_counts", {}))
+            ec = d.get("action_counts", _EMPTY)
             if t in near_set:
-                for a, add in adds.items():
-                    ec[a] = ec.get(a, 0) + add
-            if uniform:
-                yield s, t, 1
-            elif off_policy:
-                terms = [n / smoothed[a] for a, n in ec.items() if n]
-                yield s, t, (fsum(terms) if len(ec) > 2 else sum(terms, 0.0))
-            else:
-                total = 0
-                for n in ec.values():
-                    if n:
-                        total += n
-                yield s, t, total
+                ec = smoothed_edge_counts(ec, p)
+            yield s, t, weight(ec, smoothed)
 
 
-def nearest_neighbors(G, s, k, *, metric="auto", include_self=False):
+_EMPTY = {}
+
+
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
+def nearest_neighbors(G, s, k, *, neighbors="auto", include_self=False, metric=None):
     """The k nearest visited states of ``s`` as :func:`smooth` picks them.
 
-    ``metric`` is ``"auto"``, ``"euclidean"`` or ``"hops"``. Builds the search structure
-    for this one query; :func:`smooth` builds it once for all states.
+    Parameters
+    ----------
+    G : networkx.DiGraph
+        A sample transition graph.
+    s : node
+    k : int
+    neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
+        As for :func:`smooth`.
+    include_self : bool, default False
+    metric :
+        Deprecated alias of ``neighbors`` (removed in 0.3).
+
+    Builds the search structure for this one query; :func:`smooth` builds it once for
+    all states.
 
     Examples
     --------
@@ -245,16 +334,18 @@ def nearest_neighbors(G, s, k, *, metric="auto", include_self=False):
     >>> from ogahc_nx.smoothing import nearest_neighbors
     >>> nearest_neighbors(G, (2, 0), 3)
     [(1, 0), (3, 0), (0, 0)]
+    >>> nearest_neighbors(G, (2, 0), 2, neighbors="hops")
+    [(1, 0), (3, 0)]
     """
-    return _neighbor_finder(G, metric, k, include_self)(s)
+    if metric is not None:
+        warnings.warn("nearest_neighbors(metric=...) is deprecated and will be removed in 0.3; "
+                      "use neighbors=...", DeprecationWarning, stacklevel=3)
+        neighbors = metric
+    return _neighbor_finder(G, neighbors, k, include_self)(s)
 
 
-def _check_rho(rho):
-    if isinstance(rho, bool) or not isinstance(rho, Real):
-        raise TypeError(f"rho must be a real number, got {rho!r}")
-    if math.isnan(rho) or rho < 0 or math.isinf(rho):
-        raise ValueError(f"rho must be a finite number >= 0, got {rho!r}")
-    return rho
+#: Deprecated private name, kept for callers inside the package that still use it.
+_check_rho = check_rho
 
 
 class _Finder:
@@ -272,8 +363,20 @@ class _Finder:
         return {s: self._one(s) for s in states}
 
 
-def _metric(G, neighbors):
-    """What ``neighbors`` means for G: "euclidean", "hops" or the callable itself."""
+def resolve_neighbors(G, neighbors):
+    """What ``neighbors`` means for G: ``"euclidean"``, ``"hops"`` or the callable itself.
+
+    Resolves ``"auto"`` as :func:`smooth` documents it.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.smoothing import resolve_neighbors
+    >>> resolve_neighbors(ox.transition_graph([((0, 0), 0, (0, 1))]), "auto")
+    'euclidean'
+    >>> resolve_neighbors(ox.transition_graph([(0, 0, 1)]), "auto")
+    'hops'
+    """
     if callable(neighbors) or neighbors != "auto":
         return neighbors
     coords = _coordinates(G)
@@ -283,9 +386,7 @@ def _metric(G, neighbors):
 def _neighbor_finder(G, neighbors, k, include_self):
     if callable(neighbors):
         return _Finder(_callable_finder(G, neighbors, k))
-    if neighbors not in _NEIGHBORS:
-        raise ValueError(f"neighbors must be one of {_NEIGHBORS} or a callable, got {neighbors!r}")
-    neighbors = _metric(G, neighbors)
+    neighbors = resolve_neighbors(G, check_neighbors(neighbors))
     if neighbors == "euclidean":
         coords = _coordinates(G)
         if coords is None:

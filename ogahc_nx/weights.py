@@ -8,19 +8,91 @@ Three schemes are defined by the paper:
 * ``"off_policy"`` (Metzen 2012): :math:`w_{off}(s, s') = \sum_a N(s, a, s') / N(s, a)`, the
   sum over actions of the maximum-likelihood estimates :math:`\hat P^a_{ss'}`, independent of
   the sampling policy.
+
+Each scheme has one definition, a function of one edge's counts :math:`N(s, a, s')` and
+its tail's counts :math:`N(s, a)` (:func:`uniform_weight`, :func:`on_policy_weight`,
+:func:`off_policy_weight`, looked up by name in :data:`SCHEME_WEIGHTS`). Both the graph
+path (:func:`weighted_edges`) and OGAHC's fused SMOOTH path
+(:func:`ogahc_nx.smoothing.smoothed_weighted_edges`) call them.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.1.
 """
 import math
 from collections.abc import Mapping
 
 import networkx as nx
+from networkx.utils import not_implemented_for
 
 from .sample_graph import is_count
+from .validation import WEIGHT_SCHEMES, check_scheme, check_transition_graph
 
-__all__ = ["edge_weights", "weighted_edges", "WEIGHT_SCHEMES"]
+__all__ = ["edge_weights", "weighted_edges", "WEIGHT_SCHEMES", "SCHEME_WEIGHTS",
+           "uniform_weight", "on_policy_weight", "off_policy_weight"]
 
-WEIGHT_SCHEMES = ("uniform", "on_policy", "off_policy")
+
+def uniform_weight(edge_counts, node_counts):
+    r""":math:`w_{uni}(s, s') = 1` (Mannor et al. 2004), whatever the counts.
+
+    Examples
+    --------
+    >>> from ogahc_nx.weights import uniform_weight
+    >>> uniform_weight({"a": 3}, {"a": 4})
+    1
+    """
+    return 1
 
 
+def on_policy_weight(edge_counts, node_counts):
+    r""":math:`w_{on}(s, s') = \sum_a N(s, a, s')` (Şimşek et al. 2005).
+
+    ``edge_counts`` is ``{a: N(s, a, s')}``; ``node_counts`` (``{a: N(s, a)}``) is not used.
+    Zero counts are skipped, so an int total stays an int.
+
+    Examples
+    --------
+    >>> from ogahc_nx.weights import on_policy_weight
+    >>> on_policy_weight({"a": 3, "b": 1}, {"a": 4, "b": 1})
+    4
+    """
+    w = 0
+    for n in edge_counts.values():
+        if n:
+            w += n
+    return w
+
+
+def off_policy_weight(edge_counts, node_counts):
+    r""":math:`w_{off}(s, s') = \sum_a N(s, a, s') / N(s, a)` (Metzen 2012).
+
+    ``edge_counts`` is ``{a: N(s, a, s')}``, ``node_counts`` is ``{a: N(s, a)}`` (positive
+    wherever the edge count is). With more than two actions the sum is exactly rounded
+    (:func:`math.fsum`), so it does not depend on the order of the actions.
+
+    Examples
+    --------
+    >>> from ogahc_nx.weights import off_policy_weight
+    >>> off_policy_weight({"a": 3, "b": 1}, {"a": 4, "b": 1})  # 3/4 + 1/1
+    1.75
+    """
+    if len(edge_counts) > 2:
+        return math.fsum(n / node_counts[a] for a, n in edge_counts.items() if n)
+    w = 0.0
+    for a, n in edge_counts.items():
+        if n:
+            w += n / node_counts[a]
+    return w
+
+
+#: Scheme name -> its weight function ``f(edge_counts, node_counts)``.
+SCHEME_WEIGHTS = {"uniform": uniform_weight, "on_policy": on_policy_weight,
+                  "off_policy": off_policy_weight}
+
+
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def edge_weights(G, scheme="off_policy"):
     r"""Edge weights ``{(s, s'): w}`` of a sample transition graph.
 
@@ -75,45 +147,53 @@ def weighted_edges(G, scheme="off_policy"):
     """Iterate ``(s, s', w)`` over the edges of ``G``, validating the counts on the way.
 
     The single pass behind :func:`edge_weights` (and the clustering, which needs no
-    intermediate dict). ``scheme`` as for :func:`edge_weights`.
+    intermediate dict). ``scheme`` as for :func:`edge_weights`; the weight of each edge
+    is the scheme's function of :data:`SCHEME_WEIGHTS`.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.weights import weighted_edges
+    >>> G = ox.transition_graph([(0, "a", 1), (0, "a", 0)])
+    >>> list(weighted_edges(G, "off_policy"))
+    [(0, 1, 0.5), (0, 0, 0.5)]
     """
     if isinstance(scheme, Mapping):
         yield from ((u, v, w) for (u, v), w in _check_weight_mapping(G, scheme).items())
         return
-    if scheme not in WEIGHT_SCHEMES:
-        raise ValueError(f"unknown weight scheme {scheme!r}; expected one of {WEIGHT_SCHEMES}")
+    weight = SCHEME_WEIGHTS[check_scheme(scheme, allow_none=False)]
     node_counts = _check_node_counts(G)
-    uniform, off_policy = scheme == "uniform", scheme == "off_policy"
     for u, nbrs in G.adjacency():
         n_u = node_counts[u]
         for v, d in nbrs.items():
             counts = d.get("action_counts", {})
             if type(counts) is not dict and not isinstance(counts, Mapping):
                 raise ValueError(f"edge {(u, v)!r}: 'action_counts' must be a mapping, got {counts!r}")
-            w = 0.0 if off_policy else 0
             for a, n in counts.items():
                 t = type(n)
                 if not ((t is int or t is float) and 0 <= n < math.inf) and not is_count(n):
                     raise ValueError(
                         f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} is not a finite non-negative count"
                     )
-                if n:
-                    n_ua = n_u.get(a)
-                    if not n_ua:
-                        raise ValueError(
-                            f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} but node {u!r} has "
-                            f"N(s, a) = {n_ua or 0!r}; node counts must cover edge counts"
-                        )
-                    w += n / n_ua if off_policy else n
-            if off_policy and len(counts) > 2:  # exact rounding: independent of action order
-                w = math.fsum(n / n_u[a] for a, n in counts.items() if n)
-            yield u, v, (1 if uniform else w)
+                if n and not n_u.get(a):
+                    raise ValueError(
+                        f"edge {(u, v)!r}: N(s, a={a!r}, s') = {n!r} but node {u!r} has "
+                        f"N(s, a) = {n_u.get(a) or 0!r}; node counts must cover edge counts"
+                    )
+            yield u, v, weight(counts, n_u)
 
 
 def check_counts(G):
     """Validate the counts of ``G``; return ``{s: {a: N(s, a)}}``.
 
     Raises a ``ValueError`` naming the node or edge with a bad count.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.weights import check_counts
+    >>> check_counts(ox.transition_graph([(0, "a", 1), (0, "b", 1)]))
+    {0: {'a': 1, 'b': 1}, 1: {}}
     """
     node_counts = _check_node_counts(G)
     for _ in weighted_edges(G, "on_policy"):
@@ -122,8 +202,7 @@ def check_counts(G):
 
 
 def _check_node_counts(G):
-    if not isinstance(G, nx.DiGraph):
-        raise TypeError(f"G must be a networkx.DiGraph sample transition graph, got {type(G).__name__}")
+    check_transition_graph(G)
     node_counts = {}
     for s, d in G.nodes(data=True):
         counts = d.get("action_counts")
@@ -162,7 +241,14 @@ def _check_weight_mapping(G, weights):
 
 
 def resolve_weights(criterion, weights):
-    """The paper's pairing: M with uniform weights, N̂cut with off-policy weights."""
+    """The paper's pairing: M with uniform weights, N̂cut with off-policy weights.
+
+    Examples
+    --------
+    >>> from ogahc_nx.weights import resolve_weights
+    >>> resolve_weights("m", None), resolve_weights("ncut", None), resolve_weights("m", "on_policy")
+    ('uniform', 'off_policy', 'on_policy')
+    """
     if weights is None:
         return "uniform" if criterion == "m" else "off_policy"
     return weights

@@ -5,7 +5,7 @@ import networkx as nx
 import numpy as np
 import pytest
 import scipy.cluster.hierarchy as sch
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
@@ -42,6 +42,7 @@ def test_fast_equals_literal_k(seed, k, criterion):
 
 @settings(max_examples=40, deadline=None)
 @given(seeds, st.integers(2, 4))
+@example(seed=80, n_old=2)  # an exact tie (-38/45 both) that an order-dependent sum broke
 def test_fast_equals_literal_with_constraints(seed, n_old):
     G = random_graph(seed)
     rng = random.Random(seed)
@@ -158,8 +159,11 @@ def test_linkage_matrix_draws_and_matches_merges():
     sch.is_valid_linkage(Zd, throw=True)
     d = sch.dendrogram(Zd, no_plot=True)
     assert len(d["leaves"]) == n
-    # Cutting the (finite part of the) tree reproduces the partition.
-    assert agg.partition() == P
+    # Cutting the tree below the inf rows (SciPy's fcluster, top-down) gives the partition.
+    labels = sch.fcluster(Zd, t=finite[:, 2].max(), criterion="distance")
+    leaves = agg.leaves
+    cut = {frozenset(leaves[i] for i in np.flatnonzero(labels == k)) for k in set(labels)}
+    assert cut == set(P) and len(P) == 3
 
 
 def test_steps_can_be_followed_and_resumed():
@@ -208,8 +212,27 @@ def test_bad_counts_in_supplied_graph():
     G.add_edge(0, 1, action_counts={0: -1})
     with pytest.raises(ValueError, match="not a finite non-negative count"):
         ox.agglomerative_clustering(G, psi=0)
-    with pytest.raises(TypeError, match="DiGraph"):
+    with pytest.raises(nx.NetworkXNotImplemented, match="undirected"):
         ox.agglomerative_clustering(nx.Graph([(0, 1)]), psi=0)
+    with pytest.raises(TypeError, match="DiGraph"):
+        ox.Agglomeration([(0, 1)])
+
+
+@pytest.mark.parametrize("make", [
+    lambda G: ox.agglomerative_clustering(G, psi=0),
+    lambda G: ox.Agglomeration(G),
+    lambda G: ox.edge_weights(G),
+    lambda G: ox.smooth(G, 1),
+    lambda G: ox.linkage(G, {0}, {1}),
+    lambda G: ox.connectivity_mass(G, {0}, {1}),
+])
+def test_multigraphs_are_refused(make):
+    # A MultiDiGraph is a DiGraph: without the guard it was clustered into singletons.
+    G = nx.MultiDiGraph()
+    G.add_edge(0, 1, action_counts={0: 1})
+    G.add_edge(1, 0, action_counts={0: 1})
+    with pytest.raises(nx.NetworkXNotImplemented, match="multigraph"):
+        make(G)
 
 
 @settings(max_examples=30, deadline=None)

@@ -1,8 +1,14 @@
 import math
+import random
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ogahc_nx as ox
+from ogahc_nx.linkages import PAPER_PSI, m_linkage_value, ncut_linkage_value, ncut_linkage_values
+from reference import random_transitions
 
 
 @pytest.fixture
@@ -80,3 +86,41 @@ def test_bad_sets(G):
         ox.linkage(G, set(), {1})
     with pytest.raises(TypeError, match="iterable"):
         ox.connectivity_mass(G, 3, {1})
+
+
+finite = st.floats(0, 50, allow_nan=False, allow_subnormal=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(finite, finite, finite, finite), min_size=1, max_size=20))
+def test_vectorised_ncut_equals_scalar_bit_for_bit(rows):
+    c_ab, c_ba, extra_a, extra_b = (np.array(col) for col in zip(*rows))
+    c_av, c_bv = c_ab + extra_a, c_ba + extra_b  # c(A, V) >= c(A, B)
+    got = ncut_linkage_values(c_ab, c_ba, c_av, c_bv)
+    want = [ncut_linkage_value(*map(float, r)) for r in zip(c_ab, c_ba, c_av, c_bv)]
+    assert got.tolist() == want
+    assert [math.copysign(1, x) for x in got.tolist()] == [math.copysign(1, x) for x in want]
+
+
+def test_m_of_two_singletons_is_zero():
+    # The clustering's initial heap relies on it instead of calling m_linkage_value.
+    assert m_linkage_value(1, 1, 0.3, 0.0) == 0.0 == m_linkage_value(1, 1, 0, 0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_linkage_does_not_depend_on_insertion_order(seed):
+    # Exactly rounded masses: the same bits however the edges were inserted.
+    rng = np.random.default_rng(seed)
+    T = random_transitions(rng, int(rng.integers(5, 25)))
+    shuffled = list(T)
+    random.Random(seed).shuffle(shuffled)
+    G, H = ox.transition_graph(T), ox.transition_graph(shuffled)
+    nodes = sorted(G)
+    A, B = set(nodes[: len(nodes) // 2]), set(nodes[len(nodes) // 2:])
+    assert ox.linkage(G, A, B) == ox.linkage(H, A, B)
+    assert ox.connectivity_mass(G, A, G) == ox.connectivity_mass(H, A, H)
+
+
+def test_paper_psi():
+    assert PAPER_PSI == -0.075 and ox.OGAHC().psi == PAPER_PSI

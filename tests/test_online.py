@@ -162,7 +162,7 @@ def test_neighbors_callable_returning_unknown_states():
 def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, metric):
     """OGAHC's shortcut gives exactly the weights of smooth() + edge_weights()."""
     from ogahc_nx.online import _node_counts
-    from ogahc_nx.smoothing import _smoothed_weighted_edges
+    from ogahc_nx.smoothing import smoothed_weighted_edges
 
     rng = np.random.default_rng(seed)
     moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
@@ -173,7 +173,7 @@ def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, met
         T.append((s, a, (s[0] + a[0], s[1] + a[1]) if rng.random() < 0.8 else s))
     G = ox.transition_graph(T, actions=moves)
     expected = ox.edge_weights(ox.smooth(G, rho, neighbors=metric), scheme)
-    fused = {(u, v): w for u, v, w in _smoothed_weighted_edges(G, rho, _node_counts(G), scheme, metric)}
+    fused = {(u, v): w for u, v, w in smoothed_weighted_edges(G, rho, _node_counts(G), scheme, neighbors=metric)}
     assert fused == expected  # exact float equality, not approximate
     previous = ox.agglomerative_clustering(G, psi=-0.3)
     c = ox.OGAHC(rho=rho, psi=-0.2, neighbors=metric, actions=moves,

@@ -28,7 +28,7 @@ def test_smooth_by_hand():
     G = line_graph()
     H = ox.smooth(G, 2, neighbors="hops")
     # k = max(5, 2) = 5 hop-nearest neighbours of 3, ties by canonical order: 2, 4, 1, 5, 0
-    assert nearest_neighbors(G, 3, 5, metric="hops") == [2, 4, 1, 5, 0]
+    assert nearest_neighbors(G, 3, 5, neighbors="hops") == [2, 4, 1, 5, 0]
     assert H.nodes[3]["action_counts"] == {"r": 2, "l": 2}
     assert H.nodes[3]["pseudo_counts"] == {"r": 1, "l": 2}
     for t in (2, 1, 5, 0):
@@ -74,7 +74,7 @@ def test_euclidean_neighbors_for_coordinates_and_ties():
     # integer states are indices: "auto" uses hops for them
     G2 = ox.transition_graph([(0, 0, 5), (5, 0, 9), (9, 0, 1)])
     assert nearest_neighbors(G2, 0, 2) == [5, 9]
-    assert nearest_neighbors(G2, 0, 2, metric="euclidean") == [1, 5]
+    assert nearest_neighbors(G2, 0, 2, neighbors="euclidean") == [1, 5]
 
 
 @settings(max_examples=30, deadline=None)
@@ -128,5 +128,7 @@ def test_bad_input(rho, kwargs, exc, match):
 
 
 def test_bad_graph():
-    with pytest.raises(TypeError, match="DiGraph"):
+    with pytest.raises(nx.NetworkXNotImplemented, match="undirected"):
         ox.smooth(nx.Graph(), 1)
+    with pytest.raises(nx.NetworkXNotImplemented, match="multigraph"):
+        ox.smooth(nx.MultiDiGraph([(0, 1)]), 1)
