@@ -46,7 +46,7 @@ from .agglomerative import _check_stop, agglomerative_clustering
 from .persistence import jsonable
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .boundaries import bottlenecks as _bottlenecks
-from .linkages import check_criterion
+from .linkages import PAPER_PSI, check_criterion
 from .online import OGAHC
 from .partitions import canonical_order
 from .smoothing import _check_rho, smooth
@@ -68,7 +68,7 @@ __all__ = [
 ]
 
 #: The paper's threshold ψ (Sections 4 and 5).
-DEFAULT_PSI = -0.075
+DEFAULT_PSI = PAPER_PSI
 
 #: Betweenness is exact up to this many states and sampled above.
 EXACT_BETWEENNESS_LIMIT = 2000

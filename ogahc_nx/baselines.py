@@ -19,15 +19,17 @@ References
    JMLR W&CP 24 (EWRL), 2012.
 """
 import math
-from collections import deque
+import warnings
 from collections.abc import Mapping
 from numbers import Integral, Real
 from typing import NamedTuple
 
 import networkx as nx
+from networkx.utils import not_implemented_for
 
 from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
+from .sample_graph import undirected_bfs_layers
 from .weights import edge_weights
 
 __all__ = [
@@ -47,6 +49,8 @@ _LOG_RESOLUTION = 1e-6
 
 #: Scores closer than this fraction of the largest score count as equal.
 _RTOL = 1e-9
+
+_UNSET = object()  # weight= not given (its deprecated alias)
 
 
 class BetweennessMaximum(NamedTuple):
@@ -115,15 +119,18 @@ def transition_distances(G, weights="on_policy"):
     return distances
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def betweenness_bottlenecks(
     G,
     *,
     k=None,
-    weight=None,
+    weights=None,
     seed=None,
     radius=1,
     min_score=None,
     normalized=True,
+    weight=_UNSET,
 ):
     r"""Bottleneck states as local maxima of betweenness (Şimşek & Barto 2009).
 
@@ -135,8 +142,9 @@ def betweenness_bottlenecks(
         Estimate betweenness from ``k`` sampled source states
         (``nx.betweenness_centrality(k=...)``) instead of all of them: about
         ``len(G) / k`` times faster. ``k >= len(G)`` computes the exact values.
-    weight : {None, "on_policy", "off_policy"} or mapping, default None
-        What a shortest path minimises. ``None``: the number of transitions (hop count).
+    weights : {None, "on_policy", "off_policy"} or mapping, default None
+        What a shortest path minimises (``weights=`` names a scheme, as everywhere in
+        the package; ``weight=`` is its deprecated old name, removed in 0.3). ``None``: the number of transitions (hop count).
         ``"on_policy"`` / ``"off_policy"``: the distance :math:`-\log \hat p(s' \mid s)` of
         :func:`transition_distances`, i.e. shortest paths are the most probable paths.
         A mapping ``{(s, s'): distance}`` supplies distances directly (non-negative;
@@ -163,10 +171,10 @@ def betweenness_bottlenecks(
 
     Raises
     ------
-    TypeError
-        If ``G`` is not a :class:`networkx.DiGraph`.
+    networkx.NetworkXNotImplemented
+        If ``G`` is undirected or a multigraph.
     ValueError
-        For an unknown ``weight`` option, a negative or non-numeric distance, or a bad
+        For an unknown ``weights`` option, a negative or non-numeric distance, or a bad
         ``k``, ``radius`` or ``min_score``.
 
     Notes
@@ -212,8 +220,10 @@ def betweenness_bottlenecks(
     .. [1] Ö. Şimşek and A. G. Barto, "Skill characterization based on betweenness",
        NIPS 21, 2009.
     """
-    if not isinstance(G, nx.DiGraph):
-        raise TypeError(f"G must be a networkx.DiGraph transition graph, got {type(G).__name__}")
+    if weight is not _UNSET:
+        warnings.warn("betweenness_bottlenecks(weight=...) is deprecated and will be removed in "
+                      "0.3; use weights=...", DeprecationWarning, stacklevel=3)
+        weights = weight
     if k is not None:
         if not isinstance(k, Integral) or isinstance(k, bool) or k < 1:
             raise ValueError(f"k must be a positive integer or None, got {k!r}")
@@ -225,7 +235,7 @@ def betweenness_bottlenecks(
         not isinstance(min_score, Real) or isinstance(min_score, bool) or math.isnan(min_score)
     ):
         raise ValueError(f"min_score must be a real number or None, got {min_score!r}")
-    H, attr = _distance_graph(G, weight)
+    H, attr = _distance_graph(G, weights)
     if len(G) == 0:
         return []
     scores = nx.betweenness_centrality(H, k=k, normalized=normalized, weight=attr, seed=seed)
@@ -262,21 +272,9 @@ def _bucket(x, tol):
 
 def _within(G, v, radius):
     """Nodes at undirected hop distance 1..radius from ``v``."""
-    dist = {v: 0}
-    queue = deque([v])
-    pred, succ = G.pred, G.succ
-    while queue:
-        u = queue.popleft()
-        d = dist[u]
-        if d == radius:
-            continue
-        for nbrs in (pred[u], succ[u]):
-            for w in nbrs:
-                if w not in dist:
-                    dist[w] = d + 1
-                    queue.append(w)
-    del dist[v]
-    return dist
+    layers = undirected_bfs_layers(G, [v], cutoff=radius)
+    next(layers)
+    return [u for layer in layers for u in layer]
 
 
 def _distance_graph(G, weight):
@@ -287,9 +285,9 @@ def _distance_graph(G, weight):
         distances = {}
         for e, d in weight.items():
             if e not in G.edges:
-                raise ValueError(f"weight has a distance for {e!r}, which is not an edge of G")
+                raise ValueError(f"weights has a distance for {e!r}, which is not an edge of G")
             if isinstance(d, bool) or not isinstance(d, Real) or not d >= 0 or math.isinf(d):
-                raise ValueError(f"weight[{e!r}] = {d!r} is not a finite non-negative distance")
+                raise ValueError(f"weights[{e!r}] = {d!r} is not a finite non-negative distance")
             distances[e] = d
     elif isinstance(weight, str) and weight in DISTANCE_OPTIONS:
         distances = {
@@ -298,7 +296,7 @@ def _distance_graph(G, weight):
         }
     else:
         raise ValueError(
-            f"unknown weight option {weight!r}; expected None (hop count), 'on_policy' or "
+            f"unknown weights option {weight!r}; expected None (hop count), 'on_policy' or "
             "'off_policy' (-log transition probability), or a mapping {(s, s'): distance}"
         )
     H = nx.DiGraph()
@@ -547,18 +545,13 @@ def hop_distances(G, sources, *, cutoff=None):
     """Undirected hop distance from the nearest of ``sources`` (multi-source BFS).
 
     Returns ``{v: d}`` for the nodes reachable within ``cutoff`` hops.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.baselines import hop_distances
+    >>> hop_distances(nx.DiGraph([(0, 1), (2, 1), (2, 3)]), [0, 3], cutoff=1)
+    {0: 0, 3: 0, 1: 1, 2: 1}
     """
-    dist = {s: 0 for s in sources if s in G}
-    queue = deque(dist)
-    pred, succ = G.pred, G.succ
-    while queue:
-        u = queue.popleft()
-        d = dist[u]
-        if cutoff is not None and d >= cutoff:
-            continue
-        for nbrs in (pred[u], succ[u]):
-            for w in nbrs:
-                if w not in dist:
-                    dist[w] = d + 1
-                    queue.append(w)
-    return dist
+    return {v: d for d, layer in enumerate(undirected_bfs_layers(G, sources, cutoff=cutoff))
+            for v in layer}

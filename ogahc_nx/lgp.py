@@ -45,6 +45,7 @@ import scipy.sparse
 import scipy.sparse.csgraph
 import scipy.sparse.linalg
 
+from .linkages import ncut_linkage_values
 from .partitions import canonical_order
 
 __all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning"]
@@ -208,11 +209,7 @@ def _prefix_ncuts_of_edges(i, j, w, rows):
     c_ba = _range_sums(j[bwd] + 1, i[bwd] + 1, w[bwd], n)
     c_av = np.cumsum(rows)[:-1]
     c_bv = rows.sum() - c_av
-    cut = c_ab + c_ba
-    with np.errstate(divide="ignore", invalid="ignore"):
-        first = np.where(cut > 0, cut / (c_av + c_ba), 0.0)
-        second = np.where(cut > 0, cut / (c_bv + c_ab), 0.0)
-    return first + second
+    return 0.0 - ncut_linkage_values(c_ab, c_ba, c_av, c_bv)  # N̂cut = -linkage
 
 
 def _range_sums(lo, hi, w, n):

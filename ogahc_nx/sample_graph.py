@@ -247,7 +247,87 @@ def _fill_empty(G, counts):
     G._node.update(node)
     G._succ.update(succ)
     G._pred.update(pred)
+    clear_cache(G)
     return total
+
+
+def clear_cache(G):
+    """Invalidate NetworkX's per-graph cache after writing into ``G``'s storage dicts.
+
+    NetworkX's own mutators (``add_edge``, ...) call ``nx._clear_cache``; code that fills
+    ``G._node`` / ``G._succ`` / ``G._pred`` directly for speed must do the same, or a
+    cached conversion (``G.__networkx_cache__``, used by backends) goes stale.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.sample_graph import clear_cache
+    >>> G = nx.DiGraph()
+    >>> G.__networkx_cache__["stale"] = 1
+    >>> clear_cache(G)
+    >>> G.__networkx_cache__
+    {}
+    """
+    clear = getattr(nx, "_clear_cache", None)
+    if clear is not None:
+        clear(G)
+    else:  # older NetworkX: the attribute may exist without the helper
+        getattr(G, "__networkx_cache__", {}).clear()
+
+
+def undirected_bfs_layers(G, sources, *, cutoff=None):
+    """Breadth-first layers of ``G`` read as undirected: nodes at hop distance 0, 1, 2, ...
+
+    The one BFS over predecessors and successors behind SMOOTH's ``"hops"`` neighbours
+    and the betweenness baseline's neighbourhoods and distances. ``networkx.bfs_layers``
+    on ``G.to_undirected(as_view=True)`` gives the same layers, several times slower
+    (a view object per neighbour lookup).
+
+    Parameters
+    ----------
+    G : networkx.DiGraph
+    sources : iterable of nodes
+        Layer 0 (sources not in ``G`` are skipped, duplicates count once).
+    cutoff : int, optional
+        Stop after the layer at this distance.
+
+    Yields
+    ------
+    list
+        The nodes of one layer, in order of discovery (predecessors before successors).
+        Lazily: a caller that stops early pays only for the layers it read.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.sample_graph import undirected_bfs_layers
+    >>> G = nx.DiGraph([(0, 1), (2, 1), (2, 3)])
+    >>> list(undirected_bfs_layers(G, [0]))
+    [[0], [1], [2], [3]]
+    >>> list(undirected_bfs_layers(G, [1], cutoff=1))
+    [[1], [0, 2]]
+    """
+    succ, pred = G._succ, G._pred
+    seen = set()
+    layer = []
+    for s in sources:
+        if s in succ and s not in seen:
+            seen.add(s)
+            layer.append(s)
+    depth = 0
+    while layer:
+        yield layer
+        if cutoff is not None and depth >= cutoff:
+            return
+        nxt = []
+        for u in layer:
+            for nbrs in (pred[u], succ[u]):
+                for v in nbrs:
+                    if v not in seen:
+                        seen.add(v)
+                        nxt.append(v)
+        layer = nxt
+        depth += 1
 
 
 def is_count(x):

@@ -16,6 +16,7 @@ import numpy as np
 from networkx.utils import not_implemented_for
 
 from .partitions import canonical_order
+from .sample_graph import clear_cache, undirected_bfs_layers
 from .validation import NEIGHBORS, check_neighbors, check_rho
 from .weights import SCHEME_WEIGHTS, check_counts
 
@@ -143,14 +144,8 @@ def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=Fa
             pred[t][s] = d
     H._succ.update(succ)
     H._pred.update(pred)
-    _clear_cache(H)
+    clear_cache(H)
     return H
-
-
-def _clear_cache(G):
-    clear = getattr(nx, "_clear_cache", None)
-    if clear is not None:
-        clear(G)
 
 
 PseudoCounts = namedtuple("PseudoCounts", ["near", "node", "edge"])
@@ -471,26 +466,18 @@ def _euclidean_finder(coords, k, include_self):
 
 
 def _hops_finder(G, k, include_self):
-    order = canonical_order(G)
-    rank = {s: i for i, s in enumerate(order)}
-    succ, pred = G._succ, G._pred
+    rank = {s: i for i, s in enumerate(canonical_order(G))}.__getitem__
 
     def find(s):
         out = [s] if include_self else []
-        seen = {s}
-        frontier = [s]
-        while frontier and len(out) < k:
-            layer = set()
-            for u in frontier:
-                for v in succ[u]:
-                    if v not in seen:
-                        layer.add(v)
-                for v in pred[u]:
-                    if v not in seen:
-                        layer.add(v)
-            seen |= layer
-            frontier = sorted(layer, key=rank.__getitem__)
-            out.extend(frontier[: k - len(out)])
+        if len(out) >= k:
+            return out
+        layers = undirected_bfs_layers(G, [s])
+        next(layers)
+        for layer in layers:  # ties within a layer: canonical order
+            out.extend(sorted(layer, key=rank)[: k - len(out)])
+            if len(out) >= k:
+                break
         return out
 
     return find

@@ -2,14 +2,19 @@ import math
 import random
 
 import networkx as nx
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ogahc_nx as ox
-from reference import grid_world
+from ogahc_nx.sample_graph import undirected_bfs_layers
+from reference import grid_world, random_transitions
 from ogahc_nx.baselines import (
     BetweennessMaximum,
     betweenness_bottlenecks,
     compare_bottlenecks,
+    hop_distances,
     transition_distances,
 )
 
@@ -43,7 +48,7 @@ def test_two_rooms_maxima_are_at_the_door(two_rooms):
     scores = nx.betweenness_centrality(two_rooms)
     assert scores[DOOR] > max(s for v, s in scores.items() if v not in {(2, 4), (2, 6), DOOR})
     for weight in ("on_policy", "off_policy"):
-        assert {m.state for m in betweenness_bottlenecks(two_rooms, weight=weight)} == {
+        assert {m.state for m in betweenness_bottlenecks(two_rooms, weights=weight)} == {
             (2, 4),
             (2, 6),
         }
@@ -112,17 +117,17 @@ def test_frequent_corridor_is_short_with_log_probability_distances():
     assert d["s", "c"] == pytest.approx(-math.log(0.99))
     assert d["c", "t"] == 0.0
     # -log p: the corridor is the most probable path, so c lies on it
-    assert [m.state for m in betweenness_bottlenecks(G, weight="on_policy")] == ["c"]
+    assert [m.state for m in betweenness_bottlenecks(G, weights="on_policy")] == ["c"]
     # hop count: the direct edge is shorter, c is on no shortest path s -> t
     assert nx.betweenness_centrality(G)["c"] == 0
     assert betweenness_bottlenecks(G) == []
     # the pitfall: raw counts read as distances make the busy corridor look far away
     counts = ox.edge_weights(G, "on_policy")
-    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weight=counts)]
+    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weights=counts)]
     # off-policy: each action tried in s counts once, p = 1/2 either way -> direct wins
     d_off = transition_distances(G, "off_policy")
     assert d_off["s", "c"] == pytest.approx(math.log(2)) == d_off["s", "t"]
-    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weight="off_policy")]
+    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weights="off_policy")]
 
 
 def test_transition_distances_normalise_over_self_loops_and_skip_unseen():
@@ -136,11 +141,11 @@ def test_transition_distances_normalise_over_self_loops_and_skip_unseen():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"weight": "counts"}, "weight"),
-        ({"weight": "weight"}, "weight"),
-        ({"weight": 1.0}, "weight"),
-        ({"weight": {(0, 1): -1.0}}, r"weight\[\(0, 1\)\]"),
-        ({"weight": {(0, 5): 1.0}}, "not an edge"),
+        ({"weights": "counts"}, "unknown weights option"),
+        ({"weights": "weight"}, "unknown weights option"),
+        ({"weights": 1.0}, "unknown weights option"),
+        ({"weights": {(0, 1): -1.0}}, r"weights\[\(0, 1\)\]"),
+        ({"weights": {(0, 5): 1.0}}, "not an edge"),
         ({"k": 0}, "k must"),
         ({"k": 2.5}, "k must"),
         ({"radius": 0}, "radius"),
@@ -154,8 +159,31 @@ def test_bad_arguments(kwargs, match):
 
 
 def test_bad_graph_and_distance_option():
-    with pytest.raises(TypeError, match="DiGraph"):
+    with pytest.raises(nx.NetworkXNotImplemented, match="undirected"):
         betweenness_bottlenecks(nx.path_graph(3))
+    with pytest.raises(nx.NetworkXNotImplemented, match="multigraph"):
+        betweenness_bottlenecks(nx.MultiDiGraph([(0, 1)]))
+
+
+def test_weight_is_a_deprecated_alias_of_weights():
+    G = corridor()
+    with pytest.warns(DeprecationWarning, match="use weights="):
+        old = betweenness_bottlenecks(G, weight="on_policy")
+    assert old == betweenness_bottlenecks(G, weights="on_policy")
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 3))
+def test_hop_distances_equal_networkx(seed, cutoff):
+    rng = np.random.default_rng(seed)
+    G = ox.transition_graph(random_transitions(rng, int(rng.integers(3, 25))))
+    sources = sorted(G)[:2]
+    U = G.to_undirected(as_view=True)
+    want = nx.multi_source_dijkstra_path_length(U, sources, cutoff=cutoff, weight=lambda u, v, d: 1)
+    assert hop_distances(G, sources, cutoff=cutoff) == want
+    layers = dict(enumerate(nx.bfs_layers(U, sources)))
+    got = list(undirected_bfs_layers(G, sources))
+    assert [set(x) for x in got] == [set(layers[d]) for d in range(len(layers))]
     with pytest.raises(ValueError, match="weights"):
         transition_distances(corridor(), "uniform")
 

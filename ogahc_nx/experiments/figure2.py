@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from ..agglomerative import agglomerative_clustering
+from ..linkages import PAPER_PSI
 from ..online import OGAHC
 from ..sample_graph import add_transitions, transition_graph
 from .figure1 import cluster_grid_mdp, score, trajectory
@@ -40,7 +41,7 @@ __all__ = ["online_experiment", "plot_online", "RHOS", "PAPER"]
 DESCRIPTION = "Figure 2: OGAHC (every 500 steps, several rho) vs offline clustering after m steps"
 
 RHOS = (0, 1, 2, 4, 6, 10, 15, 20, 30)
-PSI = -0.075
+PSI = PAPER_PSI
 EVERY = 500
 N_TRANSITIONS = 30000
 #: The offline m the paper compares OGAHC with.
