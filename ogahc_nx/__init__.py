@@ -32,7 +32,7 @@ from .constraints import PartitionConstraint
 from .agglomerative import Agglomeration, Merge, agglomerative_clustering
 from .metrics import accordance
 from .smoothing import smooth
-from .online import OGAHC, UpdateRecord, offline_clustering
+from .online import OGAHC, UpdateRecord, offline_clustering, ogahc_partitions
 from .persistence import StateFileError
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
@@ -59,6 +59,7 @@ __all__ = [
     "PartitionConstraint",
     # Algorithm 2 (Section 3.4)
     "OGAHC",
+    "ogahc_partitions",
     "UpdateRecord",
     "smooth",
     "offline_clustering",

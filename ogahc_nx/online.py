@@ -9,6 +9,7 @@ one :class:`ogahc_nx.PartitionConstraint` of the previous partition is exactly
 Algorithm 2's growing constraint set.
 """
 import time
+from itertools import islice
 from dataclasses import dataclass
 
 import networkx as nx
@@ -37,7 +38,7 @@ from .validation import (
 )
 from .weights import resolve_weights
 
-__all__ = ["OGAHC", "UpdateRecord", "offline_clustering"]
+__all__ = ["OGAHC", "UpdateRecord", "offline_clustering", "ogahc_partitions"]
 
 _FORMAT = "ogahc_nx.OGAHC/1"
 
@@ -228,6 +229,70 @@ class OGAHC:
         except (KeyError, TypeError, ValueError) as err:
             raise StateFileError(f"{path}: malformed OGAHC state ({type(err).__name__}: {err})") from None
         return self
+
+
+def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1,
+                     neighbors="auto", actions=None):
+    r"""Generate the partition of every OGAHC update (Algorithm 2), as a stream.
+
+    The transitions are fed to one :class:`OGAHC` in chunks of ``every``; after each chunk
+    (and after a last, shorter one) the clusterer re-clusters and the partition is
+    yielded, like ``networkx.community.louvain_partitions``. The last partition is what
+    ``OGAHC.update`` returns at the end; use the class directly to save state, observe
+    one transition at a time or read the timings.
+
+    Parameters
+    ----------
+    transitions : iterable of (s, a, s') or numpy array
+        Consumed lazily, one chunk at a time (a generator of transitions works).
+    every : int
+        Transitions per update (the paper re-clusters every 500 steps).
+    criterion, weights, psi, rho, neighbors, actions :
+        As for :class:`OGAHC`; ``psi`` defaults to the paper's ψ = -0.075.
+
+    Yields
+    ------
+    list of frozenset
+        The partition of all states visited so far, after each update.
+
+    Raises
+    ------
+    ValueError
+        For a bad parameter (before any transition is read).
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    >>> moves += [(2, 3, 3), (3, 2, 2)]
+    >>> for P in ox.ogahc_partitions(moves * 2, every=14, psi=-0.6, rho=0):
+    ...     print([sorted(c) for c in P])
+    [[0, 1, 2], [3, 4, 5]]
+    [[0, 1, 2], [3, 4, 5]]
+
+    References
+    ----------
+    .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
+       EWRL 2012, Algorithm 2.
+    """
+    every = check_positive_int(every, "every")
+    clusterer = OGAHC(criterion=criterion, weights=weights, psi=psi, rho=rho,
+                      neighbors=neighbors, actions=actions)
+    return _partitions(clusterer, transitions, every)
+
+
+def _partitions(clusterer, transitions, every):
+    if hasattr(transitions, "__len__") and hasattr(transitions, "__getitem__"):
+        for i in range(0, len(transitions), every):
+            yield clusterer.update(transitions[i:i + every])
+        return
+    it = iter(transitions)
+    while True:
+        chunk = list(islice(it, every))
+        if not chunk:
+            return
+        yield clusterer.update(chunk)
 
 
 def _node_counts(G):

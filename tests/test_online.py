@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
-from reference import grid_rooms
+from reference import grid_rooms, random_transitions
 
 
 def room_walk(n, seed, width=5, n_rooms=2):
@@ -198,3 +198,25 @@ def test_updates_equal_smooth_then_cluster_each_time(metric):
             constraints=ox.PartitionConstraint(previous) if previous else None)
         assert P == expected
         previous = P
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 60), st.sampled_from([0, 1, 3]))
+def test_ogahc_partitions_yields_each_update(seed, every, rho):
+    rng = np.random.default_rng(seed)
+    T = random_transitions(rng, int(rng.integers(4, 15)), n_transitions=int(rng.integers(1, 150)))
+    c = ox.OGAHC(rho=rho, psi=-0.3)
+    expected = [c.update(T[i:i + every]) for i in range(0, len(T), every)]
+    assert list(ox.ogahc_partitions(T, every=every, rho=rho, psi=-0.3)) == expected
+    # A generator of transitions is consumed chunk by chunk, with the same result.
+    assert list(ox.ogahc_partitions(iter(T), every=every, rho=rho, psi=-0.3)) == expected
+
+
+def test_ogahc_partitions_checks_arguments_before_reading():
+    def never():
+        raise AssertionError("read")
+        yield
+    with pytest.raises(ValueError, match="every must be a positive int"):
+        ox.ogahc_partitions(never(), every=0)
+    with pytest.raises(ValueError, match="rho must be"):
+        ox.ogahc_partitions(never(), every=5, rho=-1)

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from networkx.utils import create_random_state
 
-from .generators import GRID_ACTIONS, _successor_table, cluster_grid
+from .generators import GRID_ACTIONS, successor_table, cluster_grid
 from ._actions import action_index
 
 __all__ = ["ClusterGridMDP"]
@@ -142,7 +142,7 @@ class ClusterGridMDP:
         self.terminal = (self.size - 1, self.size - 1)
         self.start_index = 0
         self.terminal_index = self.n_states - 1
-        self.deterministic_successor = _successor_table(self.connectivity_graph, self.size)
+        self.deterministic_successor = successor_table(self.connectivity_graph, self.size)
         self.successors, self.successor_probabilities = self._neighbourhood_model()
         self._transition_matrix = None
         self._policy = None

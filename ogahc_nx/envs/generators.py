@@ -41,8 +41,20 @@ def _check_int(name, value, minimum):
     return int(value)
 
 
-def _random_integers(rng, high, size):
-    """Uniform integers in ``[0, high)`` from a ``RandomState`` or a ``Generator``."""
+def random_integers(rng, high, size):
+    """Uniform integers in ``[0, high)`` from a ``RandomState`` or a ``Generator``.
+
+    Shared by the environments' samplers (public within :mod:`ogahc_nx.envs`, not
+    re-exported): NumPy names the method ``integers`` on a ``Generator`` and ``randint``
+    on the legacy ``RandomState`` that ``@np_random_state`` may pass.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.envs.generators import random_integers
+    >>> random_integers(np.random.default_rng(0), 4, 3).tolist()
+    [3, 2, 2]
+    """
     if hasattr(rng, "integers"):
         return rng.integers(0, high, size=size)
     return rng.randint(0, high, size=size)
@@ -342,11 +354,22 @@ def _grid_size(Gc):
     return max(max(x, y) for x, y in Gc) + 1
 
 
-def _successor_table(Gc, size=None):
+def successor_table(Gc, size=None):
     r"""Deterministic successors :math:`d(s, a)` as an int array ``(size ** 2, 4)``.
 
     ``d(s, a) = s + a`` if ``(s, s + a)`` is an edge of ``Gc``, else ``s``; states and
-    successors are indices ``x * size + y``.
+    successors are indices ``x * size + y``; actions in the order of
+    :data:`GRID_ACTIONS`. Shared by the transition generators and
+    :class:`ogahc_nx.envs.ClusterGridMDP` (public within :mod:`ogahc_nx.envs`).
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.envs.generators import successor_table
+    >>> Gc = nx.Graph([((0, 0), (0, 1)), ((0, 0), (1, 0))])
+    >>> Gc.add_node((1, 1))
+    >>> successor_table(Gc, 2).shape
+    (4, 4)
     """
     if not isinstance(Gc, nx.Graph) or Gc.is_directed():
         raise TypeError(f"Gc must be an undirected networkx.Graph, got {type(Gc).__name__}")
@@ -427,7 +450,7 @@ def cluster_grid_transitions(Gc, *, states="tuple"):
     if states not in ("tuple", "index"):
         raise ValueError(f'states must be "tuple" or "index", got {states!r}')
     size = _grid_size(Gc)
-    succ = _successor_table(Gc, size)
+    succ = successor_table(Gc, size)
     n_cells, n_actions = succ.shape
     out = np.empty((n_cells * n_actions, 3), dtype=np.int64)
     out[:, 0] = np.repeat(np.arange(n_cells), n_actions)

@@ -5,7 +5,7 @@ from numbers import Integral, Real
 import numpy as np
 from networkx.utils import np_random_state
 
-from .generators import _random_integers
+from .generators import random_integers
 
 __all__ = ["epsilon_schedule", "sample_trajectory"]
 
@@ -119,7 +119,7 @@ def sample_trajectory(mdp, n, *, epsilon_decay=0.0, policy=None, seed=None):
     if policy.size and (policy.min() < 0 or policy.max() >= A):
         raise ValueError(f"policy holds an action outside [0, {A})")
     explore = rng.random(n) < epsilon
-    random_action = _random_integers(rng, A, n)
+    random_action = random_integers(rng, A, n)
     u = rng.random(n)
     # the action of step k, or -1 where it is the policy's (known only once s is known)
     chosen = np.where(explore, random_action, -1).tolist()
