@@ -14,6 +14,11 @@ Ties are broken by the canonical order of the nodes (sorted, or by ``(type, repr
 nodes are not comparable): each cluster is keyed by its first member in that order, and
 among pairs of equal linkage the pair with the smaller ``(min key, max key)`` merges
 first. The result therefore does not depend on node insertion order.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.3, Algorithm 1.
 """
 import heapq
 import math

@@ -5,12 +5,21 @@ For disjoint node sets A and B the boundary is
 .. math:: b_G(A, B) = \{v \in V \mid \exists v^* \in V : (v, v^*) \in E \cap (A \times B \cup B \times A)\},
 
 the states from which a one-step transition crosses between A and B.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Sections 3 and 3.5.
 """
+from networkx.utils import not_implemented_for
+
 from .partitions import check_partition
 
 __all__ = ["bottlenecks", "boundary"]
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def boundary(G, A, B):
     r"""The boundary :math:`b_G(A, B)` of two disjoint node sets.
 
@@ -29,6 +38,8 @@ def boundary(G, A, B):
     return out
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def bottlenecks(G, partition):
     r"""Boundary :math:`b_G(A, B)` of every connected pair of clusters.
 

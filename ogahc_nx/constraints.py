@@ -6,6 +6,11 @@ clusters (pA, pB) of the previous partition, the predicate "the merged cluster d
 meet both pA and pB". Written as |P|² closures this is slow; :class:`PartitionConstraint`
 is the same rule in structured form: each cluster remembers the one earlier cluster it
 meets, and a pair is admissible iff the two remembered clusters agree (or one is unset).
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Sections 3.3 and 3.4.
 """
 from .partitions import check_partition
 

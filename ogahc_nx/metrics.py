@@ -5,6 +5,11 @@ r"""The accordance ratio of Section 4.
 
 the fraction of ordered state pairs (self-pairs included) on which two partitions agree
 about "same cluster" vs "different clusters" (the Rand index over ordered pairs).
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 4 (the accordance ratio).
 """
 import numpy as np
 from scipy.sparse import coo_matrix

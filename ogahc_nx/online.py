@@ -7,6 +7,11 @@ clusters. Because every partition obeys the constraints of the one before, the l
 partition carries all earlier constraints (two nodes separated once stay separated), so
 one :class:`ogahc_nx.PartitionConstraint` of the previous partition is exactly
 Algorithm 2's growing constraint set.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.4, Algorithm 2.
 """
 import time
 from itertools import islice

@@ -14,9 +14,16 @@ and for a terminal state :math:`s_t` adjacent to a cluster A:
     I_{As_t} = A^* \setminus \{s_t\}, \quad
     \beta_{As_t}(s) = 0 \text{ if } s \in I_{As_t} \text{ else } 1, \quad
     R_{As_t}(s, a, r, s') = r \text{ if } s' \in A^* \text{ else } r_p + r.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.5.
 """
 import math
 from dataclasses import dataclass, field
+
+from networkx.utils import not_implemented_for
 
 from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
@@ -72,6 +79,8 @@ class SkillPrototype:
         )
 
 
+@not_implemented_for("undirected")
+@not_implemented_for("multigraph")
 def skill_prototypes(G, partition, *, r_p=-100.0, terminal_states=()):
     r"""Skill prototypes of every bottleneck and of every (cluster, terminal state) pair.
 

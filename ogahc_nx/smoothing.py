@@ -5,6 +5,11 @@ For every state-action pair with :math:`N(s, a) < \rho`, the pseudo count
 :math:`k = \max(5, \rho)` nearest neighbours of :math:`s`, and :math:`N(s, a)` is set to
 :math:`\rho`. Under-explored regions thus look densely connected, and the clustering does
 not place bottlenecks there prematurely.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 3.4 (SMOOTH).
 """
 import math
 import warnings

@@ -1,4 +1,6 @@
 import random
+from collections import Counter
+from fractions import Fraction
 
 import pytest
 from hypothesis import given, settings
@@ -52,7 +54,9 @@ def test_bad_partitions():
         ox.accordance([], [])
 
 
-def test_large_is_fast_enough_to_be_linear():
+def test_large_partitions_are_exact():
+    # 200,000 states: n^2 = 4e10 ordered pairs; the float result must equal the exact
+    # fraction counted with Python integers from the labels (a Counter of label pairs).
     n = 200_000
     rnd = random.Random(0)
     lab = [rnd.randrange(50) for _ in range(n)]
@@ -60,5 +64,8 @@ def test_large_is_fast_enough_to_be_linear():
     for i, k in enumerate(lab):
         P1[k].add(i)
     P2 = [set(range(0, n, 2)), set(range(1, n, 2))]
-    acc = ox.accordance([c for c in P1 if c], P2)
-    assert 0 < acc < 1
+    joint = Counter((k, i % 2) for i, k in enumerate(lab))
+    a, b = Counter(lab), Counter(i % 2 for i in range(n))
+    same_both = sum(c * c for c in joint.values())
+    agree = n * n - (sum(c * c for c in a.values()) + sum(c * c for c in b.values()) - 2 * same_both)
+    assert ox.accordance([c for c in P1 if c], P2) == float(Fraction(agree, n * n))

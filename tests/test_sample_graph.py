@@ -80,3 +80,28 @@ def test_is_count():
 
     assert is_count(0) and is_count(2.5) and is_count(np.int64(3))
     assert not is_count(-1) and not is_count(math.nan) and not is_count(True) and not is_count("1")
+
+
+def test_views_and_networkx_cache_are_fresh_after_add_transitions():
+    # add_transitions on an empty graph fills the storage dicts directly; a graph that
+    # was used before (views taken, NetworkX's cache filled) must not go stale.
+    G = nx.DiGraph()
+    G.graph["actions"] = set()
+    nodes, edges = G.nodes, G.edges  # cached views
+    assert len(nodes) == 0 and len(edges) == 0
+    G.__networkx_cache__["stale"] = "a conversion of the empty graph"
+    ox.add_transitions(G, [(0, "a", 1), (1, "a", 2)])
+    assert "stale" not in G.__networkx_cache__
+    assert list(nodes) == [0, 1, 2] and sorted(edges) == [(0, 1), (1, 2)]
+    A = nx.to_scipy_sparse_array(G, nodelist=[0, 1, 2], weight=None)
+    assert A.toarray().tolist() == [[0, 1, 0], [0, 0, 1], [0, 0, 0]]
+    ox.add_transitions(G, [(2, "a", 0)])  # the incremental path
+    assert sorted(edges) == [(0, 1), (1, 2), (2, 0)]
+    assert nx.to_scipy_sparse_array(G, nodelist=[0, 1, 2], weight=None).toarray()[2, 0] == 1
+
+
+def test_smooth_returns_a_graph_with_fresh_views():
+    G = ox.transition_graph([(0, "a", 1), (1, "a", 2)], actions=["a", "b"])
+    H = ox.smooth(G, 2, neighbors="hops")
+    assert H.__networkx_cache__ == {}
+    assert set(H.edges) >= set(G.edges) and len(H.pred[0]) == len(list(H.predecessors(0)))

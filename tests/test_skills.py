@@ -1,3 +1,6 @@
+import dataclasses
+
+import networkx as nx
 import numpy as np
 import pytest
 
@@ -39,7 +42,7 @@ def test_three_room_corridor_state_by_state():
     assert term.pseudo_reward(5, -1, -1.0, 4) == -101.0
     assert term.pseudo_reward(6, 1, -1.0, 7) == -1.0
     assert "bottleneck 0-1" in repr(ab) and "|I|=5" in repr(ab)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError, match="cannot assign to field 'kind'"):
         ab.kind = "other"  # frozen
 
 
@@ -71,5 +74,5 @@ def test_bad_input():
     G = corridor()
     with pytest.raises(ValueError, match="r_p"):
         ox.skill_prototypes(G, ROOMS, r_p=float("nan"))
-    with pytest.raises(Exception, match="not in G"):
+    with pytest.raises(nx.NetworkXError, match=r"partition\[0\] contains node 99, which is not in G"):
         ox.skill_prototypes(G, [{0, 99}])
