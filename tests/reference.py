@@ -91,3 +91,84 @@ def grid_world(cells):
             nxt = (r + dr, c + dc)
             moves.append(((r, c), a, nxt if nxt in cells else (r, c)))
     return ox.transition_graph(moves)
+
+
+def literal_neighbors(G, s, k, metric):
+    """The k nearest other states of s, found the slow obvious way.
+
+    ``"hops"``: breadth-first distance in the undirected graph (networkx), ``"euclidean"``:
+    distance between coordinate tuples; ties by canonical rank. Only states at finite
+    distance count.
+    """
+    import math
+
+    import networkx as nx
+
+    rank = {v: i for i, v in enumerate(canonical_order(G))}
+    if metric == "hops":
+        dist = nx.single_source_shortest_path_length(G.to_undirected(as_view=True), s)
+    else:
+        dist = {t: math.dist(s if isinstance(s, tuple) else (s,), t if isinstance(t, tuple) else (t,))
+                for t in G}
+    others = sorted((d, rank[t], t) for t, d in dist.items() if t != s)
+    return [t for _, _, t in others[:k]]
+
+
+def literal_smooth(G, rho, *, metric="hops", actions=None):
+    """SMOOTH(G, ρ) of Section 3.4, transcribed: a new graph with the smoothed counts.
+
+    For every (s, a) with N(s, a) < ρ, each of the k = max(5, ⌈ρ⌉) nearest neighbours s'
+    of s gets N(s, a, s') += (ρ − N(s, a)) / k and N(s, a) becomes ρ. When fewer than k
+    neighbours exist, the deficit is shared among those found (the documented choice).
+    """
+    import math
+
+    import networkx as nx
+
+    actions = sorted(G.graph["actions"] if actions is None else actions)
+    k = max(5, math.ceil(rho))
+    H = nx.DiGraph()
+    for s in G:
+        H.add_node(s, action_counts=dict(G.nodes[s]["action_counts"]))
+    for u, v, d in G.edges(data=True):
+        H.add_edge(u, v, action_counts=dict(d["action_counts"]))
+    if rho == 0:
+        return H
+    for s in canonical_order(G):
+        n_s = G.nodes[s]["action_counts"]
+        low = [a for a in actions if n_s.get(a, 0) < rho]
+        near = literal_neighbors(G, s, k, metric) if low else []
+        if not near:
+            continue
+        for a in low:
+            share = (rho - n_s.get(a, 0)) / len(near)
+            for t in near:
+                if not H.has_edge(s, t):
+                    H.add_edge(s, t, action_counts={})
+                counts = H.edges[s, t]["action_counts"]
+                counts[a] = counts.get(a, 0) + share
+            H.nodes[s]["action_counts"][a] = rho
+    return H
+
+
+def literal_algorithm_2(chunks, *, psi, rho, metric="hops", actions=None, weights=None):
+    """Algorithm 2 of the paper, update by update, with its growing constraint set.
+
+    After every chunk of transitions: G += chunk; G' = SMOOTH(G, ρ); P = Algorithm 1 on
+    G' under all constraints so far; then for every pair (pA, pB) of P the constraint
+    "(p1 ∪ p2) ∩ pA = ∅ ∨ (p1 ∪ p2) ∩ pB = ∅" joins C. Returns the partitions.
+    """
+    import networkx as nx
+
+    G = nx.DiGraph(actions=set(actions or ()))
+    constraints, partitions = [], []
+    for chunk in chunks:
+        ox.add_transitions(G, chunk)
+        P = literal_algorithm_1(literal_smooth(G, rho, metric=metric, actions=actions), constraints,
+                                weights=weights, psi=psi)
+        constraints += [
+            (lambda p1, p2, A=A, B=B: not ((p1 | p2) & A) or not ((p1 | p2) & B))
+            for i, A in enumerate(P) for B in P[i + 1:]
+        ]
+        partitions.append(P)
+    return partitions

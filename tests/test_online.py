@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
-from reference import grid_rooms, random_transitions
+from reference import grid_rooms, literal_algorithm_2, random_transitions
 
 
 def room_walk(n, seed, width=5, n_rooms=2):
@@ -220,3 +220,16 @@ def test_ogahc_partitions_checks_arguments_before_reading():
         ox.ogahc_partitions(never(), every=0)
     with pytest.raises(ValueError, match="rho must be"):
         ox.ogahc_partitions(never(), every=5, rho=-1)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 1, 3]), st.integers(5, 25),
+       st.sampled_from([-0.6, -0.3, -0.075]))
+def test_ogahc_equals_the_literal_algorithm_2(seed, rho, every, psi):
+    rng = np.random.default_rng(seed)
+    T = random_transitions(rng, int(rng.integers(4, 10)), n_actions=2,
+                           n_transitions=int(rng.integers(5, 60)))
+    chunks = [T[i:i + every] for i in range(0, len(T), every)]
+    c = ox.OGAHC(rho=rho, psi=psi, neighbors="hops", actions=[0, 1])
+    assert [c.update(chunk) for chunk in chunks] == literal_algorithm_2(
+        chunks, psi=psi, rho=rho, metric="hops", actions=[0, 1])

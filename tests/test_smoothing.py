@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.smoothing import nearest_neighbors
-from reference import random_transitions
+from reference import literal_smooth, random_transitions
 
 
 def line_graph():
@@ -132,3 +132,22 @@ def test_bad_graph():
         ox.smooth(nx.Graph(), 1)
     with pytest.raises(nx.NetworkXNotImplemented, match="multigraph"):
         ox.smooth(nx.MultiDiGraph([(0, 1)]), 1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 0.5, 1, 2, 3, 7]), st.sampled_from(["hops", "euclidean"]))
+def test_smooth_equals_the_literal_smooth(seed, rho, metric):
+    rng = np.random.default_rng(seed)
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    T = []
+    for _ in range(int(rng.integers(1, 60))):
+        s = (int(rng.integers(5)), int(rng.integers(5)))
+        a = moves[rng.integers(4)]
+        T.append((s, a, (s[0] + a[0], s[1] + a[1]) if rng.random() < 0.8 else s))
+    G = ox.transition_graph(T, actions=moves)
+    H, L = ox.smooth(G, rho, neighbors=metric), literal_smooth(G, rho, metric=metric)
+    assert set(H.edges) == set(L.edges)
+    for s in G:  # exact equality: the same additions in the same order
+        assert H.nodes[s]["action_counts"] == L.nodes[s]["action_counts"]
+    for u, v in L.edges:
+        assert H.edges[u, v]["action_counts"] == L.edges[u, v]["action_counts"]
