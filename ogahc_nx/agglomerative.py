@@ -42,6 +42,15 @@ Merge.__doc__ = """One contraction: clusters ``first`` and ``second`` merged int
 Cluster ids follow SciPy: ids ``0 .. n-1`` are the nodes in canonical order
 (``Agglomeration.leaves``), the k-th merge creates id ``n + k``. ``linkage`` is the raw
 linkage value l(first, second); ``size`` is the number of nodes of ``new``.
+
+Examples
+--------
+>>> import ogahc_nx as ox
+>>> agg = ox.Agglomeration(ox.transition_graph([(0, 0, 1), (1, 0, 0)]))
+>>> agg.run(n_clusters=1)
+[frozenset({0, 1})]
+>>> agg.merges
+[Merge(first=0, second=1, new=2, linkage=-2.0, size=2)]
 """
 
 

@@ -54,7 +54,14 @@ _UNSET = object()  # weight= not given (its deprecated alias)
 
 
 class BetweennessMaximum(NamedTuple):
-    """A local maximum of betweenness: ``(state, score)``."""
+    """A local maximum of betweenness: ``(state, score)``.
+
+    Examples
+    --------
+    >>> from ogahc_nx.baselines import BetweennessMaximum
+    >>> BetweennessMaximum(3, 0.6).state
+    3
+    """
 
     state: object
     score: float
@@ -306,7 +313,15 @@ def _distance_graph(G, weight):
 
 
 class BottleneckComparison(NamedTuple):
-    """Result of :func:`compare_bottlenecks`: ``(maxima, summary)``."""
+    """Result of :func:`compare_bottlenecks`: ``(maxima, summary)``.
+
+    Examples
+    --------
+    >>> from ogahc_nx.baselines import BottleneckComparison
+    >>> maxima, summary = BottleneckComparison([], {})
+    >>> maxima, summary
+    ([], {})
+    """
 
     maxima: object
     summary: object

@@ -50,7 +50,17 @@ _FORMAT = "ogahc_nx.OGAHC/1"
 
 @dataclass(frozen=True)
 class UpdateRecord:
-    """One OGAHC update: transitions seen so far, the partition, and the seconds taken."""
+    """One OGAHC update: transitions seen so far, the partition, and the seconds taken.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> c = ox.OGAHC(rho=0, psi=-0.5)
+    >>> _ = c.update([(0, 0, 1), (1, 0, 0)])
+    >>> record = c.history[0]
+    >>> record.n_transitions, record.partition, record.n_clusters
+    (2, [frozenset({0, 1})], 1)
+    """
 
     n_transitions: int
     partition: list

@@ -9,6 +9,12 @@ def canonical_order(nodes):
 
     Sorted by value when the nodes are mutually comparable, otherwise by
     ``(type name, repr)``. Used to break ties deterministically.
+
+    Examples
+    --------
+    >>> from ogahc_nx.partitions import canonical_order
+    >>> canonical_order([3, 1, 2]), canonical_order(["b", 1, "a"])
+    ([1, 2, 3], [1, 'a', 'b'])
     """
     nodes = list(nodes)
     try:
@@ -33,6 +39,16 @@ def check_partition(partition, G=None, *, name="partition", cover=False):
     ------
     ValueError
         For overlapping or empty clusters, or nodes not in ``G``.
+
+    Examples
+    --------
+    >>> from ogahc_nx.partitions import check_partition
+    >>> check_partition([{0, 1}, [2]])
+    [frozenset({0, 1}), frozenset({2})]
+    >>> check_partition([{0, 1}, {1}])
+    Traceback (most recent call last):
+    ...
+    ValueError: partition is not a partition: node 1 is in clusters 0 and 1
     """
     if isinstance(partition, (str, bytes)) or not _iterable(partition):
         raise TypeError(f"{name} must be an iterable of node sets, got {type(partition).__name__}")

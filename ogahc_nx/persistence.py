@@ -20,11 +20,27 @@ __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "g
 
 
 class StateFileError(ValueError):
-    """A saved state file is missing, truncated, edited or of another format."""
+    """A saved state file is missing, truncated, edited or of another format.
+
+    A ``ValueError``: the file, not the program, is wrong.
+
+    Examples
+    --------
+    >>> from ogahc_nx.persistence import StateFileError
+    >>> issubclass(StateFileError, ValueError)
+    True
+    """
 
 
 def encode_value(x, *, what="value"):
-    """A JSON-compatible form of a state/action: numbers, strings, None, tagged tuples."""
+    """A JSON-compatible form of a state/action: numbers, strings, None, tagged tuples.
+
+    Examples
+    --------
+    >>> from ogahc_nx.persistence import encode_value
+    >>> encode_value((1, "a")), encode_value(2.5)
+    ({'tuple': [1, 'a']}, 2.5)
+    """
     if x is None or isinstance(x, (str, bool)):
         return x
     if isinstance(x, Integral):
@@ -42,7 +58,14 @@ def encode_value(x, *, what="value"):
 
 
 def decode_value(x):
-    """Inverse of :func:`encode_value`."""
+    """Inverse of :func:`encode_value`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.persistence import decode_value
+    >>> decode_value({"tuple": [1, "a"]})
+    (1, 'a')
+    """
     if isinstance(x, dict):
         if "tuple" in x:
             return tuple(decode_value(v) for v in x["tuple"])
@@ -60,6 +83,13 @@ def jsonable(x):
     Non-finite floats become ``None`` (JSON has no NaN); keys become strings; anything
     else unknown becomes its ``str``. For summaries and reports, not for state files
     (those use :func:`encode_value`, which round-trips).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.persistence import jsonable
+    >>> jsonable({1: np.float64(0.5), "x": (np.int64(2), float("nan"))})
+    {'1': 0.5, 'x': [2, None]}
     """
     if isinstance(x, dict):
         return {str(k): jsonable(v) for k, v in x.items()}
@@ -86,7 +116,15 @@ def _decode_counts(pairs):
 
 
 def graph_to_json(G):
-    """The counts of a sample transition graph as a JSON-compatible dict."""
+    """The counts of a sample transition graph as a JSON-compatible dict.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.persistence import graph_to_json
+    >>> graph_to_json(ox.transition_graph([(0, "a", 1)]))["edges"]
+    [[0, 1, [['a', 1]]]]
+    """
     return {
         "actions": [encode_value(a, what="action") for a in G.graph.get("actions", ())],
         "nodes": [[encode_value(s, what="state"), _encode_counts(d.get("action_counts", {}))]
@@ -97,7 +135,16 @@ def graph_to_json(G):
 
 
 def graph_from_json(data):
-    """Inverse of :func:`graph_to_json`."""
+    """Inverse of :func:`graph_to_json`.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.persistence import graph_from_json, graph_to_json
+    >>> G = ox.transition_graph([(0, "a", 1)])
+    >>> graph_from_json(graph_to_json(G)).edges[0, 1]
+    {'action_counts': {'a': 1}}
+    """
     G = nx.DiGraph()
     G.graph["actions"] = {decode_value(a) for a in data["actions"]}
     for s, counts in data["nodes"]:
@@ -118,6 +165,15 @@ def write_json_atomic(path, payload, *, kind):
     The file is written to a temporary file in the same directory, flushed to disk and
     renamed over ``path``: a crash leaves either the old file or the new one, never a
     partial file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ogahc_nx.persistence import read_checked_json, write_json_atomic
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "state.json"
+    >>> write_json_atomic(path, {"n": 1}, kind="example/1")
+    >>> read_checked_json(path, kind="example/1")
+    {'n': 1}
     """
     document = {"format": kind, "sha256": _digest(payload), "payload": payload}
     text = json.dumps(document, allow_nan=False)
@@ -126,7 +182,22 @@ def write_json_atomic(path, payload, *, kind):
 
 
 def read_checked_json(path, *, kind):
-    """Read a file written by :func:`write_json_atomic`; verify format and checksum."""
+    """Read a file written by :func:`write_json_atomic`; verify format and checksum.
+
+    Raises :class:`StateFileError` for a truncated, edited or foreign file (and
+    ``FileNotFoundError`` for a missing one); see :func:`write_json_atomic` for an example.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ogahc_nx.persistence import read_checked_json
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "bad.json"
+    >>> _ = path.write_text("{}")
+    >>> read_checked_json(path, kind="example/1")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.persistence.StateFileError: ...bad.json: not a example/1 state file
+    """
     path = os.fspath(path)
     try:
         with open(path) as f:

@@ -48,6 +48,14 @@ class SkillPrototype:
         :math:`A^* \cup B^*` (or :math:`A^*`): leaving it fails the skill's objective.
     r_p : float
         Penalty added to the reward when the skill leaves its region.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "l", 0), (1, "r", 2), (2, "l", 1)])
+    >>> skill = ox.skill_prototypes(G, [{0, 1}, {2}])[0]
+    >>> skill.kind, skill.clusters, sorted(skill.target)
+    ('bottleneck', (0, 1), [1, 2])
     """
 
     kind: str

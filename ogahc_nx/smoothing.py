@@ -159,6 +159,13 @@ PseudoCounts.__doc__ = r"""SMOOTH's pseudo counts of one under-explored state s.
 ``near``: the neighbours s' that get pseudo transitions; ``node``: ``{a: ρ - N(s, a)}``,
 the pseudo part of :math:`N'(s, a)`; ``edge``: ``{a: (ρ - N(s, a)) / len(near)}``, the
 pseudo part of :math:`N'(s, a, s')` for every s' in ``near``.
+
+Examples
+--------
+>>> from ogahc_nx.smoothing import PseudoCounts
+>>> p = PseudoCounts(near=[1, 2], node={"r": 1}, edge={"r": 0.5})
+>>> p.edge["r"] * len(p.near) == p.node["r"]
+True
 """
 
 
