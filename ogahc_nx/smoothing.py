@@ -22,13 +22,12 @@ from networkx.utils import not_implemented_for
 
 from .partitions import canonical_order
 from .sample_graph import clear_cache, undirected_bfs_layers
-from .validation import NEIGHBORS, check_neighbors, check_rho
+from .validation import check_neighbors, check_rho
 from .weights import SCHEME_WEIGHTS, check_counts
 
 __all__ = ["smooth", "nearest_neighbors", "pseudo_counts", "PseudoCounts", "smoothed_node_counts",
            "smoothed_edge_counts", "smoothed_weighted_edges", "resolve_neighbors"]
 
-_NEIGHBORS = NEIGHBORS
 
 
 @not_implemented_for("undirected")
@@ -98,6 +97,7 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
     {'r': 2}
     """
     rho = check_rho(rho)
+    check_neighbors(neighbors)
     return _smooth(G, rho, check_counts(G), neighbors, actions, include_self)
 
 

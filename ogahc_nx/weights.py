@@ -23,7 +23,6 @@ References
 import math
 from collections.abc import Mapping
 
-import networkx as nx
 from networkx.utils import not_implemented_for
 
 from .sample_graph import is_count

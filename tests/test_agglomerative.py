@@ -244,3 +244,13 @@ def test_resuming_with_a_larger_psi_equals_one_run(seed, psi1, psi2):
     agg.run(psi=low)
     assert agg.run(psi=high) == ox.agglomerative_clustering(G, psi=high)
     assert agg.run(n_clusters=1) == ox.agglomerative_clustering(G, n_clusters=1)
+
+
+def test_n_clusters_is_a_deprecated_alias_of_n_clusters_():
+    transitions, _, _ = grid_rooms(3, 3, n_rooms=2)
+    agg = ox.Agglomeration(ox.transition_graph(transitions))
+    assert agg.n_clusters_ == len(agg.leaves)
+    agg.run(n_clusters=2)
+    assert agg.n_clusters_ == 2 == len(agg.partition())
+    with pytest.warns(DeprecationWarning, match="use Agglomeration.n_clusters_"):
+        assert agg.n_clusters == 2

@@ -151,3 +151,33 @@ def test_smooth_equals_the_literal_smooth(seed, rho, metric):
         assert H.nodes[s]["action_counts"] == L.nodes[s]["action_counts"]
     for u, v in L.edges:
         assert H.edges[u, v]["action_counts"] == L.edges[u, v]["action_counts"]
+
+
+def test_metric_is_a_deprecated_alias_of_neighbors():
+    G = ox.transition_graph([(i, 0, i + 1) for i in range(6)])
+    with pytest.warns(DeprecationWarning, match="use neighbors="):
+        old = nearest_neighbors(G, 3, 2, metric="hops")
+    assert old == nearest_neighbors(G, 3, 2, neighbors="hops") == [2, 4]
+
+
+def test_bad_neighbors_are_refused_even_without_smoothing():
+    G = ox.transition_graph([(0, 0, 1)])
+    with pytest.raises(ValueError, match="neighbors must be one of"):
+        ox.smooth(G, 0, neighbors="manhattan")
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.5, 2, 6]))
+def test_pseudo_counts_are_what_smooth_adds(seed, rho):
+    from ogahc_nx.smoothing import pseudo_counts
+    from ogahc_nx.weights import check_counts
+
+    rng = np.random.default_rng(seed)
+    G = ox.transition_graph(random_transitions(rng, int(rng.integers(3, 15)), n_transitions=20))
+    H = ox.smooth(G, rho, neighbors="hops")
+    pseudo = pseudo_counts(G, rho, check_counts(G), neighbors="hops")
+    assert {s for s in H if "pseudo_counts" in H.nodes[s]} == set(pseudo)
+    for s, p in pseudo.items():
+        assert H.nodes[s]["pseudo_counts"] == p.node
+        for t in p.near:
+            assert H.edges[s, t]["pseudo_counts"] == p.edge

@@ -2,6 +2,8 @@ import math
 
 import networkx as nx
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ogahc_nx as ox
 
@@ -76,3 +78,22 @@ def test_missing_node_counts_are_derived_from_edges():
     G.add_edge(0, 1, action_counts={"a": 3})
     G.add_edge(0, 2, action_counts={"a": 1})
     assert ox.edge_weights(G, "off_policy") == {(0, 1): 0.75, (0, 2): 0.25}
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.dictionaries(st.integers(0, 5), st.integers(0, 9), max_size=6), st.randoms())
+def test_scheme_functions_are_the_formulas_of_section_3_1(edge, rnd):
+    from fractions import Fraction
+
+    from ogahc_nx.weights import SCHEME_WEIGHTS, off_policy_weight, on_policy_weight
+
+    node = {a: n + rnd.randint(0, 3) or 1 for a, n in edge.items()}  # N(s, a) >= N(s, a, s')
+    assert SCHEME_WEIGHTS["uniform"](edge, node) == 1
+    assert on_policy_weight(edge, node) == sum(edge.values())
+    exact = sum((Fraction(n, node[a]) for a, n in edge.items()), Fraction(0))
+    assert off_policy_weight(edge, node) == pytest.approx(float(exact), rel=1e-15, abs=0)
+    if len(edge) > 2:  # the quotients summed exactly: the order of the actions does not matter
+        assert off_policy_weight(edge, node) == math.fsum(n / node[a] for a, n in edge.items())
+        items = list(edge.items())
+        rnd.shuffle(items)
+        assert off_policy_weight(dict(items), node) == off_policy_weight(edge, node)
