@@ -179,14 +179,17 @@ class Agglomeration:
         W = np.array(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
-        # c(i, V), summed in sorted order of the values: floating-point sums then do not
-        # depend on the order in which G's edges were inserted.
-        order = np.lexsort((W, I))
+        # c(i, V) exactly rounded (math.fsum), as ogahc_nx.connectivity_mass sums it: the
+        # same value whatever the order of G's edges, and exact ties between linkages
+        # stay ties (a rounded running sum broke one the wrong way).
         volume = np.zeros(n)
-        if len(order):
-            Is, Ws = I[order], W[order]
+        if len(I):
+            order = np.argsort(I, kind="stable")
+            Is, Ws = I[order], W[order].tolist()
             starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
-            volume[Is[starts]] = np.add.reduceat(Ws, starts)
+            bounds = starts.tolist() + [len(Ws)]
+            fsum = math.fsum
+            volume[Is[starts]] = [fsum(Ws[a:b]) for a, b in zip(bounds, bounds[1:])]
         cross = I != J
         I, J, W = I[cross], J[cross], W[cross]
         for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):

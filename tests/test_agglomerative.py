@@ -43,6 +43,7 @@ def test_fast_equals_literal_k(seed, k, criterion):
 @settings(max_examples=40, deadline=None)
 @given(seeds, st.integers(2, 4))
 @example(seed=80, n_old=2)  # an exact tie (-38/45 both) that an order-dependent sum broke
+@example(seed=321, n_old=2)  # an exact tie (-5/6 both) broken by a rounded c(A, V)
 def test_fast_equals_literal_with_constraints(seed, n_old):
     G = random_graph(seed)
     rng = random.Random(seed)
