@@ -287,28 +287,27 @@ def smoothed_weighted_edges(G, rho, node_counts, scheme, *, neighbors="auto", ac
     weight = SCHEME_WEIGHTS[scheme]
     pseudo = pseudo_counts(G, rho, node_counts, neighbors=neighbors, actions=actions,
                            include_self=include_self, near_cache=near_cache)
-    succ = G._succ
+    succ, get_pseudo, edge_counts = G._succ, pseudo.get, smoothed_edge_counts
     for s in canonical_order(G):
         counts = node_counts[s]
         real = succ[s]
-        p = pseudo.get(s)
+        p = get_pseudo(s)
         if p is None:  # not smoothed: the real counts
             for t, d in real.items():
                 yield s, t, weight(d.get("action_counts", _EMPTY), counts)
             continue
+        near = p.near
         smoothed = smoothed_node_counts(counts, p, rho)
         # Targets reached by pseudo transitions only all get the same weight
         # (their counts are smoothed_edge_counts({}, p), equal to p.edge).
         pseudo_only = weight(p.edge, smoothed)
-        for t in p.near:
+        for t in near:
             if t not in real:
                 yield s, t, pseudo_only
-        near_set = set(p.near)
+        near_set = set(near)
         for t, d in real.items():
             ec = d.get("action_counts", _EMPTY)
-            if t in near_set:
-                ec = smoothed_edge_counts(ec, p)
-            yield s, t, weight(ec, smoothed)
+            yield s, t, weight(edge_counts(ec, p) if t in near_set else ec, smoothed)
 
 
 _EMPTY = {}
