@@ -24,15 +24,16 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
-from ..agglomerative import _check_stop, agglomerative_clustering
+from ..agglomerative import agglomerative_clustering
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
-from ..linkages import check_criterion
+from ..validation import check_criterion
 from ..metrics import accordance
 from ..online import OGAHC
 from ..sample_graph import add_transitions
-from ..smoothing import _check_rho, smooth
+from ..smoothing import smooth
+from ..validation import PAPER_PSI, check_rho, check_stop
 from ..weights import WEIGHT_SCHEMES
 from .progress import progress_bar
 
@@ -40,7 +41,7 @@ __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_ana
            "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K"]
 
 #: The paper's threshold ψ (Sections 4 and 5).
-DEFAULT_PSI = -0.075
+DEFAULT_PSI = PAPER_PSI
 #: Betweenness is exact up to this many states and sampled above.
 EXACT_BETWEENNESS_LIMIT = 2000
 #: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
@@ -331,7 +332,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
         raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
     if psi is None and n_clusters is None:
         psi = DEFAULT_PSI
-    psi, n_clusters = _as_parameter_error(_check_stop, psi, n_clusters, required=True)
+    psi, n_clusters = _as_parameter_error(check_stop, psi, n_clusters, required=True)
     if online_every is not None:
         if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:
             raise ParameterError(f"online_every must be a positive int, got {online_every!r}")
@@ -340,7 +341,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
                 "n_clusters cannot be used with online_every: online clustering stops at "
                 "the threshold psi, so that clusters refine as data arrives"
             )
-    rho = (0 if online_every is None else 1) if rho is None else _as_parameter_error(_check_rho, rho)
+    rho = (0 if online_every is None else 1) if rho is None else _as_parameter_error(check_rho, rho)
     if betweenness_k is not None and (
         isinstance(betweenness_k, bool) or not isinstance(betweenness_k, Integral) or betweenness_k < 0
     ):

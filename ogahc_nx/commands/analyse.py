@@ -23,6 +23,7 @@ from ..analysis import (
     write_outputs,
 )
 from ..errors import ParameterError
+from ..validation import CRITERIA, PAPER_PSI, WEIGHT_SCHEMES
 
 DESCRIPTION = """\
 Read a log of transitions (s, a, s'), cluster its sample transition graph with OGAHC's
@@ -46,7 +47,7 @@ The files are written to a temporary directory first and moved into --out only w
 are complete. An existing --out may hold other files: only the files above are replaced
 (and those of them this run does not write are removed), nothing else is touched.
 
-defaults: off-policy Ncut linkage, psi -0.075, rho 0 for a complete log (smoothing keeps
+defaults: off-policy Ncut linkage, psi {PAPER_PSI}, rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
@@ -96,12 +97,12 @@ def add_parser(subparsers):
 def add_clustering_options(p):
     """The clustering and baseline options (shared with ``ogahc-nx demo``)."""
     g = p.add_argument_group("clustering")
-    g.add_argument("--criterion", choices=("ncut", "m"), default="ncut",
+    g.add_argument("--criterion", choices=CRITERIA, default="ncut",
                    help="linkage criterion (default: ncut)")
-    g.add_argument("--weights", choices=("uniform", "on_policy", "off_policy"), default=None,
+    g.add_argument("--weights", choices=WEIGHT_SCHEMES, default=None,
                    help="edge weights (default: off_policy for ncut, uniform for m)")
     g.add_argument("--psi", type=real, metavar="PSI", default=None,
-                   help="merge threshold psi (default: -0.075)")
+                   help=f"merge threshold psi (default: {PAPER_PSI}, the paper's)")
     g.add_argument("--n-clusters", type=positive_int, metavar="K", default=None,
                    help="stop at K clusters instead of using psi (offline only)")
     g.add_argument("--rho", type=non_negative_real, metavar="RHO", default=None,
