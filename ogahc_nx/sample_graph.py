@@ -166,6 +166,8 @@ def _count_array(arr):
         )
     if arr.shape[0] == 0:
         return Counter()
+    if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.int64).max:
+        return _count_iterable(arr.tolist())  # beyond int64: exact Python ints
     cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
     s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
     smin = min(int(s.min()), int(t.min()))

@@ -42,7 +42,8 @@ def test_analyse_online_options(tmp_path, capsys):
     assert [int(r["n_transitions"]) for r in rows] == [5000, 10000, 15000, 20000]
     _, summary = check_tables(out)
     assert summary["parameters"]["rho"] == 1 and summary["parameters"]["online_every"] == 5000
-    assert summary["parameters"]["betweenness"] == "sampled from 50 of 400 source states"
+    assert summary["parameters"]["betweenness"] == "sampled from 50 of 400 source states (seed 3)"
+    assert summary["parameters"]["seed"] == 3 and summary["parameters"]["betweenness_k"] == 50
     assert "online" in stdout and "sampled" in stdout
 
 

@@ -35,7 +35,7 @@ def chunks_of(values, sizes):
         st.lists(st.integers(-2**63, 2**63 - 1), min_size=1, max_size=40),
         st.lists(st.text(min_size=1, max_size=3), min_size=1, max_size=40),
         st.lists(st.booleans(), min_size=1, max_size=40),
-        st.lists(st.floats(allow_nan=False), min_size=1, max_size=40),
+        st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=1, max_size=40),
     ),
     sizes=st.lists(st.integers(1, 9), min_size=1, max_size=8),
 )

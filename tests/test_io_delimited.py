@@ -78,8 +78,13 @@ def test_csv_without_pyarrow_types_and_tuples(tmp_path, no_pyarrow):
     G = read_transitions(path, state=["x", "y"], next_state=["nx", "ny"], chunk_size=2)
     assert set(G.graph["actions"]) == {"up", "down"}
     assert ((0, 0), (0, 1)) in G.edges and ((1, 1), (1, 2)) in G.edges
+    # A column's type is decided on its first values whatever the chunk size: here floats.
     path.write_text("x,y,action,nx,ny\n0,0,up,0,1\n0,1,down,0,0\n0.5,1,up,1,1\n")
-    with pytest.raises(TransitionFileError, match="line 4, column 'x'.*must keep one type"):
+    G = read_transitions(path, state=["x", "y"], next_state=["nx", "ny"], chunk_size=2)
+    assert (0.5, 1) in G and all(isinstance(s[0], float) for s in G)
+    rows = "".join(f"{i},0,up,{i},1\n" for i in range(1000)) + "0.5,1,up,1,1\n"
+    path.write_text("x,y,action,nx,ny\n" + rows)
+    with pytest.raises(TransitionFileError, match="line 1002, column 'x'.*must keep one type"):
         read_transitions(path, state=["x", "y"], next_state=["nx", "ny"], chunk_size=2)
 
 
@@ -98,7 +103,7 @@ def test_csv_without_pyarrow_errors(tmp_path, no_pyarrow):
     path.write_text("")
     with pytest.raises(TransitionFileError, match="empty"):
         read_transitions(path)
-    path.write_text("state,action,next_state\n0,1,1\n1,up,2\n")
+    path.write_text("state,action,next_state\n" + "0,1,1\n" * 1000 + "1,up,2\n")
     with pytest.raises(TransitionFileError) as info:
         read_transitions(path, chunk_size=1)
-    assert (info.value.location, info.value.column) == ("line 3", "action")
+    assert (info.value.location, info.value.column) == ("line 1002", "action")

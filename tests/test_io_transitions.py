@@ -143,7 +143,7 @@ def test_missing_value(tmp_path, fmt, rows, where, column):
         read_transitions(path, graph=G, chunk_size=1)
     message = str(info.value)
     assert str(path) in message and where in message and repr(column) in message
-    assert "missing value" in message
+    assert "missing or non-finite value" in message
     assert (info.value.location, info.value.column) == (where, column)
     assert triple_counts(G) == before and len(G) == 2  # left as it was
 

@@ -46,7 +46,7 @@ from .demo import (
     write_demo_log,
 )
 from .logs import PROGRESS_BYTES, read_log
-from .outputs import OUTPUT_FILES, write_outputs
+from .outputs import OUTPUT_FILES, check_output_dir, write_outputs
 from .pipeline import (
     DEFAULT_PSI,
     EXACT_BETWEENNESS_LIMIT,
@@ -68,6 +68,7 @@ __all__ = [
     "read_log",
     "record_environment",
     "write_outputs",
+    "check_output_dir",
     "format_summary",
     "summary_dict",
     "demo_log_path",

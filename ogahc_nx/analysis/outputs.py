@@ -1,4 +1,5 @@
 """Writing an analysis: CSV tables, ``summary.json`` and plots, all or nothing."""
+import contextlib
 import csv
 import json
 import math
@@ -13,7 +14,7 @@ from ..partitions import canonical_order
 from . import plots
 from .summary import summary_dict
 
-__all__ = ["write_outputs", "OUTPUT_FILES"]
+__all__ = ["write_outputs", "check_output_dir", "OUTPUT_FILES"]
 
 
 #: Every file :func:`write_outputs` may write; nothing else in the directory is touched.
@@ -39,12 +40,13 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     * ``summary.json``: counts, parameters, comparison, timings, package version;
     * ``partition.png`` and, online, ``online.png`` (unless ``plot=False``).
 
-    The files are first written to a temporary directory next to ``out_dir`` and only
-    moved into place once all of them are complete, so an error never leaves
-    half-written outputs. An existing ``out_dir`` may hold other files: only the files
-    above are replaced, and those of them this run does not write (e.g. ``online.csv``
-    of an earlier online run, or the plots with ``plot=False``) are removed, so the
-    directory always describes one run.
+    The files are first written to a staging directory inside ``out_dir`` and only
+    moved into place once all of them are complete; if moving them fails, the files of
+    the previous run are put back, so an error never leaves half-written or mixed
+    outputs. An existing ``out_dir`` may hold other files (``out_dir`` may be ``"."``):
+    only the files above are replaced, and those of them this run does not write (e.g.
+    ``online.csv`` of an earlier online run, or the plots with ``plot=False``) are
+    removed, so the directory always describes one run.
 
     Parameters
     ----------
@@ -66,6 +68,10 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     ------
     ogahc_nx.ParameterError
         If ``out_dir`` exists and is not a directory.
+    PermissionError
+        If ``out_dir`` may not be written to.
+    IsADirectoryError
+        If a directory is in the way of one of the output files (nothing is changed).
 
     Examples
     --------
@@ -77,31 +83,92 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     ['partition.csv', 'bottlenecks.csv', 'betweenness.csv', 'summary.json']
     """
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"output directory {os.fspath(out)!r} exists and is not a directory")
-    parent = out.absolute().parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=parent))
+    check_output_dir(out)
+    created = [d for d in [out, *out.absolute().parents] if not d.exists()]
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".ogahc-nx-staging-", dir=out))
     try:
-        written = _write_all(result, tmp, plot=plot, title=title)
-        if not out.exists():
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o777 & ~umask)
-            try:
-                os.rename(tmp, out)  # the whole directory at once
-                return written
-            except OSError:
-                out.mkdir(parents=True, exist_ok=True)
-        for name in written:
-            os.replace(tmp / name, out / name)
-        for name in OUTPUT_FILES:
-            if name not in written and (out / name).is_file():
-                (out / name).unlink()
+        written = _write_all(result, stage, plot=plot, title=title)
+        _swap_in(stage, out, written)
         return written
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        for d in created:  # a failed first run leaves no empty directories behind
+            with contextlib.suppress(OSError):
+                d.rmdir()
+        raise
     finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def check_output_dir(out_dir):
+    """Raise unless ``out_dir`` can be written to (or created); writes nothing.
+
+    Called before an analysis starts, so that a bad ``--out`` fails at once.
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        If ``out_dir`` (or the nearest existing directory above it) is not a directory.
+    PermissionError
+        If that directory may not be written to.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.analysis import check_output_dir
+    >>> check_output_dir(os.path.join(tempfile.mkdtemp(), "new", "results"))
+    >>> path = os.path.join(tempfile.mkdtemp(), "file")
+    >>> open(path, "w").close()
+    >>> try:
+    ...     check_output_dir(path)
+    ... except ValueError as err:
+    ...     print(str(err).endswith("exists and is not a directory"))
+    True
+    """
+    out = Path(out_dir)
+    existing = out.absolute()
+    while not existing.exists() and existing != existing.parent:
+        if existing.is_symlink():
+            break
+        existing = existing.parent
+    if not existing.is_dir():
+        what = "output directory" if existing == out.absolute() else "the path above the output directory"
+        raise ParameterError(f"{what} {os.fspath(existing)!r} exists and is not a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise PermissionError(13, "cannot write the outputs in this directory", os.fspath(existing))
+
+
+def _swap_in(stage, out, written):
+    """Move the ``written`` files of ``stage`` into ``out``, all or none.
+
+    The previous outputs are moved aside into the staging directory first and put back
+    if anything fails, so that ``out`` holds either the old run's files or the new ones.
+    """
+    for name in OUTPUT_FILES:
+        target = out / name
+        if target.is_dir() and not target.is_symlink():
+            raise IsADirectoryError(21, "a directory is in the way of an output file",
+                                    os.fspath(target))
+    previous = stage / ".previous"
+    previous.mkdir()
+    moved_old, moved_new = [], []
+    try:
+        for name in OUTPUT_FILES:
+            if os.path.lexists(out / name):
+                os.replace(out / name, previous / name)
+                moved_old.append(name)
+        for name in written:
+            os.replace(stage / name, out / name)
+            moved_new.append(name)
+    except BaseException:
+        for name in moved_new:
+            with contextlib.suppress(OSError):
+                os.unlink(out / name)
+        for name in moved_old:
+            with contextlib.suppress(OSError):
+                os.replace(previous / name, out / name)
+        raise
 
 
 def _write_all(result, d, *, plot, title):

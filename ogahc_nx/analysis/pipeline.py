@@ -17,6 +17,7 @@ explored; once the whole log is in, they would only blur the estimate, and offli
 clustering in the paper (Mannor et al.'s approach) uses none. With ``online_every`` the
 default is the paper's best online value, :math:`\rho = 1` (Section 4.2).
 """
+import math
 import time
 from dataclasses import dataclass, field
 from numbers import Integral
@@ -37,7 +38,7 @@ from ..weights import WEIGHT_SCHEMES
 from .progress import progress_bar
 
 __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis", "DEFAULT_PSI",
-           "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K"]
+           "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K", "DEFAULT_BETWEENNESS_SEED"]
 
 #: The paper's threshold ψ (Sections 4 and 5).
 DEFAULT_PSI = -0.075
@@ -45,6 +46,8 @@ DEFAULT_PSI = -0.075
 EXACT_BETWEENNESS_LIMIT = 2000
 #: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
 SAMPLED_BETWEENNESS_K = 500
+#: Seed of sampled betweenness when none is given: the same input gives the same maxima.
+DEFAULT_BETWEENNESS_SEED = 0
 
 
 @dataclass
@@ -159,7 +162,10 @@ def analyse_transitions(
         Source states sampled for betweenness. Default: exact up to 2,000 states,
         500 sampled sources above. 0 skips the baseline.
     seed : int, optional
-        Seed of the sampled betweenness sources.
+        Seed of the sampled betweenness sources; by default
+        :data:`DEFAULT_BETWEENNESS_SEED` (0), so that two runs agree. The seed used and
+        the number of sampled sources are recorded in ``parameters`` (``"seed"``,
+        ``"betweenness_k"``, ``"betweenness"``).
     ground_truth : list of sets, optional
         A true partition: adds its accordance with the clusters and the precision and
         recall of boundaries and maxima against the true doors (the boundary of the
@@ -256,7 +262,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
 
     notes = []
     t = time.perf_counter()
-    maxima, bt_mode = _betweenness(G, betweenness_k, seed, notes)
+    maxima, bt_mode, bt_k, bt_seed = _betweenness(G, betweenness_k, seed, notes)
     timings["betweenness"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -278,8 +284,8 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         "rho": p["rho"],
         "online_every": p["online_every"],
         "betweenness": bt_mode,
-        "betweenness_k": betweenness_k,
-        "seed": seed,
+        "betweenness_k": bt_k,
+        "seed": bt_seed,
         "tolerance": tolerance if ground_truth is not None else None,
     }
     return AnalysisResult(
@@ -364,6 +370,12 @@ def _sample_graph(transitions, p, progress):
     """The sample transition graph, the number of transitions, and the OGAHC history."""
     history = None
     actions = p["actions"]
+    if isinstance(transitions, nx.Graph) and (
+            transitions.is_multigraph() or not transitions.is_directed()):
+        raise ParameterError(
+            f"transitions must be a networkx.DiGraph (a sample transition graph), not a "
+            f"{type(transitions).__name__}"
+        )
     if isinstance(transitions, nx.DiGraph):
         if p["online_every"] is not None:
             raise ParameterError(
@@ -387,9 +399,24 @@ def _sample_graph(transitions, p, progress):
             history = clusterer.history
     if G.number_of_nodes() == 0 or n_transitions == 0:
         raise ParameterError("no transitions to analyse")
+    bad = next((s for s in G if not _finite_state(s)), None)
+    if bad is not None:
+        raise ParameterError(
+            f"state {bad!r} is not finite: the outputs (partition.csv, summary.json) cannot "
+            "keep it; missing or non-finite values are not states"
+        )
     if actions is not None:
         G.graph.setdefault("actions", set()).update(actions)
     return G, n_transitions, history
+
+
+def _finite_state(s):
+    """False for a float state (or a tuple holding one) that is NaN or infinite."""
+    if isinstance(s, float):
+        return math.isfinite(s)
+    if isinstance(s, tuple):
+        return all(_finite_state(v) for v in s)
+    return True
 
 
 def _betweenness(G, betweenness_k, seed, notes):
@@ -397,18 +424,23 @@ def _betweenness(G, betweenness_k, seed, notes):
     n = G.number_of_nodes()
     if betweenness_k == 0:
         notes.append("betweenness baseline skipped (betweenness_k=0)")
-        return None, "skipped"
+        return None, "skipped", betweenness_k, seed
     k = betweenness_k
     if k is None and n > EXACT_BETWEENNESS_LIMIT:
         k = SAMPLED_BETWEENNESS_K
     if k is not None and k >= n:
         k = None
+    if k is None:
+        return betweenness_bottlenecks(G, k=None, seed=seed), "exact", betweenness_k, seed
+    if seed is None:
+        seed = DEFAULT_BETWEENNESS_SEED
     maxima = betweenness_bottlenecks(G, k=k, seed=seed)
-    bt_mode = "exact" if k is None else f"sampled from {k:,} of {n:,} source states"
-    if k is not None and betweenness_k is None:
-        notes.append(f"betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and "
-                     f"sampled above (betweenness_k; --betweenness-k K, 0 skips it)")
-    return maxima, bt_mode
+    bt_mode = f"sampled from {k:,} of {n:,} source states (seed {seed})"
+    notes.append(f"betweenness sampled from {k:,} of {n:,} source states with seed {seed}"
+                 + (f" (exact up to {EXACT_BETWEENNESS_LIMIT:,} states; --betweenness-k K "
+                    "sets the sample, 0 skips it; --seed another seed)"
+                    if betweenness_k is None else ""))
+    return maxima, bt_mode, k, seed
 
 
 def _run_online(clusterer, transitions, every, progress):

@@ -15,6 +15,7 @@ from ..analysis import (
     EXACT_BETWEENNESS_LIMIT,
     OUTPUT_FILES,
     SAMPLED_BETWEENNESS_K,
+    check_output_dir,
     check_parameters,
     format_summary,
     read_log,
@@ -22,6 +23,7 @@ from ..analysis import (
     run_analysis,
     write_outputs,
 )
+from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
 from ..errors import ParameterError
 
 DESCRIPTION = """\
@@ -50,7 +52,8 @@ defaults: off-policy Ncut linkage, psi -0.075, rho 0 for a complete log (smoothi
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
-source states above (--betweenness-k).
+source states above (--betweenness-k), with seed {DEFAULT_BETWEENNESS_SEED} unless --seed is
+given; summary.json records the sample and the seed.
 
 examples:
   ogahc-nx analyse log.csv --out results
@@ -121,6 +124,7 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
+    check_output_dir(args.out)  # before a long analysis, not after it
     if (args.path is None) == (args.env is None):
         raise ParameterError("give a log file PATH or --env ID (one of them)")
     cells = actions = None

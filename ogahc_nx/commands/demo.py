@@ -14,6 +14,7 @@ from ..analysis import (
     DEMO_COLUMNS,
     DEMO_MDP,
     DEMO_TRAJECTORY,
+    check_output_dir,
     demo_ground_truth,
     demo_log_path,
     read_log,
@@ -50,6 +51,7 @@ def add_parser(subparsers):
 def run(args, out=None):
     """Run ``ogahc-nx demo``; return the exit code."""
     parameters = clustering_parameters(args)
+    check_output_dir(args.out)  # before a long analysis, not after it
     out = sys.stdout if out is None else out
     start = time.perf_counter()
     path = demo_log_path()

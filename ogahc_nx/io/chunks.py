@@ -40,13 +40,19 @@ class Chunk:
 
 
 class CodedChunk:
-    """The ``(n, 3)`` coded triples of a chunk and its rewards (or None)."""
+    """The ``(n, 3)`` coded triples of a chunk and its rewards (or None).
 
-    __slots__ = ("codes", "rewards")
+    ``widened`` tells, for the state and the action coder, whether it switched from
+    integers as their own codes to a table in this chunk: codes kept from earlier chunks
+    must then be recoded (``coder.recode``).
+    """
 
-    def __init__(self, codes, rewards):
+    __slots__ = ("codes", "rewards", "widened")
+
+    def __init__(self, codes, rewards, widened=(False, False)):
         self.codes = codes
         self.rewards = rewards
+        self.widened = widened
 
 
 def require_pyarrow(what):

@@ -83,12 +83,10 @@ def to_numpy(chunk, column, *, allow_missing):
     if isinstance(arr, np.ndarray):
         kind = arr.dtype.kind
         if kind in "iu":
-            if kind == "u" and arr.size and arr.max() > np.iinfo(np.int64).max:
-                raise chunk.error(int(np.argmax(arr)), column, "integer too large for int64")
-            out = arr.astype(np.int64, copy=False)
+            out = _exact_ints(arr)
         elif kind == "f":
             out = arr.astype(np.float64, copy=False)
-            bad = np.isnan(out)
+            bad = ~np.isfinite(out)
             if bad.any():
                 missing = bad if missing is None else (missing | bad)
         elif kind == "b":
@@ -110,7 +108,7 @@ def to_numpy(chunk, column, *, allow_missing):
 
         kind = arrow_kind(arr.type)
         if kind is None:  # all null
-            raise chunk.error(0, column, "missing value")
+            raise chunk.error(0, column, MISSING_MESSAGE)
         if len(kind) > 1:
             raise chunk.error(
                 None, column, f"has type {kind}: expected integers, floats, strings or booleans"
@@ -132,16 +130,44 @@ def to_numpy(chunk, column, *, allow_missing):
                 arr = arr.fill_null(fill)
             out = arr.to_numpy(zero_copy_only=False)
             if kind == "i":
-                out = out.astype(np.int64, copy=False)
+                out = _exact_ints(out)
             elif kind == "f":
                 out = out.astype(np.float64, copy=False)
-                nan = np.isnan(out)
+                nan = ~np.isfinite(out)
                 if nan.any():
                     missing = nan if missing is None else (missing | nan)
     if missing is not None and not allow_missing:
         i = int(np.flatnonzero(missing)[0])
-        raise chunk.error(i, column, "missing value (empty, null or NaN)")
+        raise chunk.error(i, column, MISSING_MESSAGE)
     return out, missing
+
+
+#: The error of a missing or non-finite value, the same for every format.
+MISSING_MESSAGE = "missing or non-finite value (empty, NA, null, NaN or inf)"
+_INT64_MAX = np.iinfo(np.int64).max
+
+
+def _exact_ints(arr):
+    """An integer array as int64 if every value fits, else unchanged (uint64 kept exact)."""
+    if arr.dtype.kind == "u" and arr.size and arr.max() > _INT64_MAX:
+        return arr
+    return arr.astype(np.int64, copy=False)
+
+
+def _needs_table(values):
+    """Whether integer ``values`` do not fit int64 (so cannot be their own codes)."""
+    return values.dtype.kind in "uO"
+
+
+def _object_kind(chunk, column, values):
+    """"str" or "int" for an object column of Python strings or ints; else an error."""
+    first = values[0]
+    want = str if isinstance(first, str) else int
+    for i, v in enumerate(values):
+        if not isinstance(v, want) or isinstance(v, bool):
+            what = "a string" if want is str else "an integer"
+            raise chunk.error(i, column, f"{v!r} is not {what} like the rest")
+    return "str" if want is str else "int"
 
 
 class StringColumn:
@@ -182,22 +208,40 @@ class ValueCoder:
     def __init__(self):
         self.kind = None  # "int", "float", "bool", "str"
         self.column = None
-        self.values = []  # code -> value (not for "int")
+        self.values = []  # code -> value (not for identity-coded integers)
         self.index = {}  # value -> code
+        # Integers are their own codes until one does not fit int64: from then on
+        # ("wide") they are coded by the table like other values.
+        self.wide = False
 
     @property
     def identity(self):
-        return self.kind == "int"
+        return self.kind == "int" and not self.wide
 
     def decode(self, code):
-        return code if self.kind == "int" else self.values[code]
+        return code if self.identity else self.values[code]
 
     def decode_many(self, codes):
         codes = codes.tolist()
-        if self.kind == "int":
+        if self.identity:
             return codes
         vals = self.values
         return [vals[c] for c in codes]
+
+    def recode(self, codes):
+        """Codes given while integers were their own codes, as codes of the table."""
+        if not len(codes):
+            return codes
+        uniques, inverse = np.unique(codes, return_inverse=True)
+        index, table = self.index, self.values
+        local_to_global = np.empty(len(uniques), dtype=np.int64)
+        for j, v in enumerate(uniques.tolist()):
+            code = index.get(v)
+            if code is None:
+                code = index[v] = len(table)
+                table.append(v)
+            local_to_global[j] = code
+        return local_to_global[inverse.reshape(-1)]
 
     def encode(self, chunk, column, *, allow_missing=False):
         values, missing = to_numpy(chunk, column, allow_missing=allow_missing)
@@ -206,18 +250,18 @@ class ValueCoder:
             return np.zeros(len(missing), dtype=np.int64), missing
         kind = {"i": "int", "u": "int", "f": "float", "b": "bool", "O": "str"}[values.dtype.kind]
         if kind == "str" and not isinstance(values, StringColumn):
-            for i, v in enumerate(values):
-                if not isinstance(v, str):
-                    raise chunk.error(i, column, f"{v!r} is not a string like the rest")
+            kind = _object_kind(chunk, column, values)
         if self.kind is None:
             self.kind, self.column = kind, column
         elif kind != self.kind:
             raise chunk.error(
                 0, column,
-                f"holds {KIND_NAMES[values.dtype.kind]} but column {self.column!r} holds "
+                f"holds {_CODER_KIND_NAMES[kind]} but column {self.column!r} holds "
                 f"{_CODER_KIND_NAMES[self.kind]} up to here; a column must keep one type",
             )
-        if kind == "int":
+        if kind == "int" and not self.wide and _needs_table(values):
+            self.wide = True
+        if kind == "int" and not self.wide:
             codes = values
         else:
             uniques, inverse = local_codes(values)
@@ -247,6 +291,10 @@ class StateCoder:
     @property
     def identity(self):
         return not self.as_tuple and self.parts[0].identity
+
+    def recode(self, codes):
+        """See :meth:`ValueCoder.recode` (tuple states are never their own codes)."""
+        return codes if self.as_tuple else self.parts[0].recode(codes)
 
     def decode(self, code):
         return self.values[code] if self.as_tuple else self.parts[0].decode(code)

@@ -1,47 +1,96 @@
 """CSV and TSV files: streamed by pyarrow (the ``io`` extra), else by the :mod:`csv` module.
 
-Internal to :mod:`ogahc_nx.io`; :func:`csv_chunks` yields the file in chunks.
-Line numbers count the header as line 1 and assume one record per line.
+Internal to :mod:`ogahc_nx.io`; :func:`csv_chunks` yields the file in chunks. Both readers
+read the needed columns as text and type them with
+:class:`~ogahc_nx.io.textcolumns.TextColumnTypes`, so they give the same states and the
+same errors. Files may be compressed (see :mod:`~ogahc_nx.io.textfile`); a UTF-8 byte
+order mark is skipped. Line numbers count the header as line 1 and assume one record per
+line.
 """
 import csv
+import io
 
 import numpy as np
 
 from ..errors import TransitionFileError
 from .chunks import Chunk, check_columns
-from .coding import arrow_kind
+from .textcolumns import MISSING_TEXT, TextColumnTypes
+from .textfile import check_text, compression_of, open_binary
 
 __all__ = ["csv_chunks"]
 
+_HEAD = 1 << 16
 
-def csv_chunks(path, delimiter, needed, chunk_size):
-    """The ``needed`` columns of a CSV/TSV file in chunks of ``chunk_size`` rows."""
-    try:
-        import pyarrow as pa
-        import pyarrow.csv as pacsv
-    except ImportError:
-        yield from _csv_chunks_stdlib(path, delimiter, needed, chunk_size)
-        return
 
-    with open(path, newline="", encoding="utf-8", errors="replace") as f:
-        header_line = f.readline()
-    if not header_line.strip():
-        raise TransitionFileError(path, "the file is empty (no header line)", location="line 1")
-    header = next(csv.reader([header_line], delimiter=delimiter))
+def csv_chunks(path, delimiter, needed, chunk_size, groups):
+    """The ``needed`` columns of a CSV/TSV file in chunks of ``chunk_size`` rows.
+
+    ``groups`` lists the columns whose values are of one kind (see
+    :class:`~ogahc_nx.io.textcolumns.TextColumnTypes`).
+    """
+    header = _header(path, delimiter)
     check_columns(path, header, needed)
-    block_size = int(min(max(chunk_size * 32, 1 << 16), 1 << 26))
+    types = TextColumnTypes(groups)
     try:
-        schema = None
+        import pyarrow  # noqa: F401
+    except ImportError:
+        chunks = _csv_chunks_stdlib(path, delimiter, header, needed, chunk_size)
+    else:
+        chunks = _csv_chunks_arrow(path, delimiter, header, needed, chunk_size)
+    held = []  # chunks read before every column's type is decided
+    for chunk in chunks:
+        if not types.decided:
+            types.observe(chunk)
+            held.append(chunk)
+            if not types.decided:
+                continue
+        for c in held or [chunk]:
+            for name in needed:
+                types.convert(c, name)
+            yield c
+        held = []
+    types.finish()
+    for c in held:
+        for name in needed:
+            types.convert(c, name)
+        yield c
+
+
+def _header(path, delimiter):
+    """The column names of the first line (after checking the file is text)."""
+    with open_binary(path) as f:
+        head = f.read(_HEAD)
+    check_text(path, head)
+    first = head.split(b"\n", 1)[0].decode("utf-8-sig", errors="replace")
+    if not first.strip():
+        raise TransitionFileError(path, "the file is empty (no header line)", location="line 1")
+    return next(csv.reader([first], delimiter=delimiter))
+
+
+def _text_stream(path):
+    """The file as text: UTF-8 (BOM skipped), undecodable bytes kept as surrogates."""
+    return io.TextIOWrapper(open_binary(path), encoding="utf-8-sig", errors="surrogateescape",
+                            newline="")
+
+
+def _csv_chunks_arrow(path, delimiter, header, needed, chunk_size):
+    import pyarrow as pa
+    import pyarrow.csv as pacsv
+
+    block_size = int(min(max(chunk_size * 32, 1 << 16), 1 << 26))
+    source = open_binary(path) if compression_of(path) else None
+    try:
         reader = pacsv.open_csv(
-            path,
+            source if source is not None else path,
             read_options=pacsv.ReadOptions(block_size=block_size),
             parse_options=pacsv.ParseOptions(delimiter=delimiter),
             convert_options=pacsv.ConvertOptions(
-                include_columns=needed, strings_can_be_null=True
+                include_columns=needed, column_types={n: pa.string() for n in needed},
+                null_values=list(MISSING_TEXT), strings_can_be_null=True,
+                quoted_strings_can_be_null=True,
             ),
         )
         row = 0
-        schema = reader.schema
         for batch in reader:
             for start in range(0, batch.num_rows, chunk_size):
                 piece = batch.slice(start, chunk_size)
@@ -49,92 +98,85 @@ def csv_chunks(path, delimiter, needed, chunk_size):
                 yield Chunk(path, cols, row, unit="line")
                 row += piece.num_rows
     except pa.ArrowInvalid as exc:
-        raise _diagnose_csv(path, delimiter, header, needed, schema, exc) from None
+        raise _diagnose_csv(path, delimiter, header, needed, exc) from None
+    finally:
+        if source is not None:
+            source.close()
 
 
-def _csv_chunks_stdlib(path, delimiter, needed, chunk_size):
+def _csv_chunks_stdlib(path, delimiter, header, needed, chunk_size):
     """CSV/TSV chunks with the :mod:`csv` module: the reader when pyarrow is not installed.
 
-    Slower than pyarrow's streaming reader but with the same results and errors: each
-    column of a chunk is parsed as integers, else floats, else strings; empty fields are
-    missing values.
+    Slower than pyarrow's streaming reader but with the same results and errors.
     """
-    with open(path, newline="", encoding="utf-8", errors="replace") as f:
+    positions = [header.index(name) for name in needed]
+    with _text_stream(path) as f:
         reader = csv.reader(f, delimiter=delimiter)
-        header = next(reader, None)
-        if not header or not any(h.strip() for h in header):
-            raise TransitionFileError(path, "the file is empty (no header line)", location="line 1")
-        check_columns(path, header, needed)
-        positions = [header.index(name) for name in needed]
-        rows, first = [], 0
-        for fields in reader:
-            if not fields:
-                continue
-            if len(fields) != len(header):
-                raise TransitionFileError(
-                    path,
-                    f"ragged row: {len(fields)} fields where the header has {len(header)}",
-                    location=f"line {reader.line_num}",
-                )
-            rows.append([fields[p] for p in positions])
-            if len(rows) == chunk_size:
-                yield _parsed_chunk(path, needed, rows, first)
-                first += len(rows)
-                rows = []
-        if rows:
-            yield _parsed_chunk(path, needed, rows, first)
-
-
-def _parsed_chunk(path, needed, rows, first):
-    columns, missing = {}, {}
-    for j, name in enumerate(needed):
-        text = np.array([r[j] for r in rows], dtype=str)
-        empty = text == ""
-        for dtype in (np.int64, np.float64):
-            try:
-                values = np.zeros(len(text), dtype=dtype)
-                values[~empty] = text[~empty].astype(dtype)
-            except (ValueError, OverflowError):
-                continue
-            if empty.any():
-                missing[name] = empty
-            columns[name] = values
-            break
-        else:
-            columns[name] = text
-    return Chunk(path, columns, first, unit="line", missing=missing)
-
-
-def _diagnose_csv(path, delimiter, header, needed, schema, exc):
-    """Find the line behind a pyarrow CSV error, reading the file again with :mod:`csv`."""
-    kinds = {}
-    if schema is not None:
-        for name in needed:
-            kinds[name] = arrow_kind(schema.field(name).type)
-    positions = {name: header.index(name) for name in needed}
-    with open(path, newline="", encoding="utf-8", errors="replace") as f:
-        for line_no, fields in enumerate(csv.reader(f, delimiter=delimiter), start=1):
-            if line_no == 1 or not fields:
-                continue
-            if len(fields) != len(header):
-                return TransitionFileError(
-                    path,
-                    f"ragged row: {len(fields)} fields where the header has {len(header)}",
-                    location=f"line {line_no}",
-                )
-            for name, pos in positions.items():
-                value = fields[pos]
-                kind = kinds.get(name)
-                if value == "" or kind not in ("i", "f"):
+        try:
+            next(reader, None)
+            rows, first = [], 0
+            for fields in reader:
+                if not fields:
                     continue
-                try:
-                    int(value) if kind == "i" else float(value)
-                except ValueError:
-                    typ = "integer" if kind == "i" else "float"
-                    return TransitionFileError(
-                        path,
-                        f"{value!r} is not an {typ} like the rows before it",
-                        location=f"line {line_no}",
-                        column=name,
-                    )
+                if len(fields) != len(header):
+                    raise _ragged(path, fields, header, reader.line_num)
+                rows.append([fields[p] for p in positions])
+                if len(rows) == chunk_size:
+                    yield _text_chunk(path, needed, rows, first)
+                    first += len(rows)
+                    rows = []
+        except csv.Error as exc:
+            raise TransitionFileError(path, f"not a valid CSV record: {exc}",
+                                      location=f"line {reader.line_num}") from None
+        if rows:
+            yield _text_chunk(path, needed, rows, first)
+
+
+def _ragged(path, fields, header, line_no):
+    return TransitionFileError(
+        path, f"ragged row: {len(fields)} fields where the header has {len(header)}",
+        location=f"line {line_no}",
+    )
+
+
+def _text_chunk(path, needed, rows, first):
+    columns = {name: np.array([r[j] for r in rows], dtype=str) for j, name in enumerate(needed)}
+    chunk = Chunk(path, columns, first, unit="line")
+    for name, texts in columns.items():
+        _check_utf8(chunk, name, texts)
+    return chunk
+
+
+def _check_utf8(chunk, name, texts):
+    """Raise naming the first value holding bytes that were not valid UTF-8."""
+    try:
+        "".join(texts.tolist()).encode("utf-8")
+    except UnicodeEncodeError:
+        for i, t in enumerate(texts.tolist()):
+            try:
+                t.encode("utf-8")
+            except UnicodeEncodeError:
+                raise chunk.error(i, name, "not valid UTF-8 text") from None
+
+
+def _diagnose_csv(path, delimiter, header, needed, exc):
+    """Find the line behind a pyarrow CSV error, reading the file again with :mod:`csv`."""
+    positions = {name: header.index(name) for name in needed}
+    with _text_stream(path) as f:
+        reader = csv.reader(f, delimiter=delimiter)
+        try:
+            for line_no, fields in enumerate(reader, start=1):
+                if line_no == 1 or not fields:
+                    continue
+                if len(fields) != len(header):
+                    return _ragged(path, fields, header, reader.line_num)
+                for name, pos in positions.items():
+                    try:
+                        fields[pos].encode("utf-8")
+                    except UnicodeEncodeError:
+                        return TransitionFileError(path, "not valid UTF-8 text", column=name,
+                                                   location=f"line {reader.line_num}")
+        except csv.Error as err:
+            return TransitionFileError(path, f"not a valid CSV record: {err}",
+                                       location=f"line {reader.line_num}")
     return TransitionFileError(path, f"cannot parse the file: {exc}")

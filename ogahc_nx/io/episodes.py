@@ -82,6 +82,19 @@ class EpisodeRows:
         self.carry_reward = rewards[-1:] if rewards is not None else None
         return codes, r
 
+    def recode(self, state_coder, action_coder, episode_coder):
+        """Recode the kept codes of the coders given (not None) that switched to a table."""
+        if episode_coder is not None:
+            self.seen = set(episode_coder.recode(np.array(sorted(self.seen), dtype=np.int64))
+                            .tolist())
+        if self.carry is None:
+            return
+        carry = list(self.carry)
+        for j, coder in enumerate((state_coder, action_coder, episode_coder)):
+            if coder is not None:
+                carry[j] = int(coder.recode(np.array([carry[j]], dtype=np.int64))[0])
+        self.carry = tuple(carry)
+
     def _check_contiguous(self, chunk, e):
         """Raise if an episode id starts again after another episode."""
         carry, seen = self.carry, self.seen
@@ -228,7 +241,7 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None):
     >>> G.edges[0, 1]["action_counts"], G.nodes[1]["action_counts"]
     ({1: 2}, {1: 2})
     """
-    if graph is not None and not isinstance(graph, nx.DiGraph):
+    if graph is not None and (not isinstance(graph, nx.DiGraph) or graph.is_multigraph()):
         raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
     staging = nx.DiGraph()
     staging.graph["actions"] = set()

@@ -2,6 +2,8 @@
 
 Internal to :mod:`ogahc_nx.io`. Blank lines are skipped; ``null``, ``""`` and non-finite
 numbers are missing values; a column keeps one type (integers may mix with floats).
+Integers are kept exactly whatever their size; a UTF-8 byte order mark is skipped; the
+file may be compressed (see :mod:`~ogahc_nx.io.textfile`).
 """
 import json
 import math
@@ -12,6 +14,7 @@ import numpy as np
 from ..errors import TransitionFileError
 from .chunks import Chunk
 from .coding import KIND_NAMES
+from .textfile import check_text, open_binary
 
 __all__ = ["jsonl_chunks"]
 
@@ -20,8 +23,16 @@ def jsonl_chunks(path, needed, chunk_size):
     """The ``needed`` keys of a JSON Lines file as columns, in chunks of ``chunk_size`` lines."""
     lines, values = [], {name: [] for name in needed}
     any_line = False
-    with open(path, encoding="utf-8") as f:
-        for line_no, line in enumerate(f, start=1):
+    with open_binary(path) as f:
+        check_text(path, f.peek(1 << 16)[: 1 << 16])
+        for line_no, raw in enumerate(f, start=1):
+            try:
+                line = raw.decode("utf-8-sig" if line_no == 1 else "utf-8")
+            except UnicodeDecodeError as exc:
+                raise TransitionFileError(
+                    path, f"not valid UTF-8 text (byte 0x{raw[exc.start]:02x})",
+                    location=f"line {line_no}",
+                ) from None
             if not line.strip():
                 continue
             any_line = True
@@ -29,7 +40,16 @@ def jsonl_chunks(path, needed, chunk_size):
                 obj = json.loads(line)
             except json.JSONDecodeError as exc:
                 raise TransitionFileError(
-                    path, f"not valid JSON: {exc.msg}", location=f"line {line_no}"
+                    path, f"not valid JSON: {exc.msg} (character {exc.pos + 1})",
+                    location=f"line {line_no}",
+                ) from None
+            except RecursionError:
+                raise TransitionFileError(
+                    path, "not valid JSON here: nested too deeply", location=f"line {line_no}"
+                ) from None
+            except ValueError as exc:  # e.g. an integer of too many digits
+                raise TransitionFileError(
+                    path, f"not valid JSON here: {exc}", location=f"line {line_no}"
                 ) from None
             if not isinstance(obj, dict):
                 raise TransitionFileError(
@@ -111,16 +131,28 @@ def _json_column(path, name, vals, lines):
     if kind == "i":
         try:
             return np.array(vals, dtype=np.int64), mask
-        except OverflowError:
-            i = next(j for j, v in enumerate(vals) if not -(2**63) <= v < 2**63)
-            _error_json(path, lines[i], name, "integer too large for int64")
+        except OverflowError:  # beyond int64: kept exactly as Python ints
+            arr = np.empty(len(vals), dtype=object)
+            arr[:] = vals
+            return arr, mask
     if kind == "f":
+        for i, v in enumerate(vals):
+            if isinstance(v, Integral) and not -(2**53) <= v <= 2**53 and not _exact_float(v):
+                _error_json(path, lines[i], name,
+                            f"the integer {v} cannot be kept exactly in a column of floats")
         return np.array(vals, dtype=np.float64), mask
     if kind == "b":
         return np.array(vals, dtype=bool), mask
     arr = np.empty(len(vals), dtype=object)
     arr[:] = vals
     return arr, mask
+
+
+def _exact_float(v):
+    try:
+        return float(v) == v
+    except OverflowError:
+        return False
 
 
 def _error_json(path, line, column, problem):

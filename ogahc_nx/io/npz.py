@@ -2,6 +2,9 @@
 
 Internal to :mod:`ogahc_nx.io`. A 2-D state member gives tuple states, one per row.
 """
+import zipfile
+import zlib
+
 import numpy as np
 
 from ..errors import TransitionFileError
@@ -10,24 +13,38 @@ from .chunks import Chunk, check_columns
 __all__ = ["load_npz", "split_state_members", "npz_chunks"]
 
 
+#: What a damaged archive raises while it is opened or a member is read.
+_DAMAGED = (zipfile.BadZipFile, zlib.error, EOFError, OSError, KeyError)
+
+
 def load_npz(path, needed):
     """The members of an ``.npz`` archive named in ``needed`` (loaded whole)."""
+    with open(path, "rb") as f:
+        magic = f.read(6)
+    if magic == b"\x93NUMPY":
+        raise TransitionFileError(path, "not an .npz archive (a single .npy array?)")
+    if magic[:2] != b"PK":
+        raise TransitionFileError(path, "not an .npz archive (an .npz file is a zip archive "
+                                  "of .npy arrays; this one is not a zip archive)")
     try:
         archive = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError) as exc:
-        raise TransitionFileError(path, f"not a readable .npz file: {exc}") from None
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        raise TransitionFileError(path, "not an .npz archive (a single .npy array?)")
+    except (ValueError,) + _DAMAGED as exc:
+        raise TransitionFileError(path, f"a damaged or truncated .npz archive: {exc}") from None
     with archive:
         check_columns(path, archive.files, needed, where="the archive")
         arrays = {}
         for name in needed:
             try:
                 arrays[name] = archive[name]
-            except ValueError as exc:  # object arrays need pickle
+            except _DAMAGED as exc:
                 raise TransitionFileError(
-                    path, f"cannot be loaded without pickle: {exc}", column=name
+                    path, f"a damaged or truncated .npz archive: {exc}", column=name
                 ) from None
+            except ValueError as exc:
+                problem = ("holds Python objects, which are never loaded (loading them would "
+                           "run code from the file); save numbers or strings"
+                           if "pickle" in str(exc) else f"not a readable array: {exc}")
+                raise TransitionFileError(path, problem, column=name) from None
     length, length_of = None, None
     for name, arr in arrays.items():
         if arr.ndim == 0 or arr.ndim > 2:

@@ -2,6 +2,8 @@
 
 Internal to :mod:`ogahc_nx.io`: needs the ``io`` extra.
 """
+import os
+
 from ..errors import TransitionFileError
 from .chunks import Chunk, check_columns, require_pyarrow
 
@@ -14,6 +16,11 @@ def parquet_chunks(path, needed, chunk_size):
     import pyarrow as pa
     import pyarrow.dataset as ds
 
+    if os.path.isdir(path) and not any(
+            name.lower().endswith((".parquet", ".pq")) for _, _, files in os.walk(path)
+            for name in files):
+        raise TransitionFileError(path, f"no Parquet files in {path} (a data set is a "
+                                  "directory of .parquet or .pq files)")
     try:
         dataset = ds.dataset(path, format="parquet")
     except (pa.ArrowInvalid, OSError) as exc:

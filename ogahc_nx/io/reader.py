@@ -18,6 +18,7 @@ from .episodes import EpisodeRows
 from .jsonl import jsonl_chunks
 from .npz import load_npz, npz_chunks, split_state_members
 from .parquet import parquet_chunks
+from .textfile import COMPRESSIONS, compression_of, strip_suffix
 
 __all__ = ["FORMATS", "FORMAT_NAMES", "TransitionReader", "resolve_format"]
 
@@ -40,20 +41,24 @@ def resolve_format(path, format):
     if format is not None:
         if not isinstance(format, str) or format.lower() not in FORMAT_NAMES:
             raise ParameterError(f"format must be one of {FORMAT_NAMES}, got {format!r}")
-        return format.lower()
-    if os.path.isdir(path):
+        fmt = format.lower()
+    elif os.path.isdir(path):
         return "parquet"
-    name = path.lower()
-    for suffix in (".gz", ".bz2"):
-        if name.endswith(suffix):
-            name = name[: -len(suffix)]
-    ext = os.path.splitext(name)[1]
-    if ext not in FORMATS:
+    else:
+        ext = os.path.splitext(strip_suffix(path).lower())[1]
+        if ext not in FORMATS:
+            raise ParameterError(
+                f"cannot tell the format of {path!r} from its extension {ext!r}: "
+                f"pass format= one of {FORMAT_NAMES}"
+            )
+        fmt = FORMATS[ext]
+    if fmt in ("npz", "parquet") and compression_of(path) and not os.path.isdir(path):
         raise ParameterError(
-            f"cannot tell the format of {path!r} from its extension {ext!r}: "
-            f"pass format= one of {FORMAT_NAMES}"
+            f"{path!r}: compressed {fmt} files are not read (they compress their data "
+            f"themselves); only csv, tsv and jsonl files may be compressed "
+            f"({', '.join(COMPRESSIONS)})"
         )
-    return FORMATS[ext]
+    return fmt
 
 
 def column_list(value, argument):
@@ -131,12 +136,26 @@ class TransitionReader:
     def _raw_chunks(self):
         fmt = self.format
         if fmt in ("csv", "tsv"):
-            return csv_chunks(self.path, "\t" if fmt == "tsv" else ",", self.needed, self.chunk_size)
+            return csv_chunks(self.path, "\t" if fmt == "tsv" else ",", self.needed,
+                              self.chunk_size, self._groups())
         if fmt == "parquet":
             return parquet_chunks(self.path, self.needed, self.chunk_size)
         if fmt == "jsonl":
             return jsonl_chunks(self.path, self.needed, self.chunk_size)
         return npz_chunks(self.path, self._npz, self.chunk_size)
+
+    def _groups(self):
+        """Columns coded by one coder: their values must be of one kind."""
+        groups = [[s] + ([self.next_state[j]] if self.next_state else [])
+                  for j, s in enumerate(self.state)]
+        groups += [[c] for c in (self.action, self.reward, self.episode) if c is not None]
+        seen, out = set(), []
+        for g in groups:
+            g = [c for c in dict.fromkeys(g) if c not in seen]
+            seen.update(g)
+            if g:
+                out.append(g)
+        return out
 
     # -- coding ------------------------------------------------------------------------
 
@@ -149,18 +168,41 @@ class TransitionReader:
                 continue
             any_rows = True
             rewards = self._rewards(chunk)
-            s = self.state_coder.encode(chunk, self.state)
+            before = self._identities()
+            coded = self._encode(chunk, rows is not None)
+            widened = tuple(b and not n for b, n in zip(before, self._identities()))
+            if any(widened):
+                # An integer beyond int64: the coder now codes by table. Code the chunk
+                # again (its first columns may have been coded before the switch) and
+                # recode what was kept from earlier chunks.
+                coded = self._encode(chunk, rows is not None)
+                if rows is not None:
+                    rows.recode(*(c if w else None for c, w in zip(self._coders(), widened)))
             if rows is None:
-                t = self.state_coder.encode(chunk, self.next_state)
-                a, _ = self.action_coder.encode(chunk, self.action)
-                yield CodedChunk(np.column_stack([s, a, t]), rewards)
+                s, a, t = coded
+                yield CodedChunk(np.column_stack([s, a, t]), rewards, widened[:2])
                 continue
-            a, a_missing = self.action_coder.encode(chunk, self.action, allow_missing=True)
-            e, _ = self.episode_coder.encode(chunk, self.episode)
+            s, (a, a_missing), (e, _) = coded
             codes, r = rows.pair(chunk, s, a, a_missing, e, rewards)
-            yield CodedChunk(codes, r)
+            yield CodedChunk(codes, r, widened[:2])
         if not any_rows:
             raise TransitionFileError(self.path, "the file has no data rows")
+
+    def _coders(self):
+        return self.state_coder, self.action_coder, self.episode_coder
+
+    def _identities(self):
+        return tuple(c.identity for c in self._coders())
+
+    def _encode(self, chunk, episode_rows):
+        s = self.state_coder.encode(chunk, self.state)
+        if not episode_rows:
+            t = self.state_coder.encode(chunk, self.next_state)
+            a, _ = self.action_coder.encode(chunk, self.action)
+            return s, a, t
+        a = self.action_coder.encode(chunk, self.action, allow_missing=True)
+        e = self.episode_coder.encode(chunk, self.episode)
+        return s, a, e
 
     def _rewards(self, chunk):
         """The chunk's rewards (None without a reward column), of one kind across chunks."""

@@ -136,7 +136,7 @@ def read_transitions(
     if graph is None:
         G = nx.DiGraph()
         G.graph["actions"] = set()
-    elif not isinstance(graph, nx.DiGraph):
+    elif not isinstance(graph, nx.DiGraph) or graph.is_multigraph():
         raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
     else:
         G = graph
@@ -151,6 +151,12 @@ def read_transitions(
     triples = np.empty((0, 3), dtype=np.int64)
     weights = np.empty(0, dtype=np.int64)
     for chunk in reader.chunks():
+        state_widened, action_widened = chunk.widened
+        if state_widened and len(triples):
+            triples[:, 0] = reader.state_coder.recode(triples[:, 0])
+            triples[:, 2] = reader.state_coder.recode(triples[:, 2])
+        if action_widened and len(triples):
+            triples[:, 1] = reader.action_coder.recode(triples[:, 1])
         # Count in numpy: the chunk's distinct coded triples are merged with those so far.
         if len(chunk.codes):
             triples, weights = unique_triples(
