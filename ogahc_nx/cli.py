@@ -14,6 +14,7 @@ Exit codes and messages:
 """
 import argparse
 import importlib
+import re
 import sys
 import traceback
 
@@ -52,6 +53,66 @@ class ArgumentParser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    def parse_known_args(self, args=None, namespace=None):
+        # argparse takes "-inf" or "-1e-3" for an option: attach such a value to the
+        # option before it ("--psi -inf" -> "--psi=-inf").
+        args = list(sys.argv[1:] if args is None else args)
+        joined = []
+        for arg in args:
+            if (joined and _is_negative_number(arg) and joined[-1].startswith("--")
+                    and "=" not in joined[-1]):
+                joined[-1] = f"{joined[-1]}={arg}"
+            else:
+                joined.append(arg)
+        return super().parse_known_args(joined, namespace)
+
+
+def _is_negative_number(text):
+    if not text.startswith("-"):
+        return False
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def option_names(parser):
+    """``{parameter name: option}`` of a parser's options (``next_state`` -> ``--next-state``)."""
+    names = {}
+    for action in parser._actions:
+        long = [o for o in action.option_strings if o.startswith("--")]
+        if long and action.dest:
+            names[action.dest] = long[0]
+    return names
+
+
+def cli_message(message, names):
+    """``message`` of the API in the words of the command line.
+
+    Parameter names (``format=``, ``next_state``) become the options that set them
+    (``--format``, ``--next-state``); quoted names (column names) stay as they are.
+
+    Examples
+    --------
+    >>> from ogahc_nx.cli import cli_message
+    >>> names = {"format": "--format", "next_state": "--next-state", "psi": "--psi"}
+    >>> cli_message("pass format= one of ('csv', 'tsv')", names)
+    "pass --format one of ('csv', 'tsv')"
+    >>> cli_message("next_state cannot be given with episode; column 'next_state'", names)
+    "--next-state cannot be given with episode; column 'next_state'"
+    >>> cli_message("psi must be a number, got 'x'", names)
+    "--psi must be a number, got 'x'"
+    """
+    for name in sorted(names, key=len, reverse=True):
+        option = names[name]
+        message = re.sub(rf"(?<![\w'\"-]){re.escape(name)}=(?=[\s'\"\[(\w-]|$)", f"{option} ",
+                         message)
+        pattern = (rf"(?<![\w'\"-]){re.escape(name)}(?![\w'\"=-])" if "_" in name
+                   else rf"^{re.escape(name)}(?= must | cannot )")
+        message = re.sub(pattern, option, message)
+    return message.replace("  ", " ")
 
 
 def build_parser():
@@ -130,8 +191,18 @@ def main(argv=None):
             return 1
         if args.traceback:
             traceback.print_exc()
-        print(f"ogahc-nx {args.command}: error: {err}", file=sys.stderr)
+        message = str(err)
+        if isinstance(err, InputError):
+            message = cli_message(message, option_names(_subparser(parser, args.command)))
+        print(f"ogahc-nx {args.command}: error: {message}", file=sys.stderr)
         return 2
+
+
+def _subparser(parser, command):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices[command]
+    return parser
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ from .constraints import PartitionConstraint
 from .linkages import check_criterion
 from .persistence import (
     StateFileError,
+    check_partition,
     decode_value,
     encode_value,
     graph_from_json,
@@ -216,6 +217,7 @@ class OGAHC:
             self.graph = graph_from_json(payload["graph"])
             self.n_transitions = int(payload["n_transitions"])
             self.partition = [_decode_cluster(c) for c in payload["partition"]]
+            check_partition(self.partition, self.graph)
             self.history = [UpdateRecord(int(n), [_decode_cluster(c) for c in part], float(sec))
                             for n, part, sec in payload["history"]]
             self._pending = [tuple(decode_value(x) for x in t) for t in payload["pending"]]

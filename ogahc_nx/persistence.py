@@ -8,6 +8,7 @@ import hashlib
 import json
 import math
 import os
+import stat
 from numbers import Integral, Real
 
 import networkx as nx
@@ -17,7 +18,8 @@ from .atomic import atomic_path
 from .errors import StateFileError
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
-           "write_json_atomic", "read_checked_json", "jsonable"]
+           "write_json_atomic", "read_checked_json", "jsonable", "check_partition",
+           "MAX_STATE_BYTES"]
 
 
 def encode_value(x, *, what="value"):
@@ -27,6 +29,11 @@ def encode_value(x, *, what="value"):
     if isinstance(x, Integral):
         return int(x)
     if isinstance(x, Real):
+        if not math.isfinite(x):
+            raise ValueError(
+                f"cannot save {what} {x!r}: JSON has no infinite or NaN numbers, so the state "
+                "file could not give it back"
+            )
         return float(x)
     if isinstance(x, (tuple, np.ndarray)):
         return {"tuple": [encode_value(v, what=what) for v in x]}
@@ -39,12 +46,26 @@ def encode_value(x, *, what="value"):
 
 
 def decode_value(x):
-    """Inverse of :func:`encode_value`."""
+    """Inverse of :func:`encode_value`.
+
+    Raises
+    ------
+    StateFileError
+        If ``x`` is not what :func:`encode_value` gives (an unknown tag, an untagged
+        list, tuples nested too deeply).
+    """
+    try:
+        return _decode(x)
+    except RecursionError:
+        raise StateFileError("a state nested too deeply to be read") from None
+
+
+def _decode(x):
     if isinstance(x, dict):
-        if "tuple" in x:
-            return tuple(decode_value(v) for v in x["tuple"])
-        if "frozenset" in x:
-            return frozenset(decode_value(v) for v in x["frozenset"])
+        if "tuple" in x and isinstance(x["tuple"], list):
+            return tuple(_decode(v) for v in x["tuple"])
+        if "frozenset" in x and isinstance(x["frozenset"], list):
+            return frozenset(_decode(v) for v in x["frozenset"])
         raise StateFileError(f"unknown tagged value {x!r}")
     if isinstance(x, list):
         raise StateFileError(f"untagged list {x!r} where a state or action was expected")
@@ -78,8 +99,21 @@ def _encode_counts(counts):
     return [[encode_value(a, what="action"), n] for a, n in counts.items()]
 
 
-def _decode_counts(pairs):
-    return {decode_value(a): n for a, n in pairs}
+def _decode_counts(pairs, where):
+    """``{action: count}`` of saved pairs; every count a non-negative integer."""
+    if not isinstance(pairs, list):
+        raise StateFileError(f"the action counts of {where} are not a list")
+    counts = {}
+    for pair in pairs:
+        if not (isinstance(pair, list) and len(pair) == 2):
+            raise StateFileError(f"the action counts of {where} hold {pair!r}, not an "
+                                 "[action, count] pair")
+        a, n = decode_value(pair[0]), pair[1]
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise StateFileError(f"the count of action {a!r} at {where} is {n!r}, not a "
+                                 "non-negative integer")
+        counts[a] = n
+    return counts
 
 
 def graph_to_json(G):
@@ -94,14 +128,61 @@ def graph_to_json(G):
 
 
 def graph_from_json(data):
-    """Inverse of :func:`graph_to_json`."""
+    """Inverse of :func:`graph_to_json`, checking what it reads.
+
+    Raises
+    ------
+    StateFileError
+        If a count is not a non-negative integer, a state is listed twice, or an edge
+        joins states that are not among the nodes (the message names them).
+    """
     G = nx.DiGraph()
     G.graph["actions"] = {decode_value(a) for a in data["actions"]}
     for s, counts in data["nodes"]:
-        G.add_node(decode_value(s), action_counts=_decode_counts(counts))
+        s = decode_value(s)
+        if s in G:
+            raise StateFileError(f"state {s!r} is listed twice in the saved graph")
+        G.add_node(s, action_counts=_decode_counts(counts, f"state {s!r}"))
     for u, v, counts in data["edges"]:
-        G.add_edge(decode_value(u), decode_value(v), action_counts=_decode_counts(counts))
+        u, v = decode_value(u), decode_value(v)
+        for x in (u, v):
+            if x not in G:
+                raise StateFileError(f"the saved edge ({u!r}, {v!r}) joins state {x!r}, which "
+                                     "is not among the saved states")
+        G.add_edge(u, v, action_counts=_decode_counts(counts, f"edge ({u!r}, {v!r})"))
     return G
+
+
+def check_partition(partition, G, *, what="the saved partition"):
+    """Raise :class:`StateFileError` unless ``partition`` covers exactly the states of ``G``.
+
+    Each state must be in exactly one cluster, and no cluster may be empty.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.persistence import check_partition
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2)])
+    >>> check_partition([frozenset({0, 1}), frozenset({2})], G)
+    >>> try:
+    ...     check_partition([frozenset({0, 1})], G)
+    ... except ox.StateFileError as err:
+    ...     print(err)
+    the saved partition has no cluster for state 2
+    """
+    seen = set()
+    for cluster in partition:
+        if not cluster:
+            raise StateFileError(f"{what} has an empty cluster")
+        for v in cluster:
+            if v in seen:
+                raise StateFileError(f"{what} puts state {v!r} in two clusters")
+            if v not in G:
+                raise StateFileError(f"{what} has state {v!r}, which is not in the graph")
+            seen.add(v)
+    if len(seen) != G.number_of_nodes():
+        missing = next(v for v in G if v not in seen)
+        raise StateFileError(f"{what} has no cluster for state {missing!r}")
 
 
 def _digest(payload):
@@ -116,25 +197,48 @@ def write_json_atomic(path, payload, *, kind):
     renamed over ``path``: a crash leaves either the old file or the new one, never a
     partial file.
     """
+    if os.path.exists(path) and not os.access(path, os.W_OK):
+        raise PermissionError(13, "the file is read-only; not overwritten", os.fspath(path))
     document = {"format": kind, "sha256": _digest(payload), "payload": payload}
     text = json.dumps(document, allow_nan=False)
     with atomic_path(path) as tmp:
         tmp.write_text(text)
 
 
+#: The largest state file :func:`read_checked_json` reads (bytes).
+MAX_STATE_BYTES = 4 << 30
+
+
+def _reject_constant(name):
+    raise StateFileError(f"{name} is not a number a state file may hold")
+
+
 def read_checked_json(path, *, kind):
     """Read a file written by :func:`write_json_atomic`; verify format and checksum."""
     path = os.fspath(path)
+    with open(path, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            raise StateFileError(f"{path}: not a state file (not a regular file)")
+        size = os.fstat(f.fileno()).st_size
+        if size > MAX_STATE_BYTES:
+            raise StateFileError(f"{path}: not a state file ({size:,} bytes, more than the "
+                                 f"{MAX_STATE_BYTES:,} a state file may have)")
+        data = f.read(MAX_STATE_BYTES + 1)
     try:
-        with open(path) as f:
-            document = json.load(f)
-    except FileNotFoundError:
-        raise
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        document = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
+    except StateFileError as err:
+        raise StateFileError(f"{path}: not a valid state file ({err})") from None
+    except RecursionError:
+        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
+    except (ValueError, UnicodeDecodeError) as err:  # JSONDecodeError is a ValueError
         raise StateFileError(f"{path}: not a valid state file (truncated or corrupt JSON: {err})") from None
     if not isinstance(document, dict) or document.get("format") != kind:
         raise StateFileError(f"{path}: not a {kind} state file")
     payload = document.get("payload")
-    if payload is None or document.get("sha256") != _digest(payload):
+    try:
+        digest = None if payload is None else _digest(payload)
+    except RecursionError:
+        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
+    if payload is None or document.get("sha256") != digest:
         raise StateFileError(f"{path}: checksum mismatch; the state file was edited or damaged")
     return payload

@@ -24,7 +24,7 @@ from cli_helpers import run_cli
     (["analyse", "{log}"], "--out"),
     (["analyse", "{log}", "--online-every", "0", "--out", "{out}"], "--online-every"),
     (["analyse", "{log}", "--n-clusters", "2", "--online-every", "5", "--out", "{out}"],
-     "cannot be used with online_every"),
+     "--n-clusters cannot be used with --online-every"),
     (["analyse", "{log}", "--out", "{file}"], "not a directory"),
     (["demo", "--psi", "x"], "--psi"),
 ])
