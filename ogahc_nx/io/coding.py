@@ -292,6 +292,10 @@ class StateCoder:
     def identity(self):
         return not self.as_tuple and self.parts[0].identity
 
+    @property
+    def wide(self):
+        return not self.as_tuple and self.parts[0].wide
+
     def recode(self, codes):
         """See :meth:`ValueCoder.recode` (tuple states are never their own codes)."""
         return codes if self.as_tuple else self.parts[0].recode(codes)

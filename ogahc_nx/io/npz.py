@@ -21,30 +21,19 @@ def load_npz(path, needed):
     """The members of an ``.npz`` archive named in ``needed`` (loaded whole)."""
     with open(path, "rb") as f:
         magic = f.read(6)
-    if magic == b"\x93NUMPY":
-        raise TransitionFileError(path, "not an .npz archive (a single .npy array?)")
-    if magic[:2] != b"PK":
-        raise TransitionFileError(path, "not an .npz archive (an .npz file is a zip archive "
-                                  "of .npy arrays; this one is not a zip archive)")
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except (ValueError,) + _DAMAGED as exc:
-        raise TransitionFileError(path, f"a damaged or truncated .npz archive: {exc}") from None
-    with archive:
-        check_columns(path, archive.files, needed, where="the archive")
-        arrays = {}
-        for name in needed:
-            try:
-                arrays[name] = archive[name]
-            except _DAMAGED as exc:
-                raise TransitionFileError(
-                    path, f"a damaged or truncated .npz archive: {exc}", column=name
-                ) from None
-            except ValueError as exc:
-                problem = ("holds Python objects, which are never loaded (loading them would "
-                           "run code from the file); save numbers or strings"
-                           if "pickle" in str(exc) else f"not a readable array: {exc}")
-                raise TransitionFileError(path, problem, column=name) from None
+        if magic == b"\x93NUMPY":
+            raise TransitionFileError(path, "not an .npz archive (a single .npy array?)")
+        if magic[:2] != b"PK":
+            raise TransitionFileError(path, "not an .npz archive (an .npz file is a zip "
+                                      "archive of .npy arrays; this one is not a zip archive)")
+        f.seek(0)
+        try:
+            archive = np.load(f, allow_pickle=False)
+        except (ValueError,) + _DAMAGED as exc:
+            raise TransitionFileError(path, f"a damaged or truncated .npz archive: {exc}") from None
+        with archive:
+            check_columns(path, archive.files, needed, where="the archive")
+            arrays = {name: _member(path, archive, name) for name in needed}
     length, length_of = None, None
     for name, arr in arrays.items():
         if arr.ndim == 0 or arr.ndim > 2:
@@ -63,6 +52,20 @@ def load_npz(path, needed):
     if not length:
         raise TransitionFileError(path, "the file has no data rows")
     return arrays
+
+
+def _member(path, archive, name):
+    try:
+        return archive[name]
+    except _DAMAGED as exc:
+        raise TransitionFileError(
+            path, f"a damaged or truncated .npz archive: {exc}", column=name
+        ) from None
+    except ValueError as exc:
+        problem = ("holds Python objects, which are never loaded (loading them would run code "
+                   "from the file); save numbers or strings"
+                   if "pickle" in str(exc) else f"not a readable array: {exc}")
+        raise TransitionFileError(path, problem, column=name) from None
 
 
 def split_state_members(path, arrays, needed, state, next_state):

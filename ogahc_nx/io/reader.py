@@ -168,9 +168,9 @@ class TransitionReader:
                 continue
             any_rows = True
             rewards = self._rewards(chunk)
-            before = self._identities()
+            before = self._wide()
             coded = self._encode(chunk, rows is not None)
-            widened = tuple(b and not n for b, n in zip(before, self._identities()))
+            widened = tuple(n and not b for b, n in zip(before, self._wide()))
             if any(widened):
                 # An integer beyond int64: the coder now codes by table. Code the chunk
                 # again (its first columns may have been coded before the switch) and
@@ -191,8 +191,8 @@ class TransitionReader:
     def _coders(self):
         return self.state_coder, self.action_coder, self.episode_coder
 
-    def _identities(self):
-        return tuple(c.identity for c in self._coders())
+    def _wide(self):
+        return tuple(c.wide for c in self._coders())
 
     def _encode(self, chunk, episode_rows):
         s = self.state_coder.encode(chunk, self.state)
