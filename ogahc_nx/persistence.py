@@ -36,7 +36,10 @@ def encode_value(x, *, what="value"):
             )
         return float(x)
     if isinstance(x, (tuple, np.ndarray)):
-        return {"tuple": [encode_value(v, what=what) for v in x]}
+        try:
+            return {"tuple": [encode_value(v, what=what) for v in x]}
+        except ValueError as err:
+            raise ValueError(f"cannot save {what} {x!r}: {str(err).split(': ', 1)[1]}") from None
     if isinstance(x, frozenset):
         return {"frozenset": [encode_value(v, what=what) for v in sorted(x, key=repr)]}
     raise TypeError(
@@ -197,7 +200,8 @@ def write_json_atomic(path, payload, *, kind):
     renamed over ``path``: a crash leaves either the old file or the new one, never a
     partial file.
     """
-    if os.path.exists(path) and not os.access(path, os.W_OK):
+    if os.path.exists(path) and (not os.access(path, os.W_OK)
+                                 or not os.stat(path).st_mode & stat.S_IWUSR):
         raise PermissionError(13, "the file is read-only; not overwritten", os.fspath(path))
     document = {"format": kind, "sha256": _digest(payload), "payload": payload}
     text = json.dumps(document, allow_nan=False)

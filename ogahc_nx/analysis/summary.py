@@ -48,7 +48,9 @@ def summary_dict(result):
         "ogahc_nx_version": __version__,
         "source": jsonable(result.source),
         "counts": counts,
-        "parameters": jsonable(result.parameters),
+        # JSON has no infinity: a parameter such as psi = -inf is kept as the text "-inf".
+        "parameters": jsonable({k: str(v) if isinstance(v, float) and math.isinf(v) else v
+                                for k, v in result.parameters.items()}),
         "comparison": comp,
         "clusters": [
             {"cluster": i, "size": len(c),

@@ -1,0 +1,252 @@
+"""Outputs replaced all or nothing, state files checked, the command line's words and defaults."""
+import json
+import os
+import stat
+
+import numpy as np
+import pytest
+
+import ogahc_nx as ox
+from ogahc_nx import persistence
+from ogahc_nx.analysis import (EXACT_BETWEENNESS_LIMIT, analyse_transitions, check_output_dir,
+                               write_outputs)
+from ogahc_nx.analysis import outputs as outputs_module
+from ogahc_nx.errors import ParameterError, StateFileError
+from ogahc_nx.io import read_transitions
+from cli_helpers import TABLES, run_cli
+
+MOVES = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+
+
+def contents(d):
+    return {p: (d / p).read_bytes() for p in sorted(os.listdir(d))}
+
+
+# -- 7. --out replaced atomically ---------------------------------------------------------------
+
+def test_failure_while_swapping_in_keeps_the_previous_results(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    write_outputs(analyse_transitions(MOVES, n_clusters=2), out, plot=False)
+    (out / "mine.txt").write_text("not ours")
+    before = contents(out)
+    real_replace, calls = os.replace, []
+
+    def failing_replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 6:  # after the old files are moved aside and two new ones are in
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(outputs_module.os, "replace", failing_replace)
+    with pytest.raises(OSError, match="No space"):
+        write_outputs(analyse_transitions(MOVES, n_clusters=3), out, plot=False)
+    monkeypatch.undo()
+    assert contents(out) == before
+
+
+def test_a_directory_in_the_way_changes_nothing(tmp_path):
+    out = tmp_path / "out"
+    write_outputs(analyse_transitions(MOVES, n_clusters=2), out, plot=False)
+    (out / "online.csv").mkdir()
+    before = contents(out / "online.csv"), {p: (out / p).read_bytes() for p in TABLES}
+    with pytest.raises(IsADirectoryError):
+        write_outputs(analyse_transitions(MOVES, n_clusters=3), out, plot=False)
+    assert (contents(out / "online.csv"), {p: (out / p).read_bytes() for p in TABLES}) == before
+    assert sorted(p for p in os.listdir(out) if p.startswith(".")) == []
+
+
+def test_out_dot_and_an_unwritable_parent(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert "summary.json" in write_outputs(analyse_transitions(MOVES), ".", plot=False)
+    assert sorted(p for p in os.listdir(".") if p.startswith(".")) == []
+    parent = tmp_path / "locked"
+    (parent / "out").mkdir(parents=True)
+    parent.chmod(0o555)
+    try:
+        write_outputs(analyse_transitions(MOVES), parent / "out", plot=False)
+        assert (parent / "out" / "summary.json").exists()
+        if os.access(parent, os.W_OK):
+            pytest.skip("running as a user who may write anywhere")
+        with pytest.raises(PermissionError):
+            check_output_dir(parent / "new")
+    finally:
+        parent.chmod(0o755)
+
+
+def test_out_is_checked_before_the_analysis(tmp_path, capsys, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    called = []
+    monkeypatch.setattr("ogahc_nx.commands.analyse.run_analysis",
+                        lambda *a, **k: called.append(1))
+    code, _, err = run_cli(["analyse", str(tmp_path / "missing.csv"), "--out",
+                            str(blocker / "sub")], capsys)
+    assert code == 2 and "not a directory" in err and not called
+    code, _, err = run_cli(["demo", "--out", str(blocker)], capsys)
+    assert code == 2 and "not a directory" in err and err.count("\n") == 1
+
+
+# -- 8. state files ----------------------------------------------------------------------------
+
+def saved(tmp_path):
+    c = ox.OGAHC(every=None)
+    for t in MOVES:
+        c.observe(*t)
+    c.update()
+    path = tmp_path / "s.json"
+    c.save(path)
+    return path, json.loads(path.read_text())
+
+
+def rewrite(path, document, payload):
+    document["payload"] = payload
+    document["sha256"] = persistence._digest(payload)
+    path.write_text(json.dumps(document))
+
+
+@pytest.mark.parametrize("edit, problem", [
+    (lambda p: p["graph"]["nodes"][0][1][0].__setitem__(1, -3), "not a non-negative integer"),
+    (lambda p: p["graph"]["nodes"][0][1][0].__setitem__(1, 1.5), "not a non-negative integer"),
+    (lambda p: p["graph"]["edges"][0][2][0].__setitem__(1, "7"), "not a non-negative integer"),
+    (lambda p: p["graph"]["edges"].append([99, 0, [[1, 1]]]), "not among the saved states"),
+    (lambda p: p["graph"]["nodes"].append(p["graph"]["nodes"][0]), "listed twice"),
+    (lambda p: p["partition"].pop(), "no cluster for state"),
+    (lambda p: p["partition"].append([0]), "in two clusters"),
+    (lambda p: p["partition"].append([]), "empty cluster"),
+    (lambda p: p["partition"][0].append(42), "not in the graph"),
+])
+def test_edited_contents_are_named(tmp_path, edit, problem):
+    path, document = saved(tmp_path)
+    payload = document["payload"]
+    edit(payload)
+    rewrite(path, document, payload)
+    with pytest.raises(StateFileError, match=problem):
+        ox.OGAHC.load(path)
+
+
+@pytest.mark.parametrize("text", [
+    "[" * 100000 + "]" * 100000,
+    '{"format": "ogahc", "sha256": "x", "payload": ' + "[" * 100000 + "]" * 100000 + "}",
+    '{"format": "ogahc", "sha256": "x", "payload": {"n": NaN}}',
+    '{"format": "ogahc", "sha256": "x", "payload": {"n": Infinity}}',
+    '{"n": ' + "9" * 5000 + "}",
+    "\xff\xfe",
+])
+def test_hostile_state_files_are_state_file_errors(tmp_path, text):
+    path = tmp_path / "s.json"
+    path.write_bytes(text.encode("utf-8", "surrogateescape") if text != "\xff\xfe"
+                     else b"\xff\xfe")
+    with pytest.raises(StateFileError):
+        ox.OGAHC.load(path)
+
+
+def test_special_and_huge_files_are_state_file_errors(tmp_path, monkeypatch):
+    if os.path.exists("/dev/zero"):
+        with pytest.raises(StateFileError, match="not a regular file"):
+            ox.OGAHC.load("/dev/zero")
+    path, _ = saved(tmp_path)
+    monkeypatch.setattr(persistence, "MAX_STATE_BYTES", 100)
+    with pytest.raises(StateFileError, match="more than"):
+        ox.OGAHC.load(path)
+
+
+def test_deeply_nested_tuple_state_is_a_state_file_error():
+    value = {"tuple": [1]}
+    for _ in range(5000):
+        value = {"tuple": [value]}
+    with pytest.raises(StateFileError, match="nested too deeply"):
+        persistence.decode_value(value)
+
+
+def test_save_keeps_a_read_only_file(tmp_path):
+    path, _ = saved(tmp_path)
+    before = path.read_bytes()
+    path.chmod(0o444)
+    c = ox.OGAHC(every=None)
+    c.observe(0, 1, 1)
+    c.update()
+    with pytest.raises(PermissionError, match="read-only"):
+        c.save(path)
+    assert path.read_bytes() == before
+
+
+def test_save_respects_the_umask(tmp_path):
+    old = os.umask(0o077)
+    try:
+        path, _ = saved(tmp_path)
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+    path.chmod(0o640)
+    c = ox.OGAHC(every=None)
+    c.save(path)  # replacing keeps the file's mode
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+
+
+@pytest.mark.parametrize("state", [float("inf"), float("-inf"), float("nan"), (1, float("nan"))])
+def test_save_refuses_non_finite_states_by_name(tmp_path, state):
+    c = ox.OGAHC(every=None)
+    c.observe(state, 0, 1)
+    with pytest.raises(ValueError, match="cannot save state") as info:
+        c.save(tmp_path / "s.json")
+    assert f"cannot save state {state!r}:" in str(info.value)
+    assert not (tmp_path / "s.json").exists()
+
+
+# -- 11. the command line's words ----------------------------------------------------------------
+
+def test_cli_messages_name_options(tmp_path, capsys):
+    (tmp_path / "log.xyz").write_text("x")
+    log = tmp_path / "t.csv"
+    log.write_text("state,action,next_state\n0,0,1\n")
+    for argv, words in (
+        (["analyse", str(tmp_path / "log.xyz"), "--out", str(tmp_path / "o")], "--format"),
+        (["analyse", str(log), "--episode", "e", "--next-state", "n", "--out",
+          str(tmp_path / "o")], "--next-state"),
+        (["analyse", str(log), "--state", "a", "b", "--out", str(tmp_path / "o")],
+         "--next-state"),
+    ):
+        code, _, err = run_cli(argv, capsys)
+        assert code == 2 and words in err and err.count("\n") == 1, err
+        assert "format=" not in err and "next_state must" not in err
+
+
+def test_api_messages_name_parameters(tmp_path):
+    (tmp_path / "log.xyz").write_text("x")
+    with pytest.raises(ParameterError, match="format="):
+        read_transitions(tmp_path / "log.xyz")
+
+
+@pytest.mark.parametrize("value", ["-inf", "-1e-3", "-0.5"])
+def test_negative_psi_is_an_argument(tmp_path, capsys, value):
+    code, out, err = run_cli(["demo", "--no-plot", "--psi", value, "--out",
+                              str(tmp_path / "d")], capsys)
+    assert code == 0, err
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    assert float(summary["parameters"]["psi"]) == float(value)
+
+
+# -- 12. sampled betweenness is reproducible --------------------------------------------------
+
+def test_sampled_betweenness_has_a_default_seed_and_says_so(tmp_path):
+    side = 46  # 2,116 states: above the exact limit
+    assert side * side > EXACT_BETWEENNESS_LIMIT
+    rng = np.random.default_rng(0)
+    moves = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)])
+    rows, s = [], np.array([0, 0])
+    for a in rng.integers(0, 4, 60000).tolist():
+        t = np.clip(s + moves[a], 0, side - 1)
+        rows.append((int(s[0] * side + s[1]), a, int(t[0] * side + t[1])))
+        s = t
+    G = ox.transition_graph(rows)
+    assert G.number_of_nodes() > EXACT_BETWEENNESS_LIMIT
+    runs = [analyse_transitions(G, betweenness_k=None, n_clusters=4) for _ in range(2)]
+    assert [m.state for m in runs[0].betweenness] == [m.state for m in runs[1].betweenness]
+    p = runs[0].parameters
+    assert p["seed"] == 0 and p["betweenness_k"] == 500
+    assert p["betweenness"].startswith("sampled from 500 of") and "seed 0" in p["betweenness"]
+    assert any("seed 0" in n for n in runs[0].notes)
+    other = analyse_transitions(G, seed=7, n_clusters=4).parameters
+    assert other["seed"] == 7 and "seed 7" in other["betweenness"]
+    exact = analyse_transitions(MOVES).parameters
+    assert exact["betweenness"] == "exact" and exact["seed"] is None
