@@ -95,6 +95,8 @@ class TextColumnTypes:
             if missing.any():
                 chunk.missing[name] = missing
             return
+        if arrow and kind == "int" and _fast_ints(chunk, name, texts, missing):
+            return
         fits = _matches(texts, kind, arrow) | missing
         if not fits.all():
             i = int(np.flatnonzero(~fits)[0])
@@ -110,6 +112,25 @@ class TextColumnTypes:
         chunk.columns[name] = values
         if missing.any():
             chunk.missing[name] = missing
+
+
+def _fast_ints(chunk, name, texts, missing):
+    """Convert plain int64 texts with one cast; False if some text needs the full rules.
+
+    pyarrow's cast accepts a subset of the integer texts (no sign ``+``, no blanks), so
+    a successful cast gives what the full rules would.
+    """
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    try:
+        values = pc.cast(texts.fill_null("0"), pa.int64())
+    except pa.ArrowInvalid:
+        return False
+    chunk.columns[name] = values.to_numpy(zero_copy_only=False)
+    if missing.any():
+        chunk.missing[name] = missing
+    return True
 
 
 def _arrow_missing(texts):

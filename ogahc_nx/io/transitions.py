@@ -42,7 +42,9 @@ def read_transitions(
     ----------
     path : str or os.PathLike
         A CSV, TSV, JSON Lines, ``.npz`` or Parquet file, or a directory of Parquet files
-        (read as one data set, files in the order of their paths).
+        (read as one data set, files in the order of their paths). CSV, TSV and JSON
+        Lines files may be compressed (``.gz``, ``.bz2``, ``.xz``; ``.zst`` with the
+        ``io`` extra) and may start with a UTF-8 byte order mark.
     format : {"csv", "tsv", "jsonl", "npz", "parquet"}, optional
         By default from the file's extension (``.csv``, ``.tsv``/``.tab``,
         ``.jsonl``/``.ndjson``, ``.npz``, ``.parquet``/``.pq``; a directory is Parquet).
@@ -79,8 +81,9 @@ def read_transitions(
     G : networkx.DiGraph
         The sample transition graph (``graph`` if given) with ``"action_counts"`` node and
         edge attributes as built by :func:`~ogahc_nx.transition_graph`. States read from
-        integer columns are Python ints, from float columns floats, from string columns
-        strings; several state columns give tuples.
+        integer columns are Python ints, exactly whatever their size (64-bit hashes
+        included), from float columns floats, from string columns strings; several
+        state columns give tuples.
 
     Raises
     ------
@@ -89,9 +92,10 @@ def read_transitions(
     TransitionFileError
         (a ``ValueError``) If the file cannot be read as transitions: a missing column, a
         column of the wrong type (not integers, floats, strings or booleans, or changing
-        type within the file), a missing, empty or NaN value, a ragged row, an empty file
-        or one without a single transition. The message names the file, the line or row
-        and the column.
+        type within the file), a missing or non-finite value, a ragged row, invalid
+        UTF-8, binary or damaged data (a truncated archive or compressed file), an empty
+        file or one without a single transition. The message names the file, the line or
+        row and the column.
     ogahc_nx.ParameterError
         (a ``ValueError`` and ``TypeError``) If ``format`` is unknown, the column
         arguments do not fit together, ``chunk_size`` is not a positive int or ``graph``
@@ -118,6 +122,15 @@ def read_transitions(
     across the files of a Parquet data set.
 
     Line numbers of CSV files assume one record per line (no quoted line breaks).
+
+    In CSV and TSV files (read the same with and without pyarrow) a column is of
+    integers if its first 1,000 values are integers (signed, blanks around allowed), of
+    floats if they are numbers, else of strings; a later value that does not fit is an
+    error naming its line. ``""``, ``NA``, ``N/A``, ``n/a``, ``#N/A``, ``null``,
+    ``NULL``, ``None``, ``NaN``, ``nan`` are missing values. In every format a missing
+    or non-finite value (``inf``) is an error (except the action of an episode's last
+    row); an integer that a float column cannot hold exactly is an error, and so is text
+    that is not valid UTF-8.
 
     Examples
     --------
