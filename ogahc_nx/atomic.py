@@ -1,10 +1,15 @@
-"""Atomic file writes: a file is either the old one or the complete new one, never partial."""
+"""Atomic file writes: a file is either the old one or the complete new one, never partial.
+
+:func:`atomic_path` replaces one file; :func:`staged_files` replaces a set of files in a
+directory all or none.
+"""
 import contextlib
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "staged_files"]
 
 
 @contextlib.contextmanager
@@ -49,3 +54,76 @@ def _mode_for(path):
         umask = os.umask(0)
         os.umask(umask)
         return 0o666 & ~umask
+
+
+@contextlib.contextmanager
+def staged_files(out_dir, *, replaces=()):
+    """Yield a staging directory inside ``out_dir``; move the files written there into it.
+
+    The files are moved in only when the block succeeds, and all or none: the files they
+    replace (and the names of ``replaces`` that this update does not write, which are
+    removed) are first moved aside and put back if a move fails. The staging directory
+    lives inside ``out_dir``, so ``out_dir`` may be ``"."`` or have a parent that may
+    not be written to. If ``out_dir`` did not exist and the block fails, it is removed
+    again.
+
+    Raises
+    ------
+    IsADirectoryError
+        If a directory is in the way of a file to write or remove (nothing is changed).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.atomic import staged_files
+    >>> out = os.path.join(tempfile.mkdtemp(), "results")
+    >>> with staged_files(out) as stage:
+    ...     _ = (stage / "a.csv").write_text("1")
+    ...     _ = (stage / "b.json").write_text("{}")
+    >>> sorted(os.listdir(out))
+    ['a.csv', 'b.json']
+    """
+    out = Path(out_dir)
+    created = [d for d in [out, *out.absolute().parents] if not d.exists()]
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".ogahc-nx-staging-", dir=out))
+    try:
+        yield stage
+        written = sorted(p.name for p in stage.iterdir())
+        _swap_in(stage, out, written, replaces)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        for d in created:  # a failed first update leaves no empty directories behind
+            with contextlib.suppress(OSError):
+                d.rmdir()
+        raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _swap_in(stage, out, written, replaces):
+    names = list(dict.fromkeys([*written, *replaces]))
+    for name in names:
+        target = out / name
+        if target.is_dir() and not target.is_symlink():
+            raise IsADirectoryError(21, "a directory is in the way of an output file",
+                                    os.fspath(target))
+    previous = stage / ".previous"
+    previous.mkdir()
+    moved_old, moved_new = [], []
+    try:
+        for name in names:
+            if os.path.lexists(out / name):
+                os.replace(out / name, previous / name)
+                moved_old.append(name)
+        for name in written:
+            os.replace(stage / name, out / name)
+            moved_new.append(name)
+    except BaseException:
+        for name in moved_new:
+            with contextlib.suppress(OSError):
+                os.unlink(out / name)
+        for name in moved_old:
+            with contextlib.suppress(OSError):
+                os.replace(previous / name, out / name)
+        raise

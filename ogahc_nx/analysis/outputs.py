@@ -1,14 +1,12 @@
 """Writing an analysis: CSV tables, ``summary.json`` and plots, all or nothing."""
-import contextlib
 import csv
 import json
 import math
 import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
+from ..atomic import staged_files
 from ..errors import ParameterError
 from ..partitions import canonical_order
 from . import plots
@@ -84,21 +82,9 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     """
     out = Path(out_dir)
     check_output_dir(out)
-    created = [d for d in [out, *out.absolute().parents] if not d.exists()]
-    out.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=".ogahc-nx-staging-", dir=out))
-    try:
+    with staged_files(out, replaces=OUTPUT_FILES) as stage:
         written = _write_all(result, stage, plot=plot, title=title)
-        _swap_in(stage, out, written)
-        return written
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        for d in created:  # a failed first run leaves no empty directories behind
-            with contextlib.suppress(OSError):
-                d.rmdir()
-        raise
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+    return written
 
 
 def check_output_dir(out_dir):
@@ -137,38 +123,6 @@ def check_output_dir(out_dir):
         raise ParameterError(f"{what} {os.fspath(existing)!r} exists and is not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise PermissionError(13, "cannot write the outputs in this directory", os.fspath(existing))
-
-
-def _swap_in(stage, out, written):
-    """Move the ``written`` files of ``stage`` into ``out``, all or none.
-
-    The previous outputs are moved aside into the staging directory first and put back
-    if anything fails, so that ``out`` holds either the old run's files or the new ones.
-    """
-    for name in OUTPUT_FILES:
-        target = out / name
-        if target.is_dir() and not target.is_symlink():
-            raise IsADirectoryError(21, "a directory is in the way of an output file",
-                                    os.fspath(target))
-    previous = stage / ".previous"
-    previous.mkdir()
-    moved_old, moved_new = [], []
-    try:
-        for name in OUTPUT_FILES:
-            if os.path.lexists(out / name):
-                os.replace(out / name, previous / name)
-                moved_old.append(name)
-        for name in written:
-            os.replace(stage / name, out / name)
-            moved_new.append(name)
-    except BaseException:
-        for name in moved_new:
-            with contextlib.suppress(OSError):
-                os.unlink(out / name)
-        for name in moved_old:
-            with contextlib.suppress(OSError):
-                os.replace(previous / name, out / name)
-        raise
 
 
 def _write_all(result, d, *, plot, title):

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_path
+from ..atomic import atomic_path, staged_files
 from ..persistence import jsonable
 
 __all__ = [
@@ -432,12 +432,14 @@ def write_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=No
     seed : int, optional
     """
     out = Path(out)
-    paths = [write_csv(out / file, rows) for file, rows in tables]
-    paths += [out / file for file in kept]
-    paths += [save_figure(fig, out / file) for file, fig in figures]
-    paths.append(out / f"{name}.json")
-    summary["outputs"] = [p.name for p in paths]
-    write_summary(out / f"{name}.json", summary, seed=seed)
+    with staged_files(out) as stage:  # all files or none replace the previous ones
+        names = [write_csv(stage / file, rows).name for file, rows in tables]
+        names += list(kept)
+        names += [save_figure(fig, stage / file).name for file, fig in figures]
+        names.append(f"{name}.json")
+        summary["outputs"] = names
+        write_summary(stage / f"{name}.json", summary, seed=seed)
+    paths = [out / n for n in names]
     summary["outputs"] = [str(p) for p in paths]
     summary["seed"] = seed
     return summary
