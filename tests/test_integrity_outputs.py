@@ -250,3 +250,29 @@ def test_sampled_betweenness_has_a_default_seed_and_says_so(tmp_path):
     assert other["seed"] == 7 and "seed 7" in other["betweenness"]
     exact = analyse_transitions(MOVES).parameters
     assert exact["betweenness"] == "exact" and exact["seed"] is None
+
+
+def test_experiment_outputs_are_replaced_all_or_none(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ogahc_nx.experiments.runner import write_outputs as write_experiment
+
+    out = tmp_path / "exp"
+    write_experiment(out, "run", {"a": 1}, tables=[("t.csv", [{"x": 1}])])
+    before = contents(out)
+    fig = plt.figure()
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("cannot draw")
+
+    fig.savefig = broken
+    with pytest.raises(RuntimeError, match="cannot draw"):
+        write_experiment(out, "run", {"a": 2}, tables=[("t.csv", [{"x": 2}])],
+                         figures=[("f.png", fig)])
+    assert contents(out) == before
+    summary = write_experiment(out, "run", {"a": 3}, tables=[("t.csv", [{"x": 3}])])
+    assert summary["outputs"] == [str(out / "t.csv"), str(out / "run.json")]
+    assert sorted(os.listdir(out)) == ["run.json", "t.csv"]

@@ -434,3 +434,45 @@ def test_random_valid_tables_read_back_exactly(tmp_path, csv_reader, kinds, n, c
     assert triple_counts(G) == want
     for s in G:
         assert type(s) is {"int": int, "float": float, "str": str}[state_kind]
+
+
+# -- the command line: one line, exit code 2 ----------------------------------------------------
+
+BAD_FILES = {
+    "inf.csv": b"state,action,next_state\n1.5,0,inf\n",
+    "na.csv": b"state,action,next_state\na,NA,b\n",
+    "utf8.csv": b"state,action,next_state\na,0,b\n\xff,0,a\n",
+    "deep.csv": b"state,action,next_state\n" + b"1,0,2\n" * 1000 + b"x,0,1\n",
+    "random.csv": bytes(range(256)) * 4,
+    "random.npz": bytes(range(255, -1, -1)) * 4,
+    "cut.csv.gz": gzip.compress(b"state,action,next_state\n" + b"1,0,2\n" * 100)[:40],
+    "nested.jsonl": b'{"state": ' + b"[" * 50000 + b"]" * 50000 + b"}\n",
+    "bad.jsonl": b'{"state": 0, "action": 0, "next_state": 1}\n{"state": \n',
+    "float.csv": b"state,action,next_state\n0.5,0,1\n18446744073709551615,0,1\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_FILES))
+def test_cli_bad_files_are_one_line_and_exit_2(tmp_path, capsys, csv_reader, name):
+    from cli_helpers import run_cli
+
+    path = tmp_path / name
+    path.write_bytes(BAD_FILES[name])
+    code, _, err = run_cli(["analyse", str(path), "--out", str(tmp_path / "o"), "--no-plot"],
+                           capsys)
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("ogahc-nx analyse: error: ") and str(path) in err
+    assert err.isprintable() or err[:-1].isprintable()
+    assert not (tmp_path / "o").exists()
+
+
+def test_cli_reads_64_bit_hashes_exactly(tmp_path, capsys, csv_reader):
+    from cli_helpers import run_cli
+
+    path = write_text(tmp_path / "h.csv.gz", csv_text(hash_rows(BIG + [7])), opener=gzip.open)
+    code, _, err = run_cli(["analyse", str(path), "--out", str(tmp_path / "o"), "--no-plot"],
+                           capsys)
+    assert code == 0, err
+    states = [line.split(",")[0] for line in (tmp_path / "o" / "partition.csv").read_text()
+              .splitlines()[1:]]
+    assert sorted(map(int, states)) == sorted(BIG + [7])
