@@ -476,3 +476,17 @@ def test_cli_reads_64_bit_hashes_exactly(tmp_path, capsys, csv_reader):
     states = [line.split(",")[0] for line in (tmp_path / "o" / "partition.csv").read_text()
               .splitlines()[1:]]
     assert sorted(map(int, states)) == sorted(BIG + [7])
+
+
+def test_header_with_control_characters_is_printed_escaped(tmp_path, csv_reader):
+    path = tmp_path / "t.csv"
+    path.write_bytes(b"st\x1bate,action,next_state\n1,0,2\n")
+    with pytest.raises(TransitionFileError, match="no column 'state'") as info:
+        read_transitions(path)
+    assert str(info.value).isprintable() and "\\x1b" in str(info.value)
+
+
+def test_episode_records_of_uint64_observations_are_exact():
+    obs = np.array(BIG + [5], dtype=np.uint64)
+    G = from_episodes([{"observations": obs, "actions": np.zeros(3, dtype=np.uint64)}])
+    assert set(G) == set(BIG + [5])

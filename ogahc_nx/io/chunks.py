@@ -71,6 +71,7 @@ def check_columns(path, available, needed, where="the header"):
     if missing:
         raise TransitionFileError(
             path,
-            f"{where} has no column {missing[0]!r} (columns: {', '.join(map(str, available))})",
+            f"{where} has no column {missing[0]!r} (columns: "
+            f"{', '.join(n if str(n).isprintable() else repr(n) for n in map(str, available))})",
             column=missing[0],
         )
