@@ -19,7 +19,7 @@ Two layouts are understood:
 sets load without Minari being a dependency.
 
 Formats: CSV and TSV (streamed by pyarrow when the ``io`` extra is installed, else by the
-standard :mod:`csv` module, slower), Parquet (a file, or a directory read as one data
+standard :mod:`csv` module, slower, with the same results), Parquet (a file, or a directory read as one data
 set; needs the ``io`` extra), JSON Lines and NumPy ``.npz`` (only NumPy).
 
 Modules
@@ -34,6 +34,10 @@ coding
     Column values to integer codes; logged values to hashable states (internal).
 chunks
     The chunk of columns every format reader yields (internal).
+textfile
+    Opening text logs: decompression, binary data and invalid UTF-8 (internal).
+textcolumns
+    Typing CSV/TSV text columns, the same with and without pyarrow (internal).
 delimited, jsonl, npz, parquet
     One module per file format (internal).
 """
