@@ -3,10 +3,13 @@ r"""Local Graph Partitioning (LGP) subgoal discovery (Şimşek, Wolfe & Barto 20
 LGP looks only at the agent's most recent experience. Every ``update_frequency`` steps
 the *local* transition graph of the last ``h`` transitions is cut into two parts by the
 normalized cut; when the cut is good enough (:math:`\hat N_{cut} < |\psi|`), the states on
-its boundary :math:`b_G(A, B)` are *hits*. A state that has been part of at least
-:math:`t_o` local graphs and was a hit in a fraction :math:`\ge t_p` of them becomes a
-subgoal; its option may be invoked in the states visited within :math:`l_o` steps before
-reaching it.
+its boundary :math:`b_G(A, B)` (both endpoints of every edge across the cut, as L-Cut
+counts them) are *hits*. A state that has been visited at least :math:`t_o` times and
+was a hit in a fraction :math:`\ge t_p` of the local graphs it was part of becomes a
+subgoal. Its option's initiation set is fixed when the subgoal is created (L-Cut's rule):
+the states of the block *opposite* to the subgoal, in the cuts that made it a hit, whose
+hop distance to the subgoal in that cut's local graph is less than the option lag
+:math:`l_o`.
 
 The cut is found by spectral bisection (Shi & Malik 2000): with :math:`W` the symmetrised
 transition counts (:math:`W = N + N^T`, :math:`N_{uv}` the number of observed ``u -> v``
@@ -29,11 +32,15 @@ here:
 
 * a local graph that is not weakly connected (transitions of separate episodes) is cut
   on its largest weakly connected component; only the states of that component count as
-  "seen" in the window;
+  part of the local graph;
 * before ``h`` transitions exist, the window holds all transitions so far;
-* the initiation set of a subgoal grows at every update by the states visited within
-  ``l_o`` steps before a visit of the subgoal in the current window (never crossing an
-  episode end), so a subgoal's option appears once and then only grows.
+* a *visit* of a state is a step taken from it, or the arrival in it at the end of an
+  episode: every time step the agent spends in a state counts once (MMLF's
+  ``minimumVisits``); the hit ratio :math:`n_{hit} / n_{seen}` counts local graphs, as
+  in L-Cut;
+* the hop distance is directed (a path from the state to the subgoal, through any states
+  of the local graph) and unweighted; a subgoal's initiation set is the union over all
+  accepted cuts up to its creation in which it was a hit, and never changes afterwards.
 """
 from collections import deque
 from numbers import Integral, Real
@@ -222,21 +229,23 @@ def _range_sums(lo, hi, w, n):
 
 
 class LocalGraphPartitioning:
-    r"""Online LGP subgoal discovery, fed one transition at a time.
+    r"""Online LGP subgoal discovery (L-Cut), fed one transition at a time.
 
     Parameters
     ----------
     t_o : int, default 10
-        Minimum number of local graphs a state must have been part of before it can
-        become a subgoal (varied from 1 to 30 by Metzen 2012).
+        Minimum number of visits of a state before it can become a subgoal (varied from 1
+        to 30 by Metzen 2012; a visit is one time step spent in the state, see the module
+        docstring).
     t_p : float, default 0.2
-        Required hit ratio :math:`n_{hit} / n_{seen}`.
+        Required hit ratio :math:`n_{hit} / n_{seen}` (hits per local graph the state was
+        part of).
     psi : float, default 0.075
         Cut threshold :math:`|\psi|`: a cut is accepted when :math:`\hat N_{cut} < |\psi|`
         (the sign is ignored, so ``-0.075`` works too).
     l_o : int, default 20
-        Option lag: the initiation set holds the states visited within ``l_o`` steps
-        before reaching the subgoal.
+        Option lag: the initiation set holds the states of the opposite block whose hop
+        distance to the subgoal is less than ``l_o`` (so at least 2).
     h : int, default 1000
         Window length: the local graph is built from the last ``h`` transitions.
     update_frequency : int, default 250
@@ -245,27 +254,35 @@ class LocalGraphPartitioning:
     Attributes
     ----------
     subgoals : dict
-        ``{subgoal: frozenset initiation set}`` in order of discovery.
-    seen, hits : dict
-        ``{state: count}``: number of local graphs a state was part of / a hit in.
+        ``{subgoal: frozenset initiation set}`` in order of discovery; an initiation set
+        is fixed when its subgoal appears.
+    seen, hits, visits : dict
+        ``{state: count}``: number of local graphs a state was part of / a hit in, and
+        number of visits.
     n_windows, n_accepted : int
         Local graphs cut so far, and how many cuts were accepted.
 
     Examples
     --------
     A corridor 0..9 whose middle edge 4-5 is crossed only twice: about 100 steps in
-    each half, one crossing each way.
+    each half, one crossing each way. Both ends of the cut edge are hits; the initiation
+    set of each is the states of the other half less than ``l_o = 3`` steps away.
 
     >>> from ogahc_nx.lgp import LocalGraphPartitioning
     >>> left, right = [0, 1, 2, 3, 4, 3, 2, 1], [5, 6, 7, 8, 9, 8, 7, 6]
     >>> path = left * 12 + [0, 1, 2, 3, 4] + right * 12 + [5, 4, 3, 2, 1, 0]
-    >>> lgp = LocalGraphPartitioning(t_o=1, h=202, update_frequency=202, l_o=2)
+    >>> lgp = LocalGraphPartitioning(t_o=1, h=202, update_frequency=202, l_o=3)
     >>> for s, s_next in zip(path, path[1:]):
-    ...     changed = lgp.observe(s, 0, s_next)
-    >>> changed, lgp.n_accepted
+    ...     new = lgp.observe(s, 0, s_next)
+    >>> new, lgp.n_accepted
     ([4, 5], 1)
     >>> {g: sorted(I) for g, I in lgp.subgoals.items()}
-    {4: [2, 3, 5, 6], 5: [3, 4, 6, 7]}
+    {4: [5, 6], 5: [3, 4]}
+
+    References
+    ----------
+    .. [1] Ö. Şimşek, A. P. Wolfe and A. G. Barto, "Identifying useful subgoals in
+       reinforcement learning by local graph partitioning", ICML 2005.
     """
 
     def __init__(self, *, t_o=10, t_p=0.2, psi=0.075, l_o=20, h=1000, update_frequency=250):
@@ -273,16 +290,18 @@ class LocalGraphPartitioning:
         self.t_p = _check_real("t_p", t_p, 0.0, 1.0)
         psi = _check_real("psi", psi, -np.inf, np.inf)
         self.psi = abs(psi)
-        self.l_o = _check_int("l_o", l_o, 1)
+        self.l_o = _check_int("l_o", l_o, 2)
         self.h = _check_int("h", h, 2)
         self.update_frequency = _check_int("update_frequency", update_frequency, 1)
         self.window = deque(maxlen=self.h)
         self.subgoals = {}
         self.seen = {}
         self.hits = {}
+        self.visits = {}
         self.n_windows = 0
         self.n_accepted = 0
         self.n_steps = 0
+        self._reach = {}  # hit -> states of opposite blocks within the option lag
 
     def observe(self, s, a, s_next, done=False):
         """Record one transition; cut the local graph when an update is due.
@@ -292,38 +311,49 @@ class LocalGraphPartitioning:
         s, a, s_next : hashable
             The transition (``a`` is not used by LGP).
         done : bool
-            Whether the episode ended in ``s_next`` (initiation sets never reach across).
+            Whether the episode ended in ``s_next`` (then ``s_next`` is visited too).
 
         Returns
         -------
         list or None
-            ``None`` when no update took place, else the subgoals whose option appeared
-            or whose initiation set grew in this update (possibly empty).
+            ``None`` when no update took place, else the subgoals that appeared in this
+            update (possibly none).
         """
-        self.window.append((s, s_next, bool(done)))
+        self.window.append((s, s_next))
+        visits = self.visits
+        visits[s] = visits.get(s, 0) + 1
+        if done:
+            visits[s_next] = visits.get(s_next, 0) + 1
         self.n_steps += 1
         if self.n_steps % self.update_frequency:
             return None
         return self.update()
 
     def update(self):
-        """Cut the current window now; return the subgoals that appeared or grew."""
+        """Cut the current window now; return the subgoals that appeared."""
         if not self.window:
             return []
-        sources = [s for s, _, _ in self.window]
-        targets = [s_next for _, s_next, _ in self.window]
+        sources = [s for s, _ in self.window]
+        targets = [s_next for _, s_next in self.window]
         states = canonical_order(set(sources).union(targets))
         index = {v: i for i, v in enumerate(states)}
         n = len(states)
-        if n >= 2:
-            m = len(sources)
-            flat = (np.fromiter(map(index.__getitem__, sources), dtype=np.intp, count=m) * n
-                    + np.fromiter(map(index.__getitem__, targets), dtype=np.intp, count=m))
-            N = np.bincount(flat, minlength=n * n).reshape(n, n).astype(np.float64)
-            self._cut(N, states)
-        return self._grow_initiation_sets()
+        if n < 2:
+            return []
+        m = len(sources)
+        flat = (np.fromiter(map(index.__getitem__, sources), dtype=np.intp, count=m) * n
+                + np.fromiter(map(index.__getitem__, targets), dtype=np.intp, count=m))
+        N = np.bincount(flat, minlength=n * n).reshape(n, n).astype(np.float64)
+        self._cut(N, states)
+        new = []
+        for v in canonical_order(self._reach):
+            if self._is_subgoal(v):
+                self.subgoals[v] = frozenset(self._reach.pop(v))
+                new.append(v)
+        return new
 
     def _cut(self, N, states):
+        """Cut one local graph (dense counts over ``states``): count seen states and hits."""
         self.n_windows += 1
         W = N + N.T
         n_comp, labels = scipy.sparse.csgraph.connected_components(
@@ -342,37 +372,24 @@ class LocalGraphPartitioning:
             return
         self.n_accepted += 1
         i, j = np.nonzero(N)
-        for i in np.unique(i[mask[i] != mask[j]]):  # sources of edges across the cut
-            v = states[i]
+        across = mask[i] != mask[j]
+        hit_index = np.unique(np.concatenate([i[across], j[across]]))
+        # hop distances from every state to each hit: from the hit in the reversed graph
+        dist = scipy.sparse.csgraph.dijkstra(
+            scipy.sparse.csr_array(N.T), directed=True, unweighted=True, indices=hit_index, limit=self.l_o
+        )
+        for k, h in enumerate(hit_index):
+            v = states[h]
             self.hits[v] = self.hits.get(v, 0) + 1
-        for v in states:
-            n_seen = self.seen[v]
-            if v not in self.subgoals and n_seen >= self.t_o and self.hits.get(v, 0) >= self.t_p * n_seen:
-                self.subgoals[v] = frozenset()
-
-    def _grow_initiation_sets(self):
-        if not self.subgoals:
-            return []
-        grown = {}
-        path = list(self.window)
-        subgoals = self.subgoals
-        for i, (_, s_next, _) in enumerate(path):
-            if s_next not in subgoals:
+            if v in self.subgoals:
                 continue
-            add = grown.setdefault(s_next, set())
-            for j in range(i, max(i - self.l_o, -1), -1):
-                s, _, done = path[j]
-                if j < i and done:
-                    break
-                if s != s_next:
-                    add.add(s)
-        changed = []
-        for g in list(subgoals):
-            new = subgoals[g] | grown.get(g, set())
-            if new != subgoals[g]:
-                subgoals[g] = frozenset(new)
-                changed.append(g)
-        return changed
+            near = np.flatnonzero((mask != mask[h]) & (dist[k] < self.l_o))
+            self._reach.setdefault(v, set()).update(states[x] for x in near)
+
+    def _is_subgoal(self, v):
+        """L-Cut's test: at least ``t_o`` visits and a hit ratio of at least ``t_p``."""
+        n_seen = self.seen.get(v, 0)
+        return n_seen > 0 and self.visits.get(v, 0) >= self.t_o and self.hits.get(v, 0) >= self.t_p * n_seen
 
 
 def _check_int(name, value, minimum):

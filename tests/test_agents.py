@@ -94,9 +94,57 @@ def test_skills_never_disappear_and_forget_failures_on_a_new_objective(chain_age
     assert (agent.upper_q == upper).all()  # the option and its values stay
     assert agent.available_options(0) == [0]
     assert agent.set_skills({}) == 0 and agent.n_options == 2
+    agent.learn(0, 1, RIGHT, -1.0, 2, False)  # 1 -right-> 2: the successor is now known
     agent.skills[0].q[1][RIGHT] = -101.0  # ... except values learnt from a failure
+    agent.skills[0].q[1][LEFT] = -101.0  # (never tried: successor unknown, kept)
     agent.set_skills({"to 2": to_two()})
     assert agent.skills[0].q[1][RIGHT] == 0.0 and agent.skills[0].q[0] == learnt[0]
+    assert agent.skills[0].q[1][LEFT] == -101.0
+
+
+def test_a_changed_skill_forgets_only_failures_that_now_stay_inside():
+    """Chain 0 - 1 - 2 - 3: region {0, 1} grows to {0, 1, 2}; 1 -> 2 now stays inside,
+    2 -> 3 still leaves, 0 -left-> 0 (a bump) stays inside and was no failure."""
+    agent = HierarchicalAgent(4, 2, alpha=1.0, seed=0)
+    first = SkillPrototype("terminal", (0,), frozenset({0, 1, 2}), frozenset({9}), frozenset({0, 1}), -100.0, 9)
+    agent.set_skills({"k": first})
+    for s, a, t in [(1, RIGHT, 2), (2, RIGHT, 3), (0, LEFT, 0)]:
+        agent.learn(0, s, a, -1.0, t, False)
+    q = agent.skills[0].q
+    assert q[1][RIGHT] <= -100 and q[2][RIGHT] <= -100 and q[0][LEFT] > -100
+    before = [row[:] for row in q]
+    later = SkillPrototype("terminal", (0,), frozenset({0, 1, 2}), frozenset({9}), frozenset({0, 1, 2}), -100.0, 9)
+    agent.set_skills({"k": later})
+    assert q[1][RIGHT] == 0.0  # its successor 2 is inside the new region
+    assert q[2][RIGHT] == before[2][RIGHT]  # 3 is still outside: the exit stays known
+    assert q[0] == before[0]
+
+
+@pytest.mark.parametrize("n_tasks", [1, 3])
+def test_new_option_values_start_from_the_prototype_option(n_tasks):
+    agent = HierarchicalAgent(3, 2, n_tasks=n_tasks, alpha=0.5, gamma=0.9, seed=0)
+    for k in range(n_tasks):
+        for s, a, t in [(0, RIGHT, 1), (1, RIGHT, 2), (0, LEFT, 0)]:
+            agent.learn(k, s, a, -1.0 - k, t, t == 2)
+    prototype = agent.upper_q[:, :, 0].copy()
+    assert (prototype[:, :2] < 0).all()  # learnt in states 0 and 1
+    only_one = SkillPrototype("terminal", (0,), frozenset({1}), frozenset({2}), frozenset({1, 2}), -100.0, 2)
+    agent.set_skills({"to 2": only_one})
+    U = agent.upper_q
+    assert U[:, 1, 1].tolist() == prototype[:, 1].tolist()  # new pair: the prototype's value
+    assert U[:, 0, 1].tolist() == U[:, 2, 1].tolist() == [0.0] * n_tasks  # not available
+    agent.learn(0, 1, RIGHT, -1.0, 2, True)  # the skill learns in state 1
+    learnt = agent.upper_q[0, 1, 1]
+    agent.set_skills({"to 2": to_two()})  # the initiation set grows by state 0
+    U = agent.upper_q
+    assert U[:, 0, 1].tolist() == U[:, 0, 0].tolist() and U[0, 1, 1] == learnt
+    # the paper-silent alternative: every new pair starts at q_init
+    other = HierarchicalAgent(3, 2, n_tasks=n_tasks, option_init="q_init", seed=0)
+    other.learn(0, 1, RIGHT, -1.0, 2, True)
+    other.set_skills({"to 2": to_two()})
+    assert other.upper_q[0, 1].tolist() == [-1.0, 0.0]
+    with pytest.raises(ValueError, match="option_init"):
+        HierarchicalAgent(3, 2, option_init="zero")
 
 
 def test_changed_skill_is_not_trapped_by_an_old_penalty():
@@ -233,6 +281,38 @@ def test_run_result_shape():
 
 
 def test_public_names():
-    for name in agents.__all__ if hasattr(agents, "__all__") else []:
-        assert hasattr(agents, name)
-    assert callable(agents.run_multitask) and callable(agents.make_discovery)
+    """``__all__`` is the union of the submodules' and names only what exists."""
+    expected = {"HierarchicalAgent", "SkillOption", "make_discovery", "run_multitask", "LGPDiscovery"}
+    assert expected <= set(agents.__all__) and len(agents.__all__) == len(set(agents.__all__))
+    for name in agents.__all__:
+        assert hasattr(agents, name), name
+    assert "_OGAHCStandIn" not in vars(agents.discovery)
+    assert type(agents.OGAHCDiscovery().clusterer).__name__ == "OGAHC"
+
+
+def test_run_episode_slips_at_the_rate_of_the_maze():
+    """The agent's fast stepping path slips as FourRoomMaze.step does: 1 - p + p/4."""
+    import random
+
+    # one state per action outcome: from 0, action a leads to a + 1; the goal is 1
+    next_state = [[1, 2, 3, 4]] + [[0, 0, 0, 0]] * 4
+    agent = HierarchicalAgent(5, 4, seed=0)
+    agent._qp[0] = [1.0, 0.0, 0.0, 0.0]  # always chooses action 0 in state 0
+    env_random = random.Random(3).random
+    n, p, reached = 4000, 0.3, 0
+    for _ in range(n):
+        agent._qp[0] = [1.0, 0.0, 0.0, 0.0]
+        total, steps = agent.run_episode(next_state, 0, 0, 1, max_steps=1, slip=p, env_random=env_random)
+        reached += agent._succ[0][0] == 1
+    rate = 1 - p + p / 4
+    assert abs(reached / n - rate) <= 4 * (rate * (1 - rate) / n) ** 0.5
+    with pytest.raises(ValueError, match="env_random"):
+        agent.run_episode(next_state, 0, 0, 1, slip=0.1)
+
+
+def test_run_multitask_on_a_slippery_maze_is_seeded():
+    a = run_multitask("none", seed=2, n_episodes=3, env=FourRoomMaze(slip=0.2))
+    b = run_multitask("none", seed=2, n_episodes=3, env=FourRoomMaze(slip=0.2))
+    c = run_multitask("none", seed=2, n_episodes=3)
+    assert a["slip"] == 0.2 and c["slip"] == 0.0
+    assert a["episode_lengths"].tolist() == b["episode_lengths"].tolist() != c["episode_lengths"].tolist()

@@ -206,3 +206,70 @@ def test_gymnasium_make_episode_and_options():
     env = gymnasium.make("ogahc_nx.envs:ogahc_nx/FourRoomMaze-v0", layout=SMALL)
     assert env.unwrapped.observation_space == gymnasium.spaces.MultiDiscrete([13, 2])
     env.close()
+
+
+# -- the slippery maze ---------------------------------------------------------------------------
+@pytest.mark.parametrize("slip", [0.0, 0.175, 0.5, 1.0])
+def test_slip_statistics(slip):
+    """With slip p the intended move happens at rate 1 - p + p/4, each other move at p/4."""
+    maze = FourRoomMaze(slip=slip)
+    centre = SPECIALS[0]  # all four neighbours are floor
+    n = 20000
+    counts = dict.fromkeys(maze.transition_probabilities(centre, 0), 0)
+    maze.reset(seed=1, task=3)  # task 3 starts in SPECIALS[1]: the goal is far away
+    for _ in range(n):
+        maze._state = maze.encode_state(centre)
+        t, _, done = maze.step(0)
+        counts[t] += 1
+        assert not done
+    expected = {maze.successor(centre, 0): 1 - slip + slip / 4}
+    for a in range(1, 4):
+        expected[maze.successor(centre, a)] = slip / 4
+    expected = {t: p for t, p in expected.items() if p > 0}
+    assert maze.transition_probabilities(centre, 0) == pytest.approx(expected)
+    for t, p in expected.items():
+        sd = (p * (1 - p) / n) ** 0.5
+        assert abs(counts[t] / n - p) <= 4 * sd + 1e-12, (t, counts[t] / n, p)
+
+
+def test_slip_is_seeded_and_checked():
+    def walk(seed):
+        maze = FourRoomMaze(slip=0.3)
+        maze.reset(seed=seed, task=0)
+        out = []
+        for _ in range(50):
+            s, _, done = maze.step(0)
+            out.append(s)
+            if done:
+                break
+        return out
+
+    assert walk(4) == walk(4) and walk(4) != walk(5)
+    assert FourRoomMaze().transition_probabilities((1, 1), 0) == {(1, 1): 1.0}  # a bump
+    assert FourRoomMaze(slip=0.2).transition_probabilities((1, 1), 0) == pytest.approx(
+        {(1, 1): 0.9, (2, 1): 0.05, (1, 2): 0.05})  # up and left both bump
+    assert "slip=0.2" in repr(FourRoomMaze(slip=0.2))
+    for bad in (-0.1, 1.5, True, "0.1"):
+        with pytest.raises(ValueError, match="slip"):
+            FourRoomMaze(slip=bad)
+
+
+@needs_gym
+def test_gymnasium_slippery_maze():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("ogahc_nx/FourRoomMaze-v0", slip=0.4).unwrapped
+    check_env(env)
+    maze = env.maze
+    centre = maze.encode_state(SPECIALS[0])
+    assert env.P[centre][0] == [(p, t, -1.0, False) for t, p in maze._successor_probabilities(centre, 0).items()]
+    assert sum(p for p, *_ in env.P[centre][0]) == pytest.approx(1.0)
+    env.reset(seed=0, options={"task": 3})
+    n, up = 10000, int(maze.next_state[centre, 0])
+    hits = 0
+    for _ in range(n):
+        env._state = centre
+        obs, *_ = env.step(0)
+        hits += int(obs[0]) == up
+    p = 1 - 0.4 + 0.1
+    assert abs(hits / n - p) <= 4 * (p * (1 - p) / n) ** 0.5

@@ -147,3 +147,20 @@ def test_registered_and_bad_arguments(tmp_path, capsys):
         main(["experiment", "multitask", "--out", str(tmp_path), "--rho", "1,x"])
     assert "comma-separated number list" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_slip_is_a_parameter_of_the_sweep(tmp_path, capsys):
+    out = tmp_path / "slip"
+    rc = main(["experiment", "multitask", "--runs", "2", "--episodes", "5", "--rho", "", "--t-o", "", "--m", "",
+               "--slip", "0.25", "--out", str(out), "--workers", "1", "--no-progress"])
+    assert rc == 0
+    with open(out / "multitask.json", encoding="utf-8") as f:
+        slippery = json.load(f)
+    assert slippery["parameters"]["slip"] == 0.25
+    plain = multitask_experiment(runs=2, episodes=5, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    assert plain["parameters"]["slip"] == 0.0
+    # the same agent seeds, a different maze: different runs
+    assert _entry(slippery, "none")["reward"]["mean"] != _entry(plain, "none")["reward"]["mean"]
+    assert len(_read(out / "multitask_runs.csv")) == 4
+    assert main(["experiment", "multitask", "--out", str(tmp_path / "bad"), "--slip", "1.5"]) == 2
+    assert "slip must be a probability" in capsys.readouterr().err

@@ -1,3 +1,5 @@
+from collections import Counter
+
 import networkx as nx
 import numpy as np
 import pytest
@@ -77,26 +79,100 @@ def test_lgp_subgoals_at_the_door():
 
 
 def test_lgp_thresholds():
-    """t_o above the number of windows: nothing can become a subgoal."""
+    """t_o above the number of visits of any state: nothing can become a subgoal."""
     path = random_walk(two_rooms(), 2000, 2)
-    lgp = LocalGraphPartitioning(t_o=9, h=1000, update_frequency=250)
+    most = max(Counter(path[:-1]).values())
+    lgp = LocalGraphPartitioning(t_o=most + 1, h=1000, update_frequency=250)
     for s, t in zip(path, path[1:]):
         lgp.observe(s, 0, t)
-    assert lgp.n_windows == 8 and lgp.subgoals == {}
+    assert lgp.n_windows == 8 and lgp.n_accepted > 0 and lgp.subgoals == {}
 
 
-def test_lgp_initiation_sets_stop_at_episode_ends():
-    lgp = LocalGraphPartitioning(t_o=1, l_o=5, h=10, update_frequency=10)
-    lgp.subgoals[9] = frozenset()
-    for s, t, done in [(0, 1, False), (1, 2, True), (3, 9, False)]:
-        lgp.observe(s, 0, t, done)
-    assert lgp.update() == [9]
-    assert lgp.subgoals[9] == {3}
+def test_t_o_counts_visits_not_local_graphs():
+    """A door with V visits by the first update is a subgoal for t_o = V, not for V + 1."""
+    path = random_walk(two_rooms(), 1000, 3)
+    steps = list(zip(path, path[1:]))
+    visits = Counter(path[:-1])
+    for t_o, expected in ((visits[DOOR], True), (visits[DOOR] + 1, False)):
+        lgp = LocalGraphPartitioning(t_o=t_o, h=1000, update_frequency=1000)
+        for s, t in steps:
+            lgp.observe(s, 0, t)
+        assert lgp.n_windows == 1 and lgp.n_accepted == 1 and lgp.seen[DOOR] == 1
+        assert lgp.visits == dict(visits)
+        assert (DOOR in lgp.subgoals) is expected
+    # the state an episode ends in is visited on arrival
+    lgp = LocalGraphPartitioning()
+    lgp.observe(0, 0, 1, True)
+    lgp.observe(2, 0, 1, False)
+    assert lgp.visits == {0: 1, 1: 1, 2: 1}
+
+
+def test_initiation_set_of_a_hand_built_two_room_graph():
+    """Two 3-cliques joined by the door edge 2-3: each door end's set is the other room."""
+    left = [0, 1, 2, 0, 2, 1] * 20
+    right = [3, 4, 5, 3, 5, 4] * 20
+    path = left + [0, 2] + right + [3, 2]
+    lgp = LocalGraphPartitioning(t_o=1, h=len(path) - 1, update_frequency=len(path) - 1, l_o=3)
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    assert lgp.n_accepted == 1
+    assert lgp.subgoals == {2: {3, 4, 5}, 3: {0, 1, 2}}
+    # an option lag of 2 keeps only the states one step from the door
+    lgp = LocalGraphPartitioning(t_o=1, h=len(path) - 1, update_frequency=len(path) - 1, l_o=2)
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    assert lgp.subgoals == {2: {3}, 3: {2}}
+
+
+def _lcut_reference(steps, *, t_o, t_p, psi, l_o, h, update_frequency):
+    """L-Cut transcribed with networkx: subgoals and their initiation sets."""
+    window, subgoals, seen, hits, visits, reach = [], {}, Counter(), Counter(), Counter(), {}
+    for n, (s, t, done) in enumerate(steps, start=1):
+        window = (window + [(s, 0, t)])[-h:]
+        visits[s] += 1
+        if done:
+            visits[t] += 1
+        if n % update_frequency:
+            continue
+        G = local_transition_graph(window)
+        G = G.subgraph(max(nx.weakly_connected_components(G), key=len)).copy()
+        seen.update(list(G))
+        if len(G) >= 2:
+            A, B, ncut = ncut_bisection(G)
+            if ncut < psi:
+                hit = {v for u, w in G.edges for v in (u, w) if (u in A) != (w in A)}
+                for v in hit:
+                    hits[v] += 1
+                    if v in subgoals:
+                        continue
+                    other = B if v in A else A
+                    near = nx.single_target_shortest_path_length(G, v)
+                    reach.setdefault(v, set()).update(u for u, d in dict(near).items() if u in other and d < l_o)
+        for v in sorted(reach):
+            if visits[v] >= t_o and hits[v] >= t_p * seen[v]:
+                subgoals[v] = frozenset(reach.pop(v))
+    return subgoals
+
+
+@pytest.mark.parametrize("seed, t_o, l_o", [(0, 1, 20), (1, 30, 5), (2, 40, 3)])
+def test_subgoals_and_initiation_sets_equal_the_lcut_reference(seed, t_o, l_o):
+    path = random_walk(two_rooms(), 3000, seed)
+    rng = np.random.default_rng(seed)
+    steps = [(s, t, bool(rng.random() < 0.01)) for s, t in zip(path, path[1:])]
+    options = dict(t_o=t_o, t_p=0.2, psi=0.075, l_o=l_o, h=700, update_frequency=150)
+    lgp = LocalGraphPartitioning(**options)
+    new = []
+    for s, t, done in steps:
+        new.extend(lgp.observe(s, 0, t, done) or [])
+    expected = _lcut_reference(steps, **options)
+    assert lgp.subgoals == expected and list(lgp.subgoals) == list(expected) == new
+    assert expected and all(expected.values())
+    assert all(abs(g[0] - DOOR[0]) + abs(g[1] - DOOR[1]) <= 1 for g in expected)
 
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"t_o": 0}, "t_o"), ({"t_p": 1.5}, "t_p"), ({"h": 1}, "h"), ({"l_o": 2.5}, "l_o"), ({"update_frequency": True}, "update_frequency")],
+    [({"t_o": 0}, "t_o"), ({"t_p": 1.5}, "t_p"), ({"h": 1}, "h"), ({"l_o": 2.5}, "l_o"), ({"l_o": 1}, "l_o"), ({"update_frequency": True}, "update_frequency")],
 )
 def test_lgp_bad_parameters(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -147,3 +223,5 @@ def test_lgp_window_counts_and_boundary_hits():
         expected[index[s], index[t]] += 1
     assert np.array_equal(N, expected) and N.sum() == 1000
     assert lgp.n_accepted >= 1 and DOOR in lgp.hits
+    # both ends of the door's edges are hits (L-Cut), not only the sources
+    assert sum(1 for v in lgp.hits if abs(v[0] - DOOR[0]) + abs(v[1] - DOOR[1]) == 1) >= 1

@@ -6,7 +6,10 @@
   ``offline`` and ``lgp`` behind the :class:`SkillDiscovery` interface;
 * :func:`run_multitask`: one seeded run of the multi-task maze experiment.
 """
+from . import discovery, hierarchical, multitask, options
 from .options import *  # noqa: F401,F403
 from .hierarchical import *  # noqa: F401,F403
 from .discovery import *  # noqa: F401,F403
 from .multitask import *  # noqa: F401,F403
+
+__all__ = options.__all__ + hierarchical.__all__ + discovery.__all__ + multitask.__all__

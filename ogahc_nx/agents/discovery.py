@@ -31,8 +31,9 @@ episode ended (``done``), in order of first encounter.
 from numbers import Integral, Real
 
 from ..lgp import LocalGraphPartitioning
+from ..online import OGAHC
 from ..skills import SkillPrototype, skill_prototypes
-from ..sample_graph import add_transitions, transition_graph
+from ..sample_graph import transition_graph
 
 __all__ = [
     "SkillDiscovery",
@@ -455,19 +456,31 @@ class LGPDiscovery(SkillDiscovery):
     r"""Local Graph Partitioning skill discovery: one skill per LGP subgoal.
 
     The skill for subgoal :math:`g` with initiation set :math:`I_g` (see
-    :class:`ogahc_nx.lgp.LocalGraphPartitioning`) is the prototype with target
-    :math:`\{g\}`, region :math:`I_g \cup \{g\}`: it terminates on reaching :math:`g`
-    (reward ``r``) or on leaving the region (reward :math:`r + r_p`). Its key is
-    ``("subgoal", g)``; the initiation set only grows.
+    :class:`ogahc_nx.lgp.LocalGraphPartitioning`: the states of the opposite block of the
+    cuts that made :math:`g` a hit, closer to :math:`g` than the option lag) is the
+    prototype with target :math:`\{g\}`, region :math:`I_g \cup \{g\}`: it terminates
+    on reaching :math:`g` (reward ``r``) or on leaving the region (reward
+    :math:`r + r_p`). Its key is ``("subgoal", g)``. As in L-Cut, the skill is made once,
+    when the subgoal appears, and never changes.
 
     Parameters
     ----------
     t_o : int, default 10
-        Minimum number of local graphs a state was part of (varied from 1 to 30).
+        Minimum number of visits of a subgoal (varied from 1 to 30).
     t_p, psi, l_o, h, update_frequency
         See :class:`~ogahc_nx.lgp.LocalGraphPartitioning` (defaults are Section 5's:
         0.2, 0.075, 20, 1000, 250).
     r_p : float, default -100.0
+
+    Examples
+    --------
+    >>> from ogahc_nx.agents import LGPDiscovery
+    >>> left, right = [0, 1, 2, 3, 4, 3, 2, 1], [5, 6, 7, 8, 9, 8, 7, 6]
+    >>> path = left * 12 + [0, 1, 2, 3, 4] + right * 12 + [5, 4, 3, 2, 1, 0]
+    >>> d = LGPDiscovery(t_o=1, h=202, update_frequency=202, l_o=3)
+    >>> changed = [d.observe(s, 0, t) for s, t in zip(path, path[1:])]
+    >>> {k: sorted(p.initiation_set) for k, p in d.skills.items()}
+    {('subgoal', 4): [5, 6], ('subgoal', 5): [3, 4]}
     """
 
     name = "lgp"
@@ -479,10 +492,10 @@ class LGPDiscovery(SkillDiscovery):
 
     def observe(self, s, a, s_next, done=False):
         self.n_steps += 1
-        grown = self.lgp.observe(s, a, s_next, done)
-        if not grown:
+        new = self.lgp.observe(s, a, s_next, done)
+        if not new:
             return False
-        for g in grown:
+        for g in new:
             initiation = self.lgp.subgoals[g]
             target = frozenset([g])
             self.skills[("subgoal", g)] = SkillPrototype(
@@ -549,36 +562,8 @@ def _same_sets(p, q):
 
 
 def _ogahc(**kwargs):
-    """The online clusterer: :class:`ogahc_nx.OGAHC`, or a stand-in until it exists."""
-    import ogahc_nx
-
-    OGAHC = getattr(ogahc_nx, "OGAHC", None)
-    if OGAHC is None:
-        return _OGAHCStandIn(**kwargs)
+    """The online clusterer, re-clustering only when asked (``every=None``)."""
     return OGAHC(every=None, **kwargs)
-
-
-class _OGAHCStandIn:
-    """Constrained agglomerative clustering without smoothing (used only until OGAHC exists)."""
-
-    def __init__(self, *, criterion, weights, psi, rho, neighbors, actions):
-        import networkx as nx
-
-        self.graph = nx.DiGraph()
-        self.graph.graph["actions"] = set(actions or ())
-        self.criterion, self.weights, self.psi = criterion, weights, psi
-        self.partition = []
-
-    def update(self, transitions):
-        from ..agglomerative import agglomerative_clustering
-        from ..constraints import PartitionConstraint
-
-        add_transitions(self.graph, transitions)
-        constraints = PartitionConstraint(self.partition) if self.partition else None
-        self.partition = agglomerative_clustering(
-            self.graph, criterion=self.criterion, weights=self.weights, psi=self.psi, constraints=constraints
-        )
-        return self.partition
 
 
 def _check_int(name, value, minimum):

@@ -53,7 +53,14 @@ and :math:`U = 0` when ``done``.
 
 Action values start at ``q_init`` (0: optimistic for rewards of -1 per step); policies
 are greedy with ties broken uniformly at random, which with optimistic values is the
-only exploration. The paper's settings are :math:`\gamma = 0.99`, :math:`\alpha = 1`,
+only exploration.
+
+When the options change (a skill appears, or its initiation set changes), an upper-level
+value :math:`Q_U(k, s, o)` of a pair that was not available before starts, by default,
+from the value of the prototype option there, :math:`Q_U(k, s, o_0)`, in every task
+(``option_init="prototype"``): the agent neither abandons a learnt policy for an
+optimistic 0 nor shuns the new skill. ``option_init="q_init"`` starts it from
+``q_init`` instead. The paper's settings are :math:`\gamma = 0.99`, :math:`\alpha = 1`,
 :math:`r_p = -100`, :math:`\beta_0 = 0.01`.
 """
 from collections.abc import Mapping
@@ -68,6 +75,8 @@ __all__ = ["HierarchicalAgent", "PROTOTYPE_OPTION"]
 
 #: Index of the prototype option among the agent's options.
 PROTOTYPE_OPTION = 0
+
+_OPTION_INITS = ("prototype", "q_init")
 
 
 class HierarchicalAgent:
@@ -87,7 +96,11 @@ class HierarchicalAgent:
     beta : float, default 0.01
         Termination probability of the prototype option in every state.
     q_init : float, default 0.0
-        Initial value of every action and option value, also of options added later.
+        Initial value of every action value and of the option values at the start.
+    option_init : {"prototype", "q_init"}, default "prototype"
+        Initial upper-level value of a (state, option) pair that becomes available when
+        the options change: the prototype option's value in that state and task, or
+        ``q_init`` (module docstring).
     seed : int, random.Random or None
         Tie-breaking and prototype-option terminations.
 
@@ -112,7 +125,8 @@ class HierarchicalAgent:
     """
 
     def __init__(
-        self, n_states, n_actions, n_tasks=1, *, gamma=0.99, alpha=1.0, beta=0.01, q_init=0.0, seed=None
+        self, n_states, n_actions, n_tasks=1, *, gamma=0.99, alpha=1.0, beta=0.01, q_init=0.0,
+        option_init="prototype", seed=None
     ):
         self.n_states = _check_int("n_states", n_states, 1)
         self.n_actions = _check_int("n_actions", n_actions, 1)
@@ -121,11 +135,15 @@ class HierarchicalAgent:
         self.alpha = _check_real("alpha", alpha, 0.0, 1.0, open_low=True)
         self.beta = _check_real("beta", beta, 0.0, 1.0)
         self.q_init = _check_real("q_init", q_init, -np.inf, np.inf)
+        if option_init not in _OPTION_INITS:
+            raise ValueError(f"option_init must be one of {_OPTION_INITS}, got {option_init!r}")
+        self.option_init = option_init
         self.rng = create_py_random_state(seed)
         n = self.n_states * self.n_tasks
         self._qp = [[self.q_init] * self.n_actions for _ in range(n)]
         self._qu = [[self.q_init] for _ in range(n)]
         self._avail = [[PROTOTYPE_OPTION] for _ in range(self.n_states)]
+        self._succ = [[-1] * self.n_actions for _ in range(self.n_states)]  # last successors
         self.skills = []
         self._by_key = {}
 
@@ -143,8 +161,10 @@ class HierarchicalAgent:
         skills : mapping
             ``{key: SkillPrototype}``; a key seen before updates that skill's prototype
             (its option values are kept, and its action values too, except those learnt
-            from failing the old objective, see :meth:`SkillOption.set_prototype`), a
-            new key adds an option whose values start at ``q_init``.
+            from failing the old objective by a move whose last observed successor is
+            inside the new region, see :meth:`SkillOption.set_prototype`), a new key
+            adds an option whose action values start at ``q_init``. Upper-level values
+            of newly available (state, option) pairs start as ``option_init`` says.
 
         Returns
         -------
@@ -163,7 +183,7 @@ class HierarchicalAgent:
                 added += 1
             elif option.prototype is not prototype:
                 if option.prototype != prototype:
-                    option.set_prototype(prototype, forget_failures=True)
+                    option.set_prototype(prototype, forget_failures=True, successors=self._succ)
                 changed += 1
         if added:
             q_init = self.q_init
@@ -175,6 +195,14 @@ class HierarchicalAgent:
                 for s, inside in enumerate(option.initiation):
                     if inside:
                         avail[s].append(i)
+            if self.option_init == "prototype":
+                n, qu = self.n_states, self._qu
+                for s, (old, new) in enumerate(zip(self._avail, avail)):
+                    fresh = set(new).difference(old)
+                    for k in range(self.n_tasks) if fresh else ():
+                        row = qu[k * n + s]
+                        for o in fresh:
+                            row[o] = row[PROTOTYPE_OPTION]
             self._avail = avail
         return added
 
@@ -237,6 +265,7 @@ class HierarchicalAgent:
         if ks2 == ks:
             qu2 = qu2[:]
         qp = self._qp
+        self._succ[s][a] = s_next
         row = qp[ks]
         consistent = row[a] >= max(row)
         if done:
@@ -267,8 +296,9 @@ class HierarchicalAgent:
                     u = 0.0 if done else (qu2[o] if cont else vmax2)
                     qu[o] += alpha * (r + gamma * u - qu[o])
 
-    def run_episode(self, next_state, task, start, goal, *, reward=-1.0, max_steps=100_000, discovery=None):
-        """Act and learn for one episode in a deterministic environment.
+    def run_episode(self, next_state, task, start, goal, *, reward=-1.0, max_steps=100_000, discovery=None,
+                    slip=0.0, env_random=None):
+        """Act and learn for one episode in a (possibly slippery) grid environment.
 
         Parameters
         ----------
@@ -283,12 +313,25 @@ class HierarchicalAgent:
         discovery : SkillDiscovery, optional
             Fed every transition; when it reports new or changed skills they are given to
             :meth:`set_skills` at once.
+        slip : float, default 0.0
+            With this probability a step executes a uniformly random action (possibly
+            the chosen one) instead of the chosen one; the agent and the discovery
+            strategy see the chosen action. Drawn as in
+            :meth:`ogahc_nx.envs.FourRoomMaze.step`.
+        env_random : callable, optional
+            The environment's random numbers in [0, 1) for the slips (e.g. the
+            ``random`` method of a seeded :class:`random.Random`); needed when
+            ``slip > 0``.
 
         Returns
         -------
         total_reward : float
         n_steps : int
         """
+        slip = _check_real("slip", slip, 0.0, 1.0)
+        if slip and env_random is None:
+            raise ValueError("slip > 0 needs env_random, the environment's random numbers")
+        n_actions = self.n_actions
         rng = self.rng.random
         learn = self.learn
         observe = discovery.observe if discovery is not None else None
@@ -303,7 +346,10 @@ class HierarchicalAgent:
         while True:
             row = qp[base + s] if o == 0 else self.skills[o - 1].q[s]
             a = _greedy(row, rng)
-            s_next = next_state[s][a]
+            if slip and env_random() < slip:
+                s_next = next_state[s][int(env_random() * n_actions)]
+            else:
+                s_next = next_state[s][a]
             done = s_next == goal
             learn(task, s, a, reward, s_next, done)
             total += reward

@@ -5,6 +5,7 @@ discovery strategy and the agent, runs ``n_episodes`` episodes (each of a task d
 uniformly at random) and returns plain results. Runs share nothing, so an experiment
 runner can fan ``(strategy, params, seed)`` triples out over processes.
 """
+import random
 import time
 from numbers import Integral
 
@@ -19,7 +20,7 @@ __all__ = ["run_multitask", "true_transition_graph"]
 
 
 def true_transition_graph(env):
-    """The complete transition graph of a deterministic maze over state indices.
+    """The complete transition graph of a maze's intended moves over state indices.
 
     Parameters
     ----------
@@ -57,6 +58,7 @@ def run_multitask(
     beta=0.01,
     r_p=-100.0,
     q_init=0.0,
+    option_init="prototype",
     max_steps=100_000,
 ):
     r"""One seeded run of the multi-task maze experiment (Section 5, Figure 4).
@@ -75,10 +77,13 @@ def run_multitask(
     env : FourRoomMaze, optional
         The maze (default: the packaged 23 × 23 four-room maze). Needs ``next_state``,
         ``n_states``, ``n_actions``, ``n_tasks``, ``task_start``, ``task_goal``,
-        ``ground_truth``, ``encode_state``, ``decode_state`` and ``reward``.
-    gamma, alpha, beta, r_p, q_init
+        ``ground_truth``, ``encode_state``, ``decode_state`` and ``reward``; its ``slip``
+        (0 if it has none) makes the moves random as in
+        :meth:`~ogahc_nx.envs.FourRoomMaze.step`, with the environment's own random
+        numbers seeded from ``seed``.
+    gamma, alpha, beta, r_p, q_init, option_init
         The agent's settings (see :class:`~ogahc_nx.agents.HierarchicalAgent`); the
-        defaults are the paper's.
+        defaults are the paper's (``option_init`` is our choice, the paper is silent).
     max_steps : int, default 100000
         Episodes longer than this are cut off (counted in ``"truncated"``).
 
@@ -89,7 +94,7 @@ def run_multitask(
         ``"episode_rewards"`` (float64 array), ``"episode_lengths"``, ``"tasks"`` and
         ``"n_skills"`` (skills at the end of each episode) as int64 arrays;
         ``"skill_events"``: ``(step, number of skills)`` after each change of the skills;
-        ``"mean_reward"``, ``"total_steps"``, ``"truncated"``, ``"seconds"``; and, by
+        ``"mean_reward"``, ``"total_steps"``, ``"truncated"``, ``"seconds"``, ``"slip"``; and, by
         strategy, ``"n_reclusterings"`` and ``"clusterer"`` (ogahc), ``"clustered_at"`` (offline, the step or
         None), ``"subgoals"`` (lgp, maze states), ``"partition"`` (ogahc, offline,
         predefined: the last partition as lists of maze states).
@@ -115,8 +120,11 @@ def run_multitask(
     goals = [int(s) for s in env.task_goal]
     discovery = _discovery(strategy, params, env, r_p, n_actions, goals)
     agent = HierarchicalAgent(
-        n_states, n_actions, n_tasks, gamma=gamma, alpha=alpha, beta=beta, q_init=q_init, seed=rng.getrandbits(64)
+        n_states, n_actions, n_tasks, gamma=gamma, alpha=alpha, beta=beta, q_init=q_init,
+        option_init=option_init, seed=rng.getrandbits(64)
     )
+    slip = float(getattr(env, "slip", 0.0))
+    env_random = random.Random(rng.getrandbits(64)).random if slip else None
     agent.set_skills(discovery.skills)
     feed = None if strategy == "none" else discovery
     rewards = np.empty(n_episodes, dtype=np.float64)
@@ -128,7 +136,8 @@ def run_multitask(
     for episode in range(n_episodes):
         task = rng.randrange(n_tasks)
         total, steps = agent.run_episode(
-            next_state, task, starts[task], goals[task], reward=float(env.reward), max_steps=max_steps, discovery=feed
+            next_state, task, starts[task], goals[task], reward=float(env.reward), max_steps=max_steps, discovery=feed,
+            slip=slip, env_random=env_random,
         )
         rewards[episode] = total
         lengths[episode] = steps
@@ -150,6 +159,7 @@ def run_multitask(
         "total_steps": int(lengths.sum()),
         "truncated": int(truncated),
         "seconds": seconds,
+        "slip": slip,
     }
     decode = env.decode_state
     partition = getattr(discovery, "partition", None)

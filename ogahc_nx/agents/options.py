@@ -9,8 +9,9 @@ over the state indices ``0 .. n_states - 1`` together with the skill's action va
 When a re-clustering changes a skill's prototype, :meth:`SkillOption.set_prototype`
 swaps the tables: the skill (its key and its option values at the upper level) stays,
 it never disappears. For a changed prototype the agent forgets the action values that
-were learnt from failing the old objective: they could trap a greedy policy (see
-:meth:`SkillOption.set_prototype`); all other values are kept.
+were learnt from failing the old objective by a move that now stays inside the region:
+they could trap a greedy policy (see :meth:`SkillOption.set_prototype`); all other
+values are kept.
 """
 from numbers import Integral
 
@@ -69,22 +70,32 @@ class SkillOption:
         self.prototype = None
         self.set_prototype(prototype)
 
-    def set_prototype(self, prototype, *, forget_failures=False):
+    def set_prototype(self, prototype, *, forget_failures=False, successors=None):
         """Use a new prototype (after a re-clustering).
 
-        With ``forget_failures=True`` every action value at or below the old penalty
-        ``r_p`` restarts from ``q_init``. Such a value was learnt from leaving the old
-        region (an exit is worth ``r + r_p``; with the paper's r = -1, gamma = 0.99 and
-        r_p = -100, wandering inside the region forever is worth more than -100). Under the
-        new prototype the same move may lead into the region or to the target, but a
-        greedy policy would never try it again: the skill would be trapped. All other
+        With ``forget_failures=True`` action values at or below the old penalty ``r_p``
+        restart from ``q_init``. Such a value was learnt from leaving the old region (an
+        exit is worth ``r + r_p``; with the paper's r = -1, gamma = 0.99 and r_p = -100,
+        wandering inside the region forever is worth more than -100). Under the new
+        prototype the same move may lead into the region or to the target, but a greedy
+        policy would never try it again: the skill would be trapped.
+
+        ``successors[s][a]`` (the last observed successor of ``s`` under ``a``, negative
+        if none) restricts the forgetting to the moves whose successor is inside the new
+        region: an exit that still leaves the region keeps its value, so the skill does
+        not retry it. Without ``successors`` every failure value is forgotten. All other
         values are kept, so a skill whose region only grows keeps what it learnt.
         """
         if forget_failures and self.prototype is not None:
             floor, q_init = self.r_p, self.q_init
-            for row in self.q:
+            region = _mask(prototype.region, self.n_states)
+            for s, row in enumerate(self.q):
                 for a, value in enumerate(row):
                     if value <= floor:
+                        if successors is not None:
+                            t = successors[s][a]
+                            if t < 0 or not region[t]:
+                                continue
                         row[a] = q_init
         n = self.n_states
         self.prototype = prototype

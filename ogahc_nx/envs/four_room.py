@@ -9,7 +9,7 @@ is :class:`ogahc_nx.envs.FourRoomMazeEnv` (needs the ``gym`` extra).
 import itertools
 import os
 from importlib import resources
-from numbers import Integral
+from numbers import Integral, Real
 
 import networkx as nx
 import numpy as np
@@ -119,9 +119,12 @@ class FourRoomMaze:
     r"""The multi-task maze world of Section 5 of [1]_.
 
     States are the floor cells ``(row, col)`` (zero-based from the top-left character of
-    the layout), indexed in row-major order. Four deterministic moves
+    the layout), indexed in row-major order. Four moves
     ``(drow, dcol)`` = :data:`~ogahc_nx.envs.generators.GRID_ACTIONS` (up, down, left,
-    right); a move into a wall (or off the layout) leaves the state unchanged. Every step
+    right); a move into a wall (or off the layout) leaves the state unchanged. The moves
+    are deterministic unless ``slip > 0``: then with probability ``slip`` the action is
+    replaced by a uniformly random one of the four (possibly the intended one), so the
+    intended move happens with probability :math:`1 - p + p/4`. Every step
     gives reward :math:`-1`. A task is an ordered pair :math:`(s_0, s_t)` of distinct
     special states; each episode draws a task uniformly at random, starts in
     :math:`s_0` and terminates on entering :math:`s_t`. The task index is an extra
@@ -137,6 +140,11 @@ class FourRoomMaze:
         row-major order of their first cell. ``"first"``: each doorway joins the adjacent
         room with the smallest number; ``"last"``: the largest; ``"separate"``: each
         doorway is a cluster of its own, after the rooms.
+    slip : float, default 0.0
+        Probability :math:`p` that a step executes a uniformly random action instead of
+        the chosen one. The draws come from the environment's random numbers (seeded by
+        ``reset(seed=...)``): first a uniform number decides whether the step slips,
+        then a second one picks the action, ``int(u * n_actions)``.
 
     Attributes
     ----------
@@ -162,7 +170,8 @@ class FourRoomMaze:
         packaged maze the rooms are top-left, top-right, bottom-left, bottom-right, of
         sizes 123, 122, 122, 121 with ``"first"`` and 121, 122, 122, 123 with ``"last"``.
     next_state : numpy.ndarray of int, shape (n_states, n_actions)
-        The deterministic model as state indices: the fast stepping path.
+        The intended successors as state indices (the whole model when ``slip = 0``):
+        the fast stepping path.
     connectivity_graph : networkx.Graph
         The floor cells with an edge between 4-neighbours.
     reward : float
@@ -181,6 +190,12 @@ class FourRoomMaze:
     >>> maze.step(0)  # up
     ((5, 6), -1.0, False)
 
+    A slippery maze: a move succeeds with probability 1 - 0.2 + 0.2 / 4 = 0.85.
+
+    >>> slippery = FourRoomMaze(slip=0.2)
+    >>> {t: round(p, 3) for t, p in slippery.transition_probabilities((6, 6), 0).items()}
+    {(5, 6): 0.85, (7, 6): 0.05, (6, 5): 0.05, (6, 7): 0.05}
+
     References
     ----------
     .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
@@ -189,10 +204,11 @@ class FourRoomMaze:
 
     reward = -1.0
 
-    def __init__(self, layout=None, *, doorway_room="first"):
+    def __init__(self, layout=None, *, doorway_room="first", slip=0.0):
         if doorway_room not in _DOORWAY_ROOMS:
             raise ValueError(f"doorway_room must be one of {_DOORWAY_ROOMS}, got {doorway_room!r}")
         self.doorway_room = doorway_room
+        self.slip = _check_slip(slip)
         rows = read_maze_layout(layout)
         self.layout = "\n".join(rows)
         self.shape = (len(rows), len(rows[0]))
@@ -312,6 +328,26 @@ class FourRoomMaze:
     def _action_index(self, action):
         return action_index(action, self.actions)
 
+    def transition_probabilities(self, state, action):
+        """``{successor (row, col): probability}`` of a move, slips included.
+
+        Successors reached by several actions (e.g. bumps into walls) are merged; the
+        keys are in action order.
+        """
+        s, a = self.encode_state(state), self._action_index(action)
+        return {self.floor[t]: p for t, p in self._successor_probabilities(s, a).items()}
+
+    def _successor_probabilities(self, s, a):
+        """``{successor index: probability}`` of action index ``a`` in state index ``s``."""
+        row = self.next_state[s]
+        out = {}
+        for b in range(self.n_actions):
+            t = int(row[b])
+            p = self.slip / self.n_actions + (1.0 - self.slip) * (b == a)
+            if p > 0:
+                out[t] = out.get(t, 0.0) + p
+        return out
+
     def _task_index(self, task):
         if isinstance(task, bool) or not isinstance(task, (Integral, np.integer)) or not 0 <= task < self.n_tasks:
             raise ValueError(f"task must be an index in [0, {self.n_tasks}), got {task!r}")
@@ -339,7 +375,10 @@ class FourRoomMaze:
         """
         if self._state is None:
             raise RuntimeError("no episode is running: call reset() first (also after reaching the goal)")
-        t = int(self.next_state[self._state, self._action_index(action)])
+        a = self._action_index(action)
+        if self.slip and self._rng.random() < self.slip:
+            a = int(self._rng.random() * self.n_actions)
+        t = int(self.next_state[self._state, a])
         terminated = t == self.task_goal[self._task]
         self._state = None if terminated else t
         return self.floor[t], self.reward, bool(terminated)
@@ -353,4 +392,11 @@ class FourRoomMaze:
         return "\n".join("".join(row) for row in rows)
 
     def __repr__(self):
-        return f"{type(self).__name__}(shape={self.shape}, n_states={self.n_states}, n_tasks={self.n_tasks})"
+        slip = f", slip={self.slip:g}" if self.slip else ""
+        return f"{type(self).__name__}(shape={self.shape}, n_states={self.n_states}, n_tasks={self.n_tasks}{slip})"
+
+
+def _check_slip(slip):
+    if isinstance(slip, bool) or not isinstance(slip, Real) or not 0.0 <= slip <= 1.0:
+        raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
+    return float(slip)

@@ -113,22 +113,25 @@ class FourRoomMazeEnv(gym.Env):
     ``(s0, st)``). Actions are ``Discrete(4)``: up, down, left, right. Reward :math:`-1`
     per step; each episode draws a task uniformly with ``self.np_random`` (or takes
     ``options={"task": index}``) and terminates on reaching its goal; there is no
-    truncation unless ``max_episode_steps`` is passed to :func:`gymnasium.make`.
+    truncation unless ``max_episode_steps`` is passed to :func:`gymnasium.make`. With
+    ``slip > 0`` a step executes, with that probability, a uniformly random action instead
+    of the chosen one (drawn from ``self.np_random`` as
+    :meth:`~ogahc_nx.envs.FourRoomMaze.step` draws them).
 
     Parameters
     ----------
-    layout, doorway_room
+    layout, doorway_room, slip
         As for :class:`~ogahc_nx.envs.FourRoomMaze`.
     maze : FourRoomMaze, optional
-        Use this maze instead of building one.
+        Use this maze instead of building one (its ``slip`` is used).
 
     Attributes
     ----------
     maze : FourRoomMaze
         The model: ``next_state`` table, ground truth, doorways, tasks.
     P : dict
-        Toy-text style model ``P[s][a] = [(1.0, s', -1.0, False)]`` (terminal flags
-        depend on the task, so they are all False here).
+        Toy-text style model ``P[s][a] = [(p, s', -1.0, False), ...]`` (slips included;
+        terminal flags depend on the task, so they are all False here).
 
     Examples
     --------
@@ -142,9 +145,9 @@ class FourRoomMazeEnv(gym.Env):
 
     metadata = {"render_modes": ["ansi"], "render_fps": 4}
 
-    def __init__(self, layout=None, *, doorway_room="first", maze=None, render_mode=None):
+    def __init__(self, layout=None, *, doorway_room="first", slip=0.0, maze=None, render_mode=None):
         if maze is None:
-            maze = FourRoomMaze(layout, doorway_room=doorway_room)
+            maze = FourRoomMaze(layout, doorway_room=doorway_room, slip=slip)
         elif not isinstance(maze, FourRoomMaze):
             raise TypeError(f"maze must be a FourRoomMaze, got {type(maze).__name__}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -175,6 +178,9 @@ class FourRoomMazeEnv(gym.Env):
         if self._state is None:
             raise RuntimeError("call reset() before step()")
         a = self.maze._action_index(action)
+        slip = self.maze.slip
+        if slip and self.np_random.random() < slip:
+            a = int(self.np_random.random() * self.maze.n_actions)
         self._state = int(self.maze.next_state[self._state, a])
         terminated = self._state == int(self.maze.task_goal[self._task])
         return self._obs(), self.maze.reward, terminated, False, self._info()
@@ -186,9 +192,13 @@ class FourRoomMazeEnv(gym.Env):
 
     @property
     def P(self):
+        maze = self.maze
         return {
-            s: {a: [(1.0, int(t), self.maze.reward, False)] for a, t in enumerate(row)}
-            for s, row in enumerate(self.maze.next_state.tolist())
+            s: {
+                a: [(p, t, maze.reward, False) for t, p in maze._successor_probabilities(s, a).items()]
+                for a in range(maze.n_actions)
+            }
+            for s in range(maze.n_states)
         }
 
 

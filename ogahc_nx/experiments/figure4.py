@@ -130,18 +130,21 @@ def _label(strategy, value):
 def multitask_task(task):
     """One run of one setting: per-episode arrays and the run's statistics.
 
-    ``task`` is ``{"strategy", "value", "run", "seq", "episodes"}``; the result holds the
+    ``task`` is ``{"strategy", "value", "run", "seq", "episodes"}`` and optionally
+    ``"slip"`` (of the maze, default 0); the result holds the
     episode ``rewards``, ``lengths``, ``tasks``, ``n_skills`` (NumPy arrays) and a
     ``row`` for ``multitask_runs.csv``.
     """
     from ..agents import run_multitask
+    from ..envs import FourRoomMaze
 
     strategy, value, run, seq = task["strategy"], task["value"], task["run"], task["seq"]
     name = PARAMETER[strategy]
     params = {} if name is None else {name: value}
     agent_seed = derive_seed(seq, "agent", strategy, value)
     start = time.perf_counter()
-    result = run_multitask(strategy, params, seed=agent_seed, n_episodes=task["episodes"])
+    env = FourRoomMaze(slip=task.get("slip", 0.0))
+    result = run_multitask(strategy, params, seed=agent_seed, n_episodes=task["episodes"], env=env)
     seconds = time.perf_counter() - start
     lengths = result["episode_lengths"]
     n_skills = result["n_skills"]
@@ -179,7 +182,7 @@ def _final_skills_episode(n_skills):
 
 # -- the experiment ----------------------------------------------------------------------------
 def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=None, t_os=None, ms=None,
-                         out=None, workers=None, scheduler=None, progress=True, replot=False):
+                         slip=0.0, out=None, workers=None, scheduler=None, progress=True, replot=False):
     r"""Run the Figure 4 experiment; write its CSV tables, JSON summary and figures.
 
     Parameters
@@ -196,6 +199,10 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     rhos, t_os, ms : sequences of numbers, optional
         The parameter grids of OGAHC, LGP and offline clustering (default Figure 4's;
         an empty sequence leaves the strategy out).
+    slip : float, default 0.0
+        Probability that a move of the maze goes in a uniformly random direction
+        (:class:`~ogahc_nx.envs.FourRoomMaze`); the paper's maze is deterministic as far
+        as it says. Run ``i`` of a setting uses the same agent seed for every slip.
     out : path-like, optional
         Output directory; nothing is written without it.
     workers, scheduler :
@@ -235,20 +242,26 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
         for v in values:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= (0 if name == "rhos" else 1):
                 raise ValueError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}")
+    if isinstance(slip, bool) or not isinstance(slip, (int, float)) or not 0.0 <= slip <= 1.0:
+        raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
+    slip = float(slip)
     sweep = settings(**grid)
     params = {
         "runs": runs, "episodes": episodes, "quick": bool(quick),
         "rhos": [_number(r) for r in grid["rhos"]], "t_os": [int(t) for t in grid["t_os"]],
         "ms": [int(m) for m in grid["ms"]],
-        "agent": {"gamma": 0.99, "alpha": 1.0, "beta": 0.01, "q_init": 0.0, "r_p": -100.0},
+        "agent": {"gamma": 0.99, "alpha": 1.0, "beta": 0.01, "q_init": 0.0, "r_p": -100.0,
+                  "option_init": "prototype"},
         "ogahc": {"psi": -0.075, "criterion": "ncut", "every": 500},
         "offline": {"criterion": "m", "psi": 50.0},
-        "lgp": {"t_p": 0.2, "psi": 0.075, "l_o": 20, "h": 1000, "update_frequency": 250},
+        "lgp": {"t_p": 0.2, "psi": 0.075, "l_o": 20, "h": 1000, "update_frequency": 250,
+                "t_o": "minimum visits", "initiation_set": "L-Cut, fixed at creation"},
         "maze": "packaged 23 x 23 four-room maze, 12 tasks",
+        "slip": slip,
         "score": "average reward per episode over all episodes of a run",
     }
     seqs = task_seeds(seed, runs)
-    tasks = [{"strategy": s, "value": v, "run": i, "seq": seqs[i], "episodes": episodes}
+    tasks = [{"strategy": s, "value": v, "run": i, "seq": seqs[i], "episodes": episodes, "slip": slip}
              for s, v in sweep for i in range(runs)]
     start = time.perf_counter()
     results = run_tasks(multitask_task, tasks, workers=workers, scheduler=scheduler, progress=progress,
@@ -578,7 +591,8 @@ def plot_figure4(summary):
         pad = 0.05 * (max(xs) - min(xs))
         ax.set_xlim(min(xs) - pad, max(xs) + pad)
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.8)
-    ax.set_title(f"mean $\\pm$ SEM over {p['runs']} runs of {p['episodes']:,} episodes", fontsize=9)
+    slip = f", slip {p['slip']:g}" if p.get("slip") else ""
+    ax.set_title(f"mean $\\pm$ SEM over {p['runs']} runs of {p['episodes']:,} episodes{slip}", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -634,7 +648,8 @@ def plot_learning_curves(summary, *, labels=None):
     right.set_ylabel("skills at the end of the episode")
     right.grid(True, alpha=0.3)
     p = summary["parameters"]
-    fig.suptitle(f"Learning curves, mean over {p['runs']} runs", fontsize=10)
+    slip = f", slip {p['slip']:g}" if p.get("slip") else ""
+    fig.suptitle(f"Learning curves, mean over {p['runs']} runs{slip}", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -664,6 +679,8 @@ def add_arguments(parser):
                         help="LGP's t_o values (default 1,2,5,10,15,20,30; '' for none)")
     parser.add_argument("--m", type=_numbers, default=None, metavar="LIST",
                         help="offline clustering's m values (default 5000,...,50000; '' for none)")
+    parser.add_argument("--slip", type=float, default=0.0, metavar="P",
+                        help="probability that a move goes in a uniformly random direction (default 0)")
     parser.add_argument("--replot", action="store_true",
                         help="run nothing: make the summary and figures again from the CSVs in --out")
     return parser
@@ -671,5 +688,6 @@ def add_arguments(parser):
 
 def run(args):
     return multitask_experiment(runs=args.runs, episodes=args.episodes, seed=args.seed, quick=args.quick,
-                                rhos=args.rho, t_os=args.t_o, ms=args.m, out=args.out, workers=args.workers,
+                                rhos=args.rho, t_os=args.t_o, ms=args.m, slip=args.slip, out=args.out,
+                                workers=args.workers,
                                 scheduler=args.scheduler, progress=args.progress, replot=args.replot)
