@@ -164,3 +164,20 @@ def test_slip_is_a_parameter_of_the_sweep(tmp_path, capsys):
     assert len(_read(out / "multitask_runs.csv")) == 4
     assert main(["experiment", "multitask", "--out", str(tmp_path / "bad"), "--slip", "1.5"]) == 2
     assert "slip must be a probability" in capsys.readouterr().err
+
+
+def test_slip_sensitivity_plot(quick):
+    from ogahc_nx.experiments.figure4 import plot_slip_sensitivity
+
+    _, summary = quick
+    other = json.loads(json.dumps(summary))
+    other["parameters"]["slip"] = 0.2
+    fig = plot_slip_sensitivity([summary, other])
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    ours = {label: h for h, label in zip(handles, labels) if label.endswith("(ours)")}
+    assert set(ours) == {"none (ours)", "predefined (ours)", "ogahc rho=10 (ours)"}
+    assert all(list(h.lines[0].get_xdata()) == [0.0, 0.2] for h in ours.values())
+    assert {"none (paper)", "predefined (paper)", "ogahc rho=10 (paper)"} <= set(labels)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

@@ -96,7 +96,7 @@ def run_multitask(
         ``"skill_events"``: ``(step, number of skills)`` after each change of the skills;
         ``"mean_reward"``, ``"total_steps"``, ``"truncated"``, ``"seconds"``, ``"slip"``; and, by
         strategy, ``"n_reclusterings"`` and ``"clusterer"`` (ogahc), ``"clustered_at"`` (offline, the step or
-        None), ``"subgoals"`` (lgp, maze states), ``"partition"`` (ogahc, offline,
+        None), ``"subgoals"`` and their ``"initiation_sets"`` (lgp, maze states), ``"partition"`` (ogahc, offline,
         predefined: the last partition as lists of maze states).
 
     Examples
@@ -172,6 +172,7 @@ def run_multitask(
         result["clustered_at"] = discovery.clustered_at
     elif isinstance(discovery, LGPDiscovery):
         result["subgoals"] = [decode(g) for g in discovery.lgp.subgoals]
+        result["initiation_sets"] = [sorted(decode(s) for s in I) for I in discovery.lgp.subgoals.values()]
     return result
 
 

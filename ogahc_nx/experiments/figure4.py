@@ -18,7 +18,10 @@ Every setting is run 15 times for 1,000 episodes with the paper's agent settings
 :math:`r_p = -100`, :math:`|\psi| = 0.075`; LGP :math:`t_p = 0.2`, :math:`l_o = 20`,
 :math:`h = 1000`, update frequency 250). The score of a run is its average reward per
 episode over all episodes; a setting reports the mean and standard error of that score
-over its runs.
+over its runs. ``slip`` (``--slip P``) makes the maze's moves random: with probability P a
+move goes in a uniformly random one of the four directions (a hypothesis for the
+paper's reward scale, see REPRODUCTION.md; the paper does not say its maze is
+stochastic).
 
 One task of the runner is one (setting, run) pair. Its agent seed is
 ``derive_seed(task_seeds(seed, runs)[run], "agent", strategy, value)``: it depends on the
@@ -66,6 +69,7 @@ __all__ = [
     "load_results",
     "plot_figure4",
     "plot_learning_curves",
+    "plot_slip_sensitivity",
     "settings",
     "RHOS",
     "T_OS",
@@ -650,6 +654,36 @@ def plot_learning_curves(summary, *, labels=None):
     p = summary["parameters"]
     slip = f", slip {p['slip']:g}" if p.get("slip") else ""
     fig.suptitle(f"Learning curves, mean over {p['runs']} runs{slip}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_slip_sensitivity(summaries, *, labels=("none", "predefined", "ogahc rho=10")):
+    """Average reward per episode against the maze's slip, one line per setting.
+
+    ``summaries`` are sweep summaries (:func:`multitask_experiment`) of different
+    ``slip``; each setting in ``labels`` is drawn where a summary has it (mean ± SEM), the
+    paper's numbers of the baselines and of OGAHC (ρ = 10) as dotted lines.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    paper = {"none": PAPER["none"]["mean"], "predefined": PAPER["predefined"]["mean"],
+             "ogahc rho=10": PAPER["ogahc"]["mean"]}
+    for label in labels:
+        points = sorted((s["parameters"].get("slip", 0.0), e["reward"]) for s in summaries
+                        for e in s["settings"] if e["label"] == label)
+        if not points:
+            continue
+        strategy = label.split()[0]
+        color = _STYLE[strategy]["color"]
+        ax.errorbar([x for x, _ in points], [r["mean"] for _, r in points], yerr=[r["sem"] or 0.0 for _, r in points],
+                    color=color, marker="o", ms=4, capsize=3, lw=1.2, label=f"{label} (ours)")
+        if label in paper:
+            ax.axhline(paper[label], color=color, ls=":", lw=1.0, label=f"{label} (paper)")
+    ax.set_xlabel("slip: probability of a uniformly random move")
+    ax.set_ylabel("average reward per episode (1,000 episodes)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left", framealpha=0.8)
     fig.tight_layout()
     return fig
 
