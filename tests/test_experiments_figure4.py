@@ -181,3 +181,12 @@ def test_slip_sensitivity_plot(quick):
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def test_titles_count_the_runs_of_a_merged_sweep():
+    from ogahc_nx.experiments.figure4 import _runs
+
+    summary = {"parameters": {"runs": 15}, "settings": [{"reward": {"n": 15}}, {"reward": {"n": 3}}]}
+    assert _runs(summary) == "3–15"
+    summary["settings"][1]["reward"]["n"] = 15
+    assert _runs(summary) == "15"

@@ -552,6 +552,12 @@ def _pyplot():
     return plt
 
 
+def _runs(summary):
+    """The number of runs per setting, as text ("15", or "3–15" for a sweep merged from parts)."""
+    ns = {e["reward"]["n"] for e in summary["settings"]} or {summary["parameters"]["runs"]}
+    return str(min(ns)) if len(ns) == 1 else f"{min(ns)}–{max(ns)}"
+
+
 def plot_figure4(summary):
     """Figure 4 from a summary: average reward per episode vs parameter value, SEM error bars.
 
@@ -596,7 +602,7 @@ def plot_figure4(summary):
         ax.set_xlim(min(xs) - pad, max(xs) + pad)
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.8)
     slip = f", slip {p['slip']:g}" if p.get("slip") else ""
-    ax.set_title(f"mean $\\pm$ SEM over {p['runs']} runs of {p['episodes']:,} episodes{slip}", fontsize=9)
+    ax.set_title(f"mean $\\pm$ SEM over {_runs(summary)} runs of {p['episodes']:,} episodes{slip}", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -653,7 +659,7 @@ def plot_learning_curves(summary, *, labels=None):
     right.grid(True, alpha=0.3)
     p = summary["parameters"]
     slip = f", slip {p['slip']:g}" if p.get("slip") else ""
-    fig.suptitle(f"Learning curves, mean over {p['runs']} runs{slip}", fontsize=10)
+    fig.suptitle(f"Learning curves, mean over {_runs(summary)} runs{slip}", fontsize=10)
     fig.tight_layout()
     return fig
 
