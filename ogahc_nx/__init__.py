@@ -37,6 +37,8 @@ from .persistence import StateFileError
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .io import TransitionFileError, from_episodes, read_transitions
+from .abstractions import GridAbstraction, KMeansAbstraction
+from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
 
 __all__ = [
@@ -49,6 +51,12 @@ __all__ = [
     "from_episodes",
     "TransitionRecorder",
     "TransitionFileError",
+    "read_minari",
+    # continuous observations and terminal states
+    "GridAbstraction",
+    "KMeansAbstraction",
+    "cluster_with_terminal_states",
+    "attach_states",
     # linkage criteria (Section 3.2)
     "connectivity_mass",
     "linkage",
@@ -81,7 +89,7 @@ __all__ = [
 ]
 
 #: Names loaded on first access: Gymnasium is an optional extra.
-_LAZY = {"TransitionRecorder": "ogahc_nx.recorder"}
+_LAZY = {"TransitionRecorder": "ogahc_nx.recorder", "read_minari": "ogahc_nx.minari_datasets"}
 
 #: Names that ``import ogahc_nx`` exposed before 0.2, with where they live now. They keep
 #: working for one release with a DeprecationWarning.

@@ -148,4 +148,8 @@ def test_argument_errors():
 
 def test_constructor_args_are_recorded():
     env = TransitionRecorder(gym.make("FrozenLake-v1"), state_fn=int)
-    assert env._saved_kwargs == {"clusterer": None, "state_fn": int, "graph": None}
+    assert env._saved_kwargs == {
+        "clusterer": None, "state_fn": int, "graph": None, "state_key": None, "dims": None,
+        "state_attr": None, "abstraction": None, "action_abstraction": "auto",
+        "self_loops": None,
+    }

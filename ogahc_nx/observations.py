@@ -1,0 +1,176 @@
+r"""From observations to states: a key of a dict, components of a vector, an abstraction.
+
+:func:`state_extractor` composes the steps the recorder, the episode readers and the
+command line share, in this order:
+
+1. ``state_key``: the entry ``obs[state_key]`` of a dict observation (Gymnasium's
+   ``spaces.Dict``, e.g. MiniGrid's ``{"image", "direction", "mission"}``);
+2. ``dims``: the components ``value[dims]`` of a vector;
+3. ``state_fn``: any function of what is left;
+4. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
+   :class:`~ogahc_nx.KMeansAbstraction` or any callable; without one the value is only
+   made hashable (numpy scalars -> Python numbers, arrays -> tuples).
+
+:func:`check_observation_space` validates ``state_key`` and ``dims`` against a Gymnasium
+space up front, so that a wrong option fails with a message naming it, not at the first
+step.
+
+Examples
+--------
+>>> import numpy as np
+>>> from ogahc_nx.observations import state_extractor
+>>> f = state_extractor(state_key="pos", dims=[0, 2])
+>>> f({"pos": np.array([1, 7, 3]), "mission": "go"})
+(1, 3)
+"""
+from collections.abc import Hashable, Mapping
+from numbers import Integral
+
+import numpy as np
+
+__all__ = ["state_extractor", "check_observation_space", "check_dims"]
+
+
+def check_dims(dims, name="dims"):
+    """``dims`` as a tuple of ints (None stays None)."""
+    if dims is None:
+        return None
+    if isinstance(dims, (Integral, np.integer)) and not isinstance(dims, bool):
+        dims = [dims]
+    try:
+        out = tuple(dims)
+    except TypeError:
+        raise TypeError(f"{name} must be a sequence of ints, got {dims!r}") from None
+    if not out or not all(isinstance(i, (Integral, np.integer)) and not isinstance(i, bool) for i in out):
+        raise ValueError(f"{name} must be a non-empty sequence of ints, got {dims!r}")
+    return tuple(int(i) for i in out)
+
+
+def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None):
+    """A function ``obs -> hashable state`` (see the module notes for the order of steps).
+
+    Parameters
+    ----------
+    state_key : hashable, optional
+        Take ``obs[state_key]`` of a dict observation.
+    dims : sequence of int, optional
+        Keep these components of a vector (after ``state_key``).
+    state_fn : callable, optional
+        Applied next.
+    abstraction : callable, optional
+        Applied last (a fitted abstraction).
+
+    Returns
+    -------
+    callable
+        Raises TypeError/ValueError naming the option when an observation does not fit
+        (a dict without ``state_key``, a dict with no ``state_key`` or ``state_fn``,
+        ``dims`` out of range, an unhashable state).
+    """
+    from .io import _hashable
+
+    dims = check_dims(dims)
+    if state_fn is not None and not callable(state_fn):
+        raise TypeError(f"state_fn must be callable, got {state_fn!r}")
+    if abstraction is not None and not callable(abstraction):
+        raise TypeError(f"abstraction must be callable, got {abstraction!r}")
+    if getattr(abstraction, "centers_", True) is None:
+        raise ValueError(
+            "the KMeansAbstraction is not fitted: call fit(X) on observations first"
+        )
+
+    def extract(obs):
+        value = obs
+        if state_key is not None:
+            if not isinstance(value, Mapping):
+                raise TypeError(
+                    f"state_key={state_key!r} needs dict observations, got {type(obs).__name__}"
+                )
+            if state_key not in value:
+                raise ValueError(
+                    f"state_key={state_key!r} is not a key of the observation "
+                    f"(keys {sorted(map(str, value))})"
+                )
+            value = value[state_key]
+        if dims is not None:
+            arr = np.asarray(value)
+            if arr.ndim != 1:
+                raise ValueError(
+                    f"dims needs vector observations, got shape {arr.shape}"
+                    + ("" if state_key is not None or not isinstance(value, Mapping)
+                       else " (a dict: give state_key)")
+                )
+            bad = [i for i in dims if not -arr.size <= i < arr.size]
+            if bad:
+                raise ValueError(
+                    f"dims {list(dims)} out of range for observations with {arr.size} components"
+                )
+            value = arr[list(dims)]
+        if state_fn is not None:
+            value = state_fn(value)
+        elif isinstance(value, Mapping) and abstraction is None:
+            raise TypeError(
+                f"observations are dictionaries (keys {sorted(map(str, value))}); pass "
+                "state_key (one entry), state_fn or, for an environment, state_attr"
+            )
+        if abstraction is not None:
+            s = abstraction(value)
+        elif state_fn is not None:
+            s = value
+            if not isinstance(s, Hashable):
+                raise TypeError(f"state_fn must return a hashable state, got {s!r}")
+        else:
+            s = _hashable(value)
+        if not isinstance(s, Hashable):
+            raise TypeError(f"the state {s!r} is not hashable; pass state_fn or an abstraction")
+        return s
+
+    return extract
+
+
+def check_observation_space(space, *, state_key=None, dims=None):
+    """Check ``state_key`` and ``dims`` against a Gymnasium observation space.
+
+    Returns the space the state is read from (the entry of a Dict space, or ``space``).
+
+    Raises
+    ------
+    ValueError
+        If ``state_key`` is given for a space that is not a Dict, or names no entry of
+        it; if ``dims`` is given for a space that is not a 1-D Box/MultiDiscrete or is
+        out of its range.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> from ogahc_nx.observations import check_observation_space
+    >>> check_observation_space(gym.spaces.Box(0, 1, (2,)), state_key="observation")
+    Traceback (most recent call last):
+    ...
+    ValueError: state_key='observation' needs a Dict observation space, got Box(0.0, 1.0, (2,), float32)
+    """
+    import gymnasium as gym
+
+    dims = check_dims(dims)
+    sub = space
+    if state_key is not None:
+        if not isinstance(space, gym.spaces.Dict):
+            raise ValueError(f"state_key={state_key!r} needs a Dict observation space, got {space}")
+        if state_key not in space.spaces:
+            raise ValueError(
+                f"state_key={state_key!r} is not a key of the observation space "
+                f"(keys {sorted(map(str, space.spaces))})"
+            )
+        sub = space.spaces[state_key]
+    if dims is not None:
+        shape = getattr(sub, "shape", None)
+        if not isinstance(sub, (gym.spaces.Box, gym.spaces.MultiDiscrete)) or shape is None or len(shape) != 1:
+            hint = " (give state_key for a Dict space)" if isinstance(sub, gym.spaces.Dict) else ""
+            raise ValueError(f"dims needs a 1-D Box or MultiDiscrete space, got {sub}{hint}")
+        bad = [i for i in dims if not -shape[0] <= i < shape[0]]
+        if bad:
+            raise ValueError(
+                f"dims {list(dims)} out of range: the observation has {shape[0]} components "
+                f"(0 .. {shape[0] - 1})"
+            )
+    return sub
