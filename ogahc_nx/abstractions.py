@@ -179,7 +179,7 @@ class GridAbstraction:
 class KMeansAbstraction:
     r"""Abstract states as the nearest of ``n_states`` k-means centres.
 
-    :meth:`fit` runs SciPy's ``kmeans2`` (k-means++ initialisation) on the observations,
+    :meth:`fit` runs SciPy's ``kmeans2`` from k-means++ seeds on the observations,
     optionally standardised per component; a state is the index ``0 .. n_states - 1`` of
     the nearest centre (a ``cKDTree`` query). Centres are numbered in lexicographic order
     of their coordinates, and the rows are sorted before fitting, so the result depends on
@@ -250,9 +250,9 @@ class KMeansAbstraction:
             )
         scale = A.std(axis=0) if self.standardize else np.ones(A.shape[1])
         scale[scale == 0] = 1.0
-        rng = np.random.default_rng(self.seed)
-        centres, labels = kmeans2(A / scale, self.n_states, iter=self.iterations,
-                                  minit="++", missing="raise", rng=rng)
+        B = A / scale
+        init = _kmeans_plus_plus(B, self.n_states, np.random.default_rng(self.seed))
+        centres, _ = kmeans2(B, init, iter=self.iterations, minit="matrix", missing="raise")
         centres = centres * scale
         centres = centres[np.lexsort(centres.T[::-1])]
         self._scale = scale
@@ -291,6 +291,20 @@ class KMeansAbstraction:
 
     def __repr__(self):
         return f"KMeansAbstraction({self.n_states}, seed={self.seed!r})"
+
+
+def _kmeans_plus_plus(X, k, rng):
+    """k-means++ seeds (Arthur & Vassilvitskii 2007) in O(k n): SciPy's ``minit="++"``
+    recomputes all distances for every new centre, O(k² n)."""
+    centres = np.empty((k, X.shape[1]))
+    centres[0] = X[rng.integers(len(X))]
+    d2 = ((X - centres[0]) ** 2).sum(axis=1)
+    for i in range(1, k):
+        total = d2.sum()
+        j = rng.choice(len(X), p=d2 / total) if total > 0 else rng.integers(len(X))
+        centres[i] = X[j]
+        d2 = np.minimum(d2, ((X - centres[i]) ** 2).sum(axis=1))
+    return centres
 
 
 def _needs_fit(abstraction):

@@ -121,6 +121,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
                 raise TypeError(f"state_fn must return a hashable state, got {s!r}")
         else:
             s = _hashable(value)
+            if isinstance(s, tuple):  # e.g. a tuple of numpy ints read with state_attr
+                s = tuple(_hashable(x) for x in s)
         if not isinstance(s, Hashable):
             raise TypeError(f"the state {s!r} is not hashable; pass state_fn or an abstraction")
         return s

@@ -153,3 +153,120 @@ def test_constructor_args_are_recorded():
         "state_attr": None, "abstraction": None, "action_abstraction": "auto",
         "self_loops": None,
     }
+
+
+# --------------------------------------------------------------------------------------
+# state extraction: state_key, dims, state_attr, abstractions, self-loops, terminal states
+# --------------------------------------------------------------------------------------
+
+
+class DictWalk(gym.Env):
+    """A 1-D walk on 0..4 whose observation is a dict {"pos": Discrete, "noise": Box}."""
+
+    def __init__(self):
+        self.observation_space = gym.spaces.Dict(
+            {"pos": gym.spaces.Discrete(5), "noise": gym.spaces.Box(0, 1, (3,))})
+        self.action_space = gym.spaces.Discrete(2)
+        self.pos = 0
+
+    def _obs(self):
+        return {"pos": np.int64(self.pos), "noise": self.np_random.uniform(0, 1, 3)}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.pos = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        self.pos = int(np.clip(self.pos + (1 if action else -1), 0, 4))
+        return self._obs(), 0.0, self.pos == 4, False, {}
+
+
+def walk(env, actions, seed=0):
+    env.reset(seed=seed)
+    for a in actions:
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            env.reset()
+    return env
+
+
+def test_state_key_reads_one_entry_of_a_dict_observation():
+    env = walk(TransitionRecorder(DictWalk(), state_key="pos"), [1, 1, 0, 1, 1, 1])
+    assert triple_counts(env.graph) == {(0, 1, 1): 1, (1, 1, 2): 2, (2, 0, 1): 1, (2, 1, 3): 1,
+                                        (3, 1, 4): 1}
+    assert env.terminal_states == {4} == env.graph.graph["terminal_states"]
+    with pytest.raises(TypeError, match="observations are dictionaries.*state_key"):
+        walk(TransitionRecorder(DictWalk()), [1])
+
+
+def test_state_attr_reads_the_environment():
+    env = walk(TransitionRecorder(DictWalk(), state_attr="pos"), [1, 0, 1])
+    assert sorted(env.graph.edges) == [(0, 1), (1, 0)]
+    assert all(type(s) is int for s in env.graph)
+    with pytest.raises(ValueError, match="state_attr='agent_pos'.*no such attribute"):
+        walk(TransitionRecorder(DictWalk(), state_attr="agent_pos"), [1])
+
+
+def test_options_that_do_not_fit_the_space_are_named():
+    with pytest.raises(ValueError, match="state_key='observation' needs a Dict observation space"):
+        TransitionRecorder(gym.make("MountainCar-v0"), state_key="observation")
+    with pytest.raises(ValueError, match=r"state_key='pos2' is not a key.*\['noise', 'pos'\]"):
+        TransitionRecorder(DictWalk(), state_key="pos2")
+    with pytest.raises(ValueError, match=r"dims \[2\] out of range: the observation has 2 components"):
+        TransitionRecorder(gym.make("MountainCar-v0"), dims=[2])
+    with pytest.raises(ValueError, match="dims needs a 1-D Box"):
+        TransitionRecorder(DictWalk(), dims=[0])
+    with pytest.raises(ValueError, match="not fitted"):
+        TransitionRecorder(gym.make("MountainCar-v0"), abstraction=__import__("ogahc_nx").KMeansAbstraction(3))
+
+
+def test_grid_abstraction_of_mountain_car_drops_self_loops_by_default():
+    import ogahc_nx as ox
+
+    grid = ox.GridAbstraction([0.1, 0.01])
+    env = gym.make("MountainCar-v0")
+    rec = TransitionRecorder(env, abstraction=grid)
+    keep = TransitionRecorder(gym.make("MountainCar-v0"), abstraction=grid, self_loops="keep")
+    raw = TransitionRecorder(gym.make("MountainCar-v0"), dims=[0])
+    rng = np.random.default_rng(0)
+    actions = [int(a) for a in rng.integers(3, size=500)]
+    for r in (rec, keep, raw):
+        walk(r, actions)
+    assert keep.num_transitions == 500
+    assert rec.num_transitions + rec.num_self_loops_dropped == 500
+    assert rec.num_self_loops_dropped > 0
+    assert all(s != t for s, t in rec.graph.edges)
+    assert triple_counts(rec.graph) == {k: n for k, n in triple_counts(keep.graph).items() if k[0] != k[2]}
+    assert all(isinstance(s, tuple) and len(s) == 2 and all(type(c) is int for c in s) for s in rec.graph)
+    assert all(isinstance(s, tuple) and len(s) == 1 for s in raw.graph)  # dims keeps the position
+
+
+def test_continuous_actions_get_one_label_by_default():
+    import ogahc_nx as ox
+
+    rec = TransitionRecorder(gym.make("MountainCarContinuous-v0"), abstraction=ox.GridAbstraction([0.05, 0.005]))
+    rec.action_space.seed(0)
+    walk(rec, [rec.action_space.sample() for _ in range(300)])
+    assert rec.graph.graph["actions"] == {0}
+    signs = TransitionRecorder(gym.make("MountainCarContinuous-v0"), abstraction=ox.GridAbstraction([0.05, 0.005]),
+                               action_abstraction="sign")
+    walk(signs, [np.array([x], dtype=np.float32) for x in (-0.5, 0.5) * 100])
+    assert signs.graph.graph["actions"] <= {(-1,), (1,)}
+
+
+def test_minigrid_agent_pos():
+    pytest.importorskip("minigrid")
+    rec = TransitionRecorder(gym.make("MiniGrid-FourRooms-v0"), state_attr="agent_pos")
+    rng = np.random.default_rng(0)
+    rec.reset(seed=0)
+    for _ in range(300):
+        _, _, terminated, truncated, _ = rec.step(int(rng.integers(3)))
+        if terminated or truncated:
+            rec.reset(seed=0)
+    grid = rec.unwrapped.grid
+    assert len(rec.graph) > 5
+    for s in rec.graph:
+        assert isinstance(s, tuple) and all(type(c) is int for c in s)
+        cell = grid.get(*s)
+        assert cell is None or cell.can_overlap()

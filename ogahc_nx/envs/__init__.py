@@ -14,17 +14,20 @@ import Gymnasium: the ids are registered by ``import ogahc_nx.envs.gym_envs``, b
 from .cluster_grid import *  # noqa: F401,F403
 from .four_room import *  # noqa: F401,F403
 from .trajectories import *  # noqa: F401,F403
+from .continuous_rooms import ContinuousRooms
 from . import cluster_grid as _cluster_grid, four_room as _four_room, trajectories as _trajectories
 
-__all__ = _cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__ + ["register_envs"]
+__all__ = (_cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__
+           + ["ContinuousRooms", "register_envs"])
 
 #: Gymnasium ids and entry points of the environments.
 GYMNASIUM_ENVS = {
     "ogahc_nx/ClusterGrid-v0": "ogahc_nx.envs.gym_envs:ClusterGridEnv",
     "ogahc_nx/FourRoomMaze-v0": "ogahc_nx.envs.gym_envs:FourRoomMazeEnv",
+    "ogahc_nx/ContinuousRooms-v0": "ogahc_nx.envs.gym_envs:ContinuousRoomsEnv",
 }
 
-_GYM_CLASSES = ("ClusterGridEnv", "FourRoomMazeEnv")
+_GYM_CLASSES = ("ClusterGridEnv", "FourRoomMazeEnv", "ContinuousRoomsEnv")
 
 
 def __getattr__(name):

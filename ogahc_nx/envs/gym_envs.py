@@ -11,9 +11,10 @@ import numpy as np
 from gymnasium import spaces
 
 from .cluster_grid import ClusterGridMDP
+from .continuous_rooms import ContinuousRooms
 from .four_room import FourRoomMaze
 
-__all__ = ["ClusterGridEnv", "FourRoomMazeEnv"]
+__all__ = ["ClusterGridEnv", "FourRoomMazeEnv", "ContinuousRoomsEnv"]
 
 
 class ClusterGridEnv(gym.Env):
@@ -190,6 +191,48 @@ class FourRoomMazeEnv(gym.Env):
             s: {a: [(1.0, int(t), self.maze.reward, False)] for a, t in enumerate(row)}
             for s, row in enumerate(self.maze.next_state.tolist())
         }
+
+
+class ContinuousRoomsEnv(gym.Env):
+    r"""The continuous four rooms of :class:`~ogahc_nx.envs.ContinuousRooms` as a Gymnasium env.
+
+    Observations are positions in ``Box(0, 1, (2,))``, actions directions in
+    ``Box(-1, 1, (2,))``. Every episode starts at a uniformly drawn position (or
+    ``options={"start": (x, y)}``), reward :math:`-1` per step, no termination; pass
+    ``max_episode_steps`` to :func:`gymnasium.make` for a limit.
+
+    Examples
+    --------
+    >>> import gymnasium
+    >>> import ogahc_nx.envs
+    >>> env = gymnasium.make("ogahc_nx/ContinuousRooms-v0")
+    >>> obs, _ = env.reset(seed=0, options={"start": (0.47, 0.25)})
+    >>> obs, *_ = env.step(np.array([1.0, 0.0], dtype=np.float32))
+    >>> obs.round(2).tolist()
+    [0.49, 0.25]
+    """
+
+    metadata = {"render_modes": [], "render_fps": 4}
+
+    def __init__(self, step=0.02, door=0.1, wall=0.04):
+        self.rooms = ContinuousRooms(step, door, wall)
+        self.observation_space = spaces.Box(0.0, 1.0, (2,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
+        self._position = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        start = (options or {}).get("start")
+        if start is None:
+            start = self.np_random.uniform(0.0, 1.0, 2)
+        self._position = np.array(start, dtype=np.float64).reshape(2)
+        return self._position.copy(), {}
+
+    def step(self, action):
+        if self._position is None:
+            raise RuntimeError("call reset() before step()")
+        self._position = self.rooms.move(self._position, action)
+        return self._position.copy(), -1.0, False, False, {}
 
 
 from . import register_envs as _register_envs  # noqa: E402  (after the classes it names)
