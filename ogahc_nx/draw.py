@@ -2,6 +2,8 @@ r"""Drawing partitions, bottlenecks and dendrograms of transition graphs.
 
 * :func:`draw_partition`: states coloured by cluster, boundary states :math:`b_G(A, B)`
   ringed, betweenness maxima starred, edges shaded by weight.
+* :func:`draw_cluster_graph`: one node per cluster (sized by :math:`|A|`), edges weighted by
+  the connectivity mass :math:`c(A, B)` and labelled with the boundary pairs.
 * :func:`draw_online`: small multiples of an OGAHC run (Algorithm 2) over time.
 * :func:`draw_dendrogram`: the merge tree of Algorithm 1 from a SciPy linkage matrix.
 
@@ -19,7 +21,8 @@ from .boundaries import bottlenecks as _bottlenecks
 from .partitions import canonical_order, check_partition
 from .weights import edge_weights
 
-__all__ = ["draw_partition", "draw_online", "draw_dendrogram", "grid_positions"]
+__all__ = ["draw_partition", "draw_cluster_graph", "draw_online", "draw_dendrogram",
+           "grid_positions", "cluster_styles"]
 
 #: Graphs up to this many nodes are laid out with Kamada-Kawai, larger ones with spring.
 KAMADA_KAWAI_LIMIT = 300
@@ -29,6 +32,22 @@ _UNCLUSTERED = "0.85"
 _STATES_GID = "ogahc_nx.states"
 _MAXIMA_GID = "ogahc_nx.betweenness"
 _EDGES_GID = "ogahc_nx.edges"
+_GLYPHS_GID = "ogahc_nx.glyphs"
+_TERMINAL_GID = "ogahc_nx.terminal"
+
+#: Colours of maximum contrast (Kelly 1965; without white, black and grey), the default
+#: palette beyond 10 clusters: no two of them are light and dark shades of one hue, as
+#: the pairs of ``tab20`` are.
+KELLY_COLORS = (
+    "#f3c300", "#875692", "#f38400", "#a1caf1", "#be0032", "#c2b280", "#008856",
+    "#e68fac", "#0067a5", "#f99379", "#604e97", "#f6a600", "#b3446c", "#dcd300",
+    "#882d17", "#8db600", "#654522", "#e25822", "#2b3d26",
+)
+#: Glyphs drawn on the states of a cluster once the colours run out: cluster style k is
+#: colour ``k % n_colours`` with glyph ``k // n_colours`` (none for the first round).
+GLYPHS = ("", "x", "+", "o", "^", "s", "v", "D", "1", "*")
+#: Clusters listed in the legend; beyond, clusters are labelled on the drawing.
+LEGEND_LIMIT = 20
 
 
 def grid_positions(nodes, coords="xy"):
@@ -79,6 +98,9 @@ def draw_partition(
     cmap=None,
     title=None,
     legend=True,
+    terminal_states=None,
+    abstraction=None,
+    labels=None,
 ):
     r"""Draw a partition of a transition graph with its bottlenecks.
 
@@ -116,16 +138,24 @@ def draw_partition(
     node_shape : str, optional
         Matplotlib marker; by default ``"s"`` (squares) on grids and ``"o"`` otherwise.
     cmap : str or matplotlib colormap, optional
-        Cluster colours. A qualitative (listed, < 64 colours) map is used colour by
-        colour and repeats after its last colour; other maps are sampled evenly. By
-        default ``tab10`` for up to 10 clusters, ``tab20`` up to 20, else ``tab20``,
-        ``tab20b`` and ``tab20c`` (60 colours). Colours go to clusters in the canonical
-        order of their smallest state, so they do not depend on the order of
-        ``partition`` and stay put while clusters grow.
+        Cluster colours (see :func:`cluster_styles`): by default ``tab10`` up to 10
+        clusters, else the 19 colours of :data:`KELLY_COLORS`; past the last colour,
+        clusters get the colours again with a glyph (×, +, ○, ...) drawn on their states,
+        chosen so that neighbouring clusters differ in colour where possible.
     title : str, optional
         By default the number of clusters, boundary states and maxima; ``""`` for none.
     legend : bool, default True
-        Legend for the markers (and the clusters, up to 10).
+        Legend for the markers and the clusters (up to :data:`LEGEND_LIMIT` clusters).
+    terminal_states : collection of states, optional
+        Mark these states with a black cross (e.g. the holes and the goal of FrozenLake).
+    abstraction : object with ``center(state)``, optional
+        Draw every state at ``abstraction.center(state)`` (its first two coordinates):
+        the abstract states of a :class:`~ogahc_nx.GridAbstraction` or
+        :class:`~ogahc_nx.KMeansAbstraction` appear where they are in the observation
+        space, so a maze looks like the maze.
+    labels : bool, optional
+        Write each cluster's number at its most central state. By default when the
+        legend cannot list the clusters (more than :data:`LEGEND_LIMIT`) or is off.
 
     Returns
     -------
@@ -160,17 +190,16 @@ def draw_partition(
         raise TypeError(f"G must be a networkx graph, got {type(G).__name__}")
     _check_coords(coords)
     clusters = check_partition(partition, G)
+    if abstraction is not None:
+        if pos is not None:
+            raise ValueError("give pos or abstraction, not both")
+        pos = _center_positions(G, abstraction)
     positions, on_grid = _positions(G, pos, coords)
     if ax is None:
         width = 7.5 if legend else 6.0
         _, ax = plt.subplots(figsize=(width, 5 if on_grid else 6), layout="constrained")
 
-    # colours: one per cluster, assigned in canonical order of the clusters' first state
-    firsts = [canonical_order(c)[0] for c in clusters]
-    rank = {v: i for i, v in enumerate(canonical_order(firsts))}
-    order = sorted(range(len(clusters)), key=lambda i: rank[firsts[i]])
-    palette = _palette(cmap, len(clusters))
-    color_of = {i: palette[r] for r, i in enumerate(order)}
+    order, color_of, glyph_of = cluster_styles(G, clusters, cmap=cmap)
     label = {v: i for i, c in enumerate(clusters) for v in c}
 
     if bottlenecks is True:
@@ -203,6 +232,14 @@ def draw_partition(
         linewidths=ring_width, zorder=2,
     )
     states.set_gid(_STATES_GID)
+    glyph_size = max(size * 0.35, 4)
+    glyph_handles = _draw_glyphs(ax, nodes, xy, label, glyph_of, glyph_size)
+    terminal = [v for v in nodes if terminal_states is not None and v in terminal_states]
+    if terminal:
+        txy = np.array([positions[v] for v in terminal], dtype=float)
+        marks = ax.scatter(txy[:, 0], txy[:, 1], s=max(size * 0.5, 12), marker="X", c="black",
+                           edgecolors="white", linewidths=0.5, zorder=3)
+        marks.set_gid(_TERMINAL_GID)
     if maxima:
         mxy = np.array([positions[s] for s in maxima], dtype=float)
         stars = ax.scatter(
@@ -225,8 +262,16 @@ def draw_partition(
         else:
             ax.set_xlabel("x")
             ax.set_ylabel("y")
+    elif abstraction is not None:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("observation component 0")
+        ax.set_ylabel("observation component 1")
     else:
         ax.set_axis_off()
+    if labels is None:
+        labels = not legend or len(clusters) > LEGEND_LIMIT
+    if labels:
+        _label_clusters(ax, clusters, positions, order)
     if title is None:
         title = f"{_count(len(clusters), 'cluster')}, {_count(len(ringed), 'boundary state')}"
         if maxima:
@@ -234,13 +279,184 @@ def draw_partition(
     if title:
         ax.set_title(title)
     if legend:
-        entries = [(color_of[i], f"cluster {i}") for i in order] if len(clusters) <= 10 else []
+        entries = ([(color_of[i], f"cluster {i}", glyph_of[i]) for i in order]
+                   if len(clusters) <= LEGEND_LIMIT else [])
         handles = _legend_handles(
-            shape, entries, bool(ringed), bool(maxima), len(label) < n, "unclustered"
+            shape, entries, bool(ringed), bool(maxima), len(label) < n, "unclustered",
+            terminal=bool(terminal),
         )
         if handles:
-            ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1),
-                      borderaxespad=0, fontsize="small", frameon=False)
+            from matplotlib.legend_handler import HandlerTuple
+
+            ax.legend(handles=handles, labels=[_handle_label(h) for h in handles],
+                      loc="upper left", bbox_to_anchor=(1.01, 1),
+                      borderaxespad=0, fontsize="small", frameon=False,
+                      ncols=1 if len(handles) <= 14 else 2,
+                      handler_map={tuple: HandlerTuple(ndivide=1)})
+    return ax
+
+
+def draw_cluster_graph(
+    G,
+    partition,
+    *,
+    pos=None,
+    coords="xy",
+    abstraction=None,
+    ax=None,
+    weights="off_policy",
+    cmap=None,
+    title=None,
+    edge_labels=True,
+):
+    r"""Draw the cluster graph: one node per cluster, edges weighted by connectivity mass.
+
+    The quotient graph of ``G`` by the partition (:func:`networkx.quotient_graph`): node
+    :math:`A` is drawn with an area proportional to :math:`|A|` and labelled with its
+    index and size; clusters :math:`A, B` joined by a transition are joined by a line
+    whose width is proportional to :math:`c(A, B) + c(B, A)`
+    (:func:`ogahc_nx.connectivity_mass`) and which is labelled with that mass and the
+    number of boundary states :math:`|b_G(A, B)|` (:func:`ogahc_nx.bottlenecks`; only
+    the number beyond :data:`LEGEND_LIMIT` clusters). The picture stays readable however
+    many states the clusters hold.
+
+    Parameters
+    ----------
+    G : networkx.DiGraph
+        The sample transition graph.
+    partition : list of sets
+        Clusters of states of ``G``.
+    pos, coords, abstraction
+        Where the states are (as for :func:`draw_partition`). A cluster is drawn at the
+        position of its state nearest the mean position of its states, so the cluster
+        graph lies over the map. Without positions (states that are not grid cells and
+        no ``pos``/``abstraction``), the clusters are laid out by
+        ``nx.kamada_kawai_layout`` of the cluster graph (distances ``1 / mass``).
+    ax : matplotlib.axes.Axes, optional
+    weights : {"uniform", "on_policy", "off_policy"} or mapping, default "off_policy"
+        Edge weights of the connectivity mass.
+    cmap : optional
+        Cluster colours, as for :func:`draw_partition` (the same colours for the same
+        clusters).
+    title : str, optional
+        By default the numbers of clusters and of connected cluster pairs.
+    edge_labels : bool, default True
+        Label the edges with mass and boundary size.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    networkx.NetworkXError
+        If ``partition`` holds a node not in ``G``.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.draw import draw_cluster_graph
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    >>> G = ox.transition_graph(moves + [(2, 3, 3), (3, 2, 2)])
+    >>> ax = draw_cluster_graph(G, [{0, 1, 2}, {3, 4, 5}])
+    >>> ax.get_title()
+    '2 clusters, 1 connected pair'
+    >>> sorted(t.get_text() for t in ax.texts)
+    ['0\n3 states', '1\n3 states', 'c 2\n2 boundary']
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    if not isinstance(G, nx.Graph):
+        raise TypeError(f"G must be a networkx graph, got {type(G).__name__}")
+    _check_coords(coords)
+    clusters = check_partition(partition, G)
+    label = {v: i for i, c in enumerate(clusters) for v in c}
+    w = edge_weights(G, weights) if G.is_directed() else {e: 1 for e in G.edges()}
+    mass = {}
+    for (u, v), x in w.items():
+        a, b = label.get(u), label.get(v)
+        if a is None or b is None or a == b:
+            continue
+        key = (min(a, b), max(a, b))
+        mass[key] = mass.get(key, 0.0) + float(x)
+    blocks = [frozenset(c) for c in clusters]
+    index = {c: i for i, c in enumerate(blocks)}
+    Q = nx.quotient_graph(
+        G.to_undirected(as_view=True) if G.is_directed() else G, blocks,
+        edge_relation=lambda b, c: (min(index[b], index[c]), max(index[b], index[c])) in mass,
+        edge_data=lambda b, c: {"mass": mass[(min(index[b], index[c]), max(index[b], index[c]))]},
+        relabel=False,
+    )
+    Q = nx.relabel_nodes(Q, index)
+    pairs = _bottlenecks(G, clusters)
+
+    if abstraction is not None:
+        if pos is not None:
+            raise ValueError("give pos or abstraction, not both")
+        pos = _center_positions(G, abstraction)
+    state_pos = None
+    if pos is not None or grid_positions(G, coords) is not None:
+        state_pos, _ = _positions(G, pos, coords)
+    if state_pos is not None:
+        where = {}
+        for i, c in enumerate(clusters):
+            pts = np.array([state_pos[v] for v in canonical_order(c)], dtype=float).reshape(-1, 2)
+            where[i] = tuple(pts[((pts - pts.mean(axis=0)) ** 2).sum(axis=1).argmin()])
+    else:
+        where = _component_layout(Q)
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 6), layout="constrained")
+    order, color_of, glyph_of = cluster_styles(G, clusters, cmap=cmap)
+    sizes = np.array([len(c) for c in clusters], dtype=float)
+    biggest = _default_size(ax, where, list(where), False, fill=0.7, top=60) if len(where) > 1 else 2000.0
+    area = biggest * (0.15 + 0.85 * sizes / max(sizes.max(), 1)) if len(sizes) else sizes
+    edges = sorted(Q.edges(data="mass"), key=lambda e: (min(e[:2]), max(e[:2])))
+    if edges:
+        top = max(m for _, _, m in edges)
+        segs = [(where[a], where[b]) for a, b, _ in edges]
+        widths = [0.6 + 7.0 * m / top for _, _, m in edges]
+        lines = LineCollection(segs, colors="0.45", linewidths=widths, alpha=0.75, zorder=1)
+        lines.set_gid("ogahc_nx.cluster_edges")
+        ax.add_collection(lines)
+        if edge_labels:
+            for a, b, m in edges:
+                key = (min(a, b), max(a, b))
+                nb = len(pairs.get(key, ()))
+                (x0, y0), (x1, y1) = where[a], where[b]
+                text = f"{nb}" if len(clusters) > LEGEND_LIMIT else f"c {m:.2g}\n{nb} boundary"
+                ax.text((x0 + x1) / 2, (y0 + y1) / 2, text,
+                        ha="center", va="center", fontsize="x-small", zorder=3,
+                        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    xy = np.array([where[i] for i in range(len(clusters))], dtype=float).reshape(-1, 2)
+    nodes = ax.scatter(xy[:, 0], xy[:, 1], s=area, c=[color_of[i] for i in range(len(clusters))],
+                       edgecolors="black", linewidths=0.8, zorder=2)
+    nodes.set_gid("ogahc_nx.clusters")
+    _draw_glyphs(ax, list(range(len(clusters))), xy, {i: i for i in range(len(clusters))},
+                 glyph_of, area * 0.25)
+    import matplotlib.patheffects as pe
+
+    for i in range(len(clusters)):
+        ax.annotate(f"{i}\n{_count(len(clusters[i]), 'state')}", xy[i], xytext=(0, 0),
+                    textcoords="offset points", ha="center", va="center",
+                    fontsize="x-small" if len(clusters) > 12 else "small", zorder=4,
+                    path_effects=[pe.withStroke(linewidth=2.5, foreground="white")])
+    ax.autoscale_view()
+    ax.margins(0.12)
+    if state_pos is not None:
+        ax.set_aspect("equal", adjustable="datalim")
+        if coords == "rowcol" and grid_positions(G, coords) is not None and pos is None:
+            if not ax.yaxis_inverted():
+                ax.invert_yaxis()
+    ax.set_axis_off()
+    if title is None:
+        title = f"{_count(len(clusters), 'cluster')}, {_count(len(edges), 'connected pair')}"
+    if title:
+        ax.set_title(title)
     return ax
 
 
@@ -580,13 +796,152 @@ def _positions(G, pos, coords):
     return positions, on_grid
 
 
+def cluster_styles(G, clusters, *, cmap=None):
+    """The colour and glyph of every cluster, as :func:`draw_partition` draws them.
+
+    Clusters are ranked in the canonical order of their smallest state, so the styles do
+    not depend on the order of ``clusters`` and stay put while clusters grow. Up to as
+    many clusters as the palette has colours, the cluster of rank r gets colour r.
+    Beyond, every cluster (in rank order) gets the first unused (colour, glyph) style
+    whose colour no already styled neighbouring cluster (one joined by an edge of ``G``)
+    has, if there is one.
+
+    Parameters
+    ----------
+    G : networkx.Graph
+    clusters : list of sets
+    cmap : str or colormap, optional
+        As for :func:`draw_partition`.
+
+    Returns
+    -------
+    order : list of int
+        Cluster indices by rank.
+    color_of : dict
+        ``{cluster index: hex colour}``.
+    glyph_of : dict
+        ``{cluster index: index into GLYPHS}`` (0: no glyph).
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.draw import cluster_styles
+    >>> G = nx.path_graph(25)
+    >>> order, colour, glyph = cluster_styles(G, [{i} for i in range(25)])
+    >>> len({(colour[i], glyph[i]) for i in order}), max(glyph.values())
+    (25, 1)
+    >>> all(colour[i] != colour[i + 1] for i in range(24))
+    True
+    """
+    firsts = [canonical_order(c)[0] for c in clusters]
+    rank = {v: i for i, v in enumerate(canonical_order(firsts))}
+    order = sorted(range(len(clusters)), key=lambda i: rank[firsts[i]])
+    palette = _palette(cmap, len(clusters))
+    n_colors = len(dict.fromkeys(palette))
+    if len(clusters) <= n_colors:
+        return order, {i: palette[r] for r, i in enumerate(order)}, {i: 0 for i in order}
+    colours = list(dict.fromkeys(palette))
+    label = {v: i for i, c in enumerate(clusters) for v in c}
+    neighbours = {i: set() for i in order}
+    for u, v in G.edges():
+        a, b = label.get(u), label.get(v)
+        if a is not None and b is not None and a != b:
+            neighbours[a].add(b)
+            neighbours[b].add(a)
+    styles = [(c, g) for g in range(len(GLYPHS)) for c in range(len(colours))]
+    used, color_of, glyph_of = set(), {}, {}
+    for i in order:
+        taken = {color_of[j] for j in neighbours[i] if j in color_of}
+        free = [st for st in styles if st not in used]
+        if not free:  # more clusters than styles: reuse them
+            used.clear()
+            free = styles
+        pick = next((st for st in free if colours[st[0]] not in taken), free[0])
+        used.add(pick)
+        color_of[i], glyph_of[i] = colours[pick[0]], pick[1]
+    return order, color_of, glyph_of
+
+
+def _handle_label(h):
+    return (h[0] if isinstance(h, tuple) else h).get_label()
+
+
+def _draw_glyphs(ax, nodes, xy, label, glyph_of, size):
+    """Overlay the glyphs of clusters styled past the first round of colours."""
+    by_glyph = {}
+    for k, v in enumerate(nodes):
+        g = glyph_of.get(label.get(v), 0) if v in label else 0
+        if g:
+            by_glyph.setdefault(g, []).append(k)
+    for g, idx in sorted(by_glyph.items()):
+        m = GLYPHS[g]
+        hollow = m in "o^svD"
+        style = dict(c="none", edgecolors="black") if hollow else dict(c="black")
+        art = ax.scatter(xy[idx, 0], xy[idx, 1], s=np.asarray(size)[idx] if np.ndim(size) else size,
+                         marker=m, zorder=2.5,
+                         linewidths=0.8, **style)
+        art.set_gid(_GLYPHS_GID)
+    return bool(by_glyph)
+
+
+def _label_clusters(ax, clusters, positions, order):
+    """Write each cluster's index at its state nearest the cluster's mean position."""
+    import matplotlib.patheffects as pe
+
+    for i in order:
+        pts = np.array([positions[v] for v in clusters[i]], dtype=float).reshape(-1, 2)
+        if not len(pts):
+            continue
+        centre = pts.mean(axis=0)
+        x, y = pts[((pts - centre) ** 2).sum(axis=1).argmin()]
+        ax.annotate(str(i), (x, y), ha="center", va="center", fontsize="small",
+                    fontweight="bold", zorder=4,
+                    path_effects=[pe.withStroke(linewidth=2.5, foreground="white")])
+
+
+def _component_layout(Q):
+    """Kamada-Kawai (distances 1 / mass) per connected component, components in a row-major grid."""
+    comps = sorted((sorted(c) for c in nx.connected_components(Q)), key=lambda c: (-len(c), c))
+    cols = max(1, math.ceil(math.sqrt(len(comps))))
+    where = {}
+    for k, comp in enumerate(comps):
+        H = Q.subgraph(comp)
+        if len(comp) == 1:
+            local = {comp[0]: np.zeros(2)}
+        else:
+            dist = {(a, b): 1.0 / m if m > 0 else 1e9 for a, b, m in H.edges(data="mass")}
+            D = nx.Graph()
+            D.add_weighted_edges_from((a, b, d) for (a, b), d in dist.items())
+            local = nx.kamada_kawai_layout(D, weight="weight")
+        pts = np.array([local[v] for v in comp], dtype=float)
+        pts -= pts.mean(axis=0)
+        extent = np.abs(pts).max() or 1.0
+        pts = 0.4 * pts / extent
+        r, c = divmod(k, cols)
+        for v, p in zip(comp, pts):
+            where[v] = (float(c + p[0]), float(-r + p[1]))
+    return where
+
+
+def _center_positions(G, abstraction):
+    center = getattr(abstraction, "center", None)
+    if not callable(center):
+        raise TypeError(
+            f"abstraction must have a method center(state), got {type(abstraction).__name__}"
+        )
+    pos = {}
+    for v in G:
+        c = np.asarray(center(v), dtype=float).reshape(-1)
+        pos[v] = (float(c[0]), float(c[1]) if c.size > 1 else 0.0)
+    return pos
+
+
 def _palette(cmap, n):
     import matplotlib as mpl
     from matplotlib.colors import ListedColormap, to_hex
 
     if cmap is None:
-        names = ["tab10"] if n <= 10 else ["tab20"] if n <= 20 else ["tab20", "tab20b", "tab20c"]
-        colors = [c for name in names for c in mpl.colormaps[name].colors]
+        colors = list(mpl.colormaps["tab10"].colors) if n <= 10 else list(KELLY_COLORS)
     else:
         try:
             cm = mpl.colormaps[cmap] if isinstance(cmap, str) else cmap
@@ -599,22 +954,31 @@ def _palette(cmap, n):
         else:
             colors = [cm(x) for x in np.linspace(0, 1, max(n, 1))]
     colors = [to_hex(c) for c in colors]
-    return [colors[i % len(colors)] for i in range(n)]
+    return colors if cmap is None else [colors[i % len(colors)] for i in range(n)]
 
 
-def _default_size(ax, positions, nodes, on_grid):
+def _default_size(ax, positions, nodes, on_grid, *, fill=0.8, top=17):
+    """Marker area (points²) that makes neighbouring states nearly touch."""
     n = max(len(nodes), 1)
-    if not on_grid:
-        return float(np.clip(6000 / n, 12, 300))
-    xy = np.array([positions[v] for v in nodes], dtype=float)
-    span_x = np.ptp(xy[:, 0]) + 1
-    span_y = np.ptp(xy[:, 1]) + 1
+    xy = np.array([positions[v] for v in nodes], dtype=float).reshape(-1, 2)
     fig = ax.figure
     bbox = ax.get_position()
     width_pt = bbox.width * fig.get_figwidth() * 72
     height_pt = bbox.height * fig.get_figheight() * 72
-    side = 0.85 * min(width_pt / span_x, height_pt / span_y)
-    return float(np.clip(side, 1.5, 40) ** 2)
+    if on_grid:
+        spacing, fill, top = 1.0, 0.85, 40
+    elif n < 2:
+        return 300.0
+    else:
+        from scipy.spatial import cKDTree
+
+        d = cKDTree(xy).query(xy, k=2)[0][:, 1]
+        d = d[d > 0]
+        spacing = float(np.median(d)) if d.size else 1.0
+    span_x = np.ptp(xy[:, 0]) / spacing + 1
+    span_y = np.ptp(xy[:, 1]) / spacing + 1
+    side = fill * min(width_pt / span_x, height_pt / span_y)
+    return float(np.clip(side, 1.5, top) ** 2)
 
 
 def _draw_edges(ax, G, positions, weights):
@@ -638,10 +1002,13 @@ def _draw_edges(ax, G, positions, weights):
     values = np.array([sym[e] for e in keys], dtype=float)
     scale = values / values.max()
     segments = [(positions[u], positions[v]) for u, v in keys]
+    # thinner and fainter lines as the graph grows, so that the states stay visible
+    crowd = min(1.0, 12.0 / math.sqrt(len(keys)))
     colors = np.zeros((len(keys), 4))
     colors[:, :3] = 0.3
-    colors[:, 3] = 0.15 + 0.6 * scale
-    lines = LineCollection(segments, colors=colors, linewidths=0.4 + 2.0 * scale, zorder=1)
+    colors[:, 3] = (0.1 + 0.65 * scale) * max(crowd, 0.35)
+    lines = LineCollection(segments, colors=colors, linewidths=(0.3 + 2.1 * scale) * max(crowd, 0.2),
+                           zorder=1)
     lines.set_gid(_EDGES_GID)
     ax.add_collection(lines)
     ax.autoscale_view()
@@ -660,7 +1027,8 @@ def _maxima(G, betweenness):
     return [r.state for r in records]
 
 
-def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label):
+def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label, *,
+                    terminal=False):
     from matplotlib.lines import Line2D
 
     def marker(label, **kw):
@@ -669,7 +1037,15 @@ def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label
         style.update(kw)
         return Line2D([], [], label=label, **style)
 
-    handles = [marker(name, markerfacecolor=c) for c, name in clusters]
+    handles = []
+    for entry in clusters:
+        c, name = entry[0], entry[1]
+        glyph = entry[2] if len(entry) > 2 else 0
+        base = marker(name, markerfacecolor=c)
+        if glyph:
+            handles.append((base, _glyph_line(glyph)))
+        else:
+            handles.append(base)
     if unclustered:
         handles.append(marker(unclustered_label, markerfacecolor=_UNCLUSTERED))
     if ring:
@@ -677,7 +1053,18 @@ def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label
     if stars:
         handles.append(marker("betweenness maximum", marker="*", markersize=12,
                               markeredgecolor="black", markeredgewidth=0.8))
+    if terminal:
+        handles.append(marker("terminal state", marker="X", markersize=8,
+                              markerfacecolor="black", markeredgecolor="white"))
     return handles
+
+
+def _glyph_line(glyph):
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], ls="none", marker=GLYPHS[glyph], markersize=5,
+                  markerfacecolor="none" if GLYPHS[glyph] in "o^svD" else "black",
+                  markeredgecolor="black", markeredgewidth=1.0)
 
 
 def _check_merge_ids(ids, n):

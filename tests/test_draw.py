@@ -127,15 +127,95 @@ def test_layout_for_non_grid_states_and_callables():
     assert draw_partition(G, [{"a"}], ax=ax2, title="") is ax2 and ax2.get_title() == ""
 
 
-def test_many_clusters_get_distinct_colours():
+def test_many_clusters_get_distinct_styles_and_direct_labels():
     G = grid_world([(0, c) for c in range(25)])
     part = [{(0, c)} for c in range(25)]
-    face = collection(draw_partition(G, part, legend=False), "ogahc_nx.states").get_facecolors()
-    assert len({tuple(c) for c in face}) == 25
+    ax = draw_partition(G, part)
+    face = [tuple(c) for c in collection(ax, "ogahc_nx.states").get_facecolors()]
+    glyphs = {tuple(xy) for c in ax.collections if c.get_gid() == "ogahc_nx.glyphs"
+              for xy in c.get_offsets()}
+    styles = {(f, (0.0, float(c)) in glyphs) for f, c in zip(face, range(25))}
+    assert len(styles) == 25  # 19 colours, then colours again with a glyph
+    assert len(glyphs) == 25 - len(ox.draw.KELLY_COLORS)
+    assert all(face[c] != face[c + 1] for c in range(24))  # neighbouring clusters differ
+    # more clusters than the legend lists: every cluster is labelled on the drawing
+    assert sorted(int(t.get_text()) for t in ax.texts) == list(range(25))
+    assert not any(t.get_text().startswith("cluster") for t in ax.get_legend().get_texts())
     face = collection(draw_partition(G, part[:3], cmap="Set2"), "ogahc_nx.states").get_facecolors()
     assert {tuple(np.round(c[:3], 4)) for c in face[:3]} == {
         tuple(np.round(to_rgb(c), 4)) for c in matplotlib.colormaps["Set2"].colors[:3]
     }
+
+
+def test_legend_lists_up_to_twenty_clusters_with_their_glyphs():
+    G = grid_world([(0, c) for c in range(20)])
+    ax = draw_partition(G, [{(0, c)} for c in range(20)])
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert [t for t in texts if t.startswith("cluster")] == [f"cluster {i}" for i in range(20)]
+    assert list(ax.texts) == []  # no direct labels when the legend lists every cluster
+
+
+def test_terminal_states_are_marked(two_rooms):
+    ax = draw_partition(two_rooms, THREE, terminal_states={(0, 0), (4, 10)}, coords="rowcol")
+    marks = collection(ax, "ogahc_nx.terminal")
+    assert sorted(map(tuple, marks.get_offsets())) == [(0.0, 0.0), (10.0, 4.0)]
+    assert "terminal state" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert collection(draw_partition(two_rooms, THREE), "ogahc_nx.terminal") is None
+
+
+def test_abstract_states_are_drawn_at_their_centres():
+    grid = ox.GridAbstraction(0.5, origin=-1.0)
+    G = ox.transition_graph([((0, 0), 0, (1, 0)), ((1, 0), 0, (1, 1)), ((1, 1), 0, (0, 0))])
+    ax = draw_partition(G, [{(0, 0), (1, 0)}, {(1, 1)}], abstraction=grid)
+    got = {tuple(xy) for xy in collection(ax, "ogahc_nx.states").get_offsets()}
+    assert got == {tuple(grid.center(s)) for s in G}
+    assert ax.get_xlabel() == "observation component 0"
+    with pytest.raises(TypeError, match="center"):
+        draw_partition(G, [set(G)], abstraction=lambda s: s)
+
+
+def test_marker_size_and_edge_width_shrink_as_the_graph_grows():
+    def drawn(n):
+        cells = [(x, 0) for x in range(n)]
+        G = grid_world(cells)
+        G = nx.relabel_nodes(G, {c: str(c) for c in G})  # not grid states: a layout
+        ax = draw_partition(G, [set(G)])
+        return (collection(ax, "ogahc_nx.states").get_sizes()[0],
+                max(collection(ax, "ogahc_nx.edges").get_linewidths()))
+    (s_small, w_small), (s_big, w_big) = drawn(10), drawn(600)
+    assert s_big < s_small and w_big < w_small
+
+
+def test_cluster_graph_sizes_widths_and_labels(two_rooms):
+    from ogahc_nx.draw import draw_cluster_graph
+
+    part = [ROOM_A, ROOM_B, frozenset([DOOR])]
+    ax = draw_cluster_graph(two_rooms, part, coords="rowcol")
+    nodes = collection(ax, "ogahc_nx.clusters")
+    sizes = nodes.get_sizes()
+    assert sizes[0] == sizes[1] > sizes[2]  # area grows with |A|: 25, 25, 1
+    # each cluster sits at its most central state (position (col, row))
+    assert [tuple(p) for p in nodes.get_offsets()] == [(2.0, 2.0), (8.0, 2.0), (5.0, 2.0)]
+    lines = collection(ax, "ogahc_nx.cluster_edges")
+    assert len(lines.get_segments()) == 2  # A-door and door-B; A and B never touch
+    w = ox.edge_weights(two_rooms, "off_policy")
+    masses = [ox.connectivity_mass(two_rooms, a, b, weights=w) + ox.connectivity_mass(two_rooms, b, a, weights=w)
+              for a, b in ((ROOM_A, {DOOR}), (ROOM_B, {DOOR}))]
+    labels = sorted(t.get_text() for t in ax.texts if t.get_text().startswith("c "))
+    pairs = ox.bottlenecks(two_rooms, part)
+    assert labels == sorted(f"c {m:.2g}\n{len(pairs[k])} boundary" for m, k in zip(masses, [(0, 2), (1, 2)]))
+    assert ax.get_title() == "3 clusters, 2 connected pairs"
+
+
+def test_cluster_graph_without_positions_separates_components():
+    from ogahc_nx.draw import draw_cluster_graph
+
+    G = ox.transition_graph([("a", 0, "b"), ("b", 0, "a"), ("c", 0, "d"), ("d", 0, "c")])
+    ax = draw_cluster_graph(G, [{"a"}, {"b"}, {"c"}, {"d"}])
+    xy = collection(ax, "ogahc_nx.clusters").get_offsets()
+    d = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+    assert d[0, 1] < d[0, 2] and d[2, 3] < d[1, 3]  # joined clusters are closer
+    assert len(collection(ax, "ogahc_nx.cluster_edges").get_segments()) == 2
 
 
 def test_draw_partition_bad_arguments(two_rooms):
