@@ -383,7 +383,7 @@ def _is_continuous(a):
 def _auto_label(action):
     if _is_continuous(action):
         return 0
-    from .io import _hashable
+    from .io.coding import hashable as _hashable
 
     return _hashable(action)
 
@@ -430,7 +430,7 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
     if abstraction is None:
-        from .io import _hashable
+        from .io.coding import hashable as _hashable
 
         states = [(_hashable(s), _hashable(t)) for s, _, t in transitions]
     else:

@@ -67,7 +67,7 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         (a dict without ``state_key``, a dict with no ``state_key`` or ``state_fn``,
         ``dims`` out of range, an unhashable state).
     """
-    from .io import _hashable
+    from .io.coding import hashable as _hashable
 
     dims = check_dims(dims)
     if state_fn is not None and not callable(state_fn):
