@@ -36,7 +36,7 @@ from .online import OGAHC, UpdateRecord, offline_clustering
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
-from .io import from_episodes, read_transitions
+from .io import from_episodes, read_minari, read_transitions
 from .abstractions import GridAbstraction, KMeansAbstraction
 from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
@@ -92,7 +92,7 @@ __all__ = [
 ]
 
 #: Names loaded on first access: Gymnasium is an optional extra.
-_LAZY = {"TransitionRecorder": "ogahc_nx.recorder", "read_minari": "ogahc_nx.minari_datasets"}
+_LAZY = {"TransitionRecorder": "ogahc_nx.recorder"}
 
 #: Names that ``import ogahc_nx`` exposed before 0.2, with where they live now. They keep
 #: working for one release with a DeprecationWarning.

@@ -22,6 +22,7 @@ Two rooms {0, 1, 2} and {3, 4, 5}, each with a door into a shared goal ``"G"``:
 [frozenset({0, 1, 2, 'G'}), frozenset({3, 4, 5})]
 """
 from .agglomerative import agglomerative_clustering
+from .errors import ParameterError
 from .partitions import canonical_order, check_partition
 
 __all__ = ["attach_states", "cluster_with_terminal_states", "TERMINAL_HANDLING"]
@@ -53,22 +54,22 @@ def attach_states(G, partition, states):
     ------
     networkx.NetworkXError
         If the partition holds a state that is not in ``G``.
-    ValueError
+    ogahc_nx.errors.ParameterError
         If one of ``states`` is not in ``G``.
 
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> G = ox.transition_graph([(0, 1, "T"), (1, 1, "T"), (1, 0, 0), (5, 0, "T"), (5, 0, "U")])
-    >>> ox.attach_states(G, [{0, 1}, {5}], {"T", "U", "V"} & set(G))
-    [frozenset({0, 1, 'T'}), frozenset({5, 'U'})]
+    >>> G = ox.transition_graph([(0, 1, 8), (1, 1, 8), (1, 0, 0), (5, 0, 8), (5, 0, 9)])
+    >>> ox.attach_states(G, [{0, 1}, {5}], {8, 9})
+    [frozenset({0, 1, 8}), frozenset({9, 5})]
     """
     clusters = [set(c) for c in check_partition(partition, G)]
     label = {v: i for i, c in enumerate(clusters) for v in c}
     extra = []
     for t in canonical_order(set(states)):
         if t not in G:
-            raise ValueError(f"state {t!r} is not in the graph")
+            raise ParameterError(f"state {t!r} is not in the graph")
         if t in label:
             continue
         entered = [0] * len(clusters)
@@ -109,7 +110,7 @@ def cluster_with_terminal_states(G, terminal_states, *, terminal="attach",
 
     Raises
     ------
-    ValueError
+    ogahc_nx.errors.ParameterError
         For an unknown ``terminal``, or if every state is terminal.
 
     Notes
@@ -125,13 +126,13 @@ def cluster_with_terminal_states(G, terminal_states, *, terminal="attach",
     [frozenset({0, 1}), frozenset({'goal'})]
     """
     if terminal not in TERMINAL_HANDLING:
-        raise ValueError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
+        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
     absorbing = {t for t in terminal_states if t in G}
     if terminal == "cluster" or not absorbing:
         return cluster(G, **kwargs)
     rest = [v for v in G if v not in absorbing]
     if not rest:
-        raise ValueError("every state is terminal: nothing to cluster")
+        raise ParameterError("every state is terminal: nothing to cluster")
     H = G.subgraph(rest).copy()
     partition = cluster(H, **kwargs)
     if terminal == "separate":

@@ -30,6 +30,8 @@ from numbers import Integral
 
 import numpy as np
 
+from .errors import ParameterError
+
 __all__ = [
     "GridAbstraction",
     "KMeansAbstraction",
@@ -50,14 +52,14 @@ def _as_matrix(X, name="X"):
     try:
         A = np.asarray(X, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be numeric observations, got {type(X).__name__}") from None
+        raise ParameterError(f"{name} must be numeric observations, got {type(X).__name__}") from None
     if A.ndim == 1:
         A = A[:, None]
     if A.ndim != 2:
-        raise ValueError(f"{name} must have shape (n, d), got shape {A.shape}")
+        raise ParameterError(f"{name} must have shape (n, d), got shape {A.shape}")
     if not np.isfinite(A).all():
         row = int(np.flatnonzero(~np.isfinite(A).all(axis=1))[0])
-        raise ValueError(f"{name} has a non-finite value in row {row}: {A[row].tolist()}")
+        raise ParameterError(f"{name} has a non-finite value in row {row}: {A[row].tolist()}")
     return A
 
 
@@ -65,7 +67,7 @@ def _as_vector(obs):
     try:
         x = np.asarray(obs, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise TypeError(
+        raise ParameterError(
             f"an abstraction needs a numeric observation vector, got {obs!r}"
         ) from None
     return x
@@ -75,10 +77,10 @@ def _per_component(value, name, *, positive):
     try:
         v = np.asarray(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number or a sequence of numbers, got {value!r}") from None
+        raise ParameterError(f"{name} must be a number or a sequence of numbers, got {value!r}") from None
     if v.size == 0 or not np.isfinite(v).all() or (positive and (v <= 0).any()):
         what = "positive finite" if positive else "finite"
-        raise ValueError(f"{name} must be {what} number(s), got {value!r}")
+        raise ParameterError(f"{name} must be {what} number(s), got {value!r}")
     return v
 
 
@@ -136,11 +138,11 @@ class GridAbstraction:
         for name in ("cell_size", "origin"):
             v = getattr(self, name)
             if v.size not in (1, d):
-                raise ValueError(
+                raise ParameterError(
                     f"{name} has {v.size} components but the observations have {d}"
                 )
         if self.n_dims_ is not None and self.n_dims_ != d:
-            raise ValueError(f"observations have {d} components, earlier ones {self.n_dims_}")
+            raise ParameterError(f"observations have {d} components, earlier ones {self.n_dims_}")
         self.n_dims_ = d
 
     def fit(self, X):
@@ -225,9 +227,9 @@ class KMeansAbstraction:
 
     def __init__(self, n_states, *, seed=None, standardize=True, iterations=20):
         if isinstance(n_states, bool) or not isinstance(n_states, Integral) or n_states < 1:
-            raise ValueError(f"n_states must be a positive int, got {n_states!r}")
+            raise ParameterError(f"n_states must be a positive int, got {n_states!r}")
         if isinstance(iterations, bool) or not isinstance(iterations, Integral) or iterations < 1:
-            raise ValueError(f"iterations must be a positive int, got {iterations!r}")
+            raise ParameterError(f"iterations must be a positive int, got {iterations!r}")
         self.n_states = int(n_states)
         self.seed = seed
         self.standardize = bool(standardize)
@@ -244,7 +246,7 @@ class KMeansAbstraction:
         A = A[np.lexsort(A.T[::-1])]
         distinct = len(np.unique(A, axis=0))
         if distinct < self.n_states:
-            raise ValueError(
+            raise ParameterError(
                 f"n_states={self.n_states} but the data has only {distinct} distinct "
                 "observations; choose fewer states"
             )
@@ -262,7 +264,7 @@ class KMeansAbstraction:
 
     def _check_fitted(self):
         if self.centers_ is None:
-            raise ValueError(
+            raise ParameterError(
                 "KMeansAbstraction is not fitted: call fit(X) on observations first "
                 "(the readers and the command line do it on the whole log)"
             )
@@ -272,7 +274,7 @@ class KMeansAbstraction:
         self._check_fitted()
         A = _as_matrix(X)
         if A.shape[1] != self.centers_.shape[1]:
-            raise ValueError(
+            raise ParameterError(
                 f"observations have {A.shape[1]} components, the centres {self.centers_.shape[1]}"
             )
         return self._tree.query(A / self._scale)[1].astype(np.int64)
@@ -347,13 +349,13 @@ def action_abstraction(kind="auto", *, cell_size=None):
     if callable(kind):
         return kind
     if kind not in ACTION_ABSTRACTIONS:
-        raise ValueError(f"action abstraction must be one of {ACTION_ABSTRACTIONS}, got {kind!r}")
+        raise ParameterError(f"action abstraction must be one of {ACTION_ABSTRACTIONS}, got {kind!r}")
     if kind == "grid":
         if cell_size is None:
-            raise ValueError("the 'grid' action abstraction needs cell_size (--action-cell-size)")
+            raise ParameterError("the 'grid' action abstraction needs cell_size (--action-cell-size)")
         return GridAbstraction(cell_size)
     if cell_size is not None:
-        raise ValueError(f"cell_size is for the 'grid' action abstraction, not {kind!r}")
+        raise ParameterError(f"cell_size is for the 'grid' action abstraction, not {kind!r}")
     if kind == "none":
         return _one_label
     if kind == "sign":
@@ -426,7 +428,7 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
     if self_loops is None:
         self_loops = "keep" if abstraction is None else "drop"
     if self_loops not in SELF_LOOPS:
-        raise ValueError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
     if abstraction is None:
@@ -435,7 +437,7 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
         states = [(_hashable(s), _hashable(t)) for s, _, t in transitions]
     else:
         if not callable(abstraction):
-            raise TypeError(f"abstraction must be callable, got {abstraction!r}")
+            raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
         if hasattr(abstraction, "transform") and transitions:
             S = np.array([_as_vector(s) for s, _, _ in transitions])
             T = np.array([_as_vector(t) for _, _, t in transitions])

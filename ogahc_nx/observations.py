@@ -28,6 +28,8 @@ from numbers import Integral
 
 import numpy as np
 
+from .errors import ParameterError
+
 __all__ = ["state_extractor", "check_observation_space", "check_dims"]
 
 
@@ -40,9 +42,9 @@ def check_dims(dims, name="dims"):
     try:
         out = tuple(dims)
     except TypeError:
-        raise TypeError(f"{name} must be a sequence of ints, got {dims!r}") from None
+        raise ParameterError(f"{name} must be a sequence of ints, got {dims!r}") from None
     if not out or not all(isinstance(i, (Integral, np.integer)) and not isinstance(i, bool) for i in out):
-        raise ValueError(f"{name} must be a non-empty sequence of ints, got {dims!r}")
+        raise ParameterError(f"{name} must be a non-empty sequence of ints, got {dims!r}")
     return tuple(int(i) for i in out)
 
 
@@ -71,11 +73,11 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
 
     dims = check_dims(dims)
     if state_fn is not None and not callable(state_fn):
-        raise TypeError(f"state_fn must be callable, got {state_fn!r}")
+        raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
     if abstraction is not None and not callable(abstraction):
-        raise TypeError(f"abstraction must be callable, got {abstraction!r}")
+        raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
     if getattr(abstraction, "centers_", True) is None:
-        raise ValueError(
+        raise ParameterError(
             "the KMeansAbstraction is not fitted: call fit(X) on observations first"
         )
 
@@ -83,11 +85,11 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         value = obs
         if state_key is not None:
             if not isinstance(value, Mapping):
-                raise TypeError(
+                raise ParameterError(
                     f"state_key={state_key!r} needs dict observations, got {type(obs).__name__}"
                 )
             if state_key not in value:
-                raise ValueError(
+                raise ParameterError(
                     f"state_key={state_key!r} is not a key of the observation "
                     f"(keys {sorted(map(str, value))})"
                 )
@@ -95,21 +97,21 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         if dims is not None:
             arr = np.asarray(value)
             if arr.ndim != 1:
-                raise ValueError(
+                raise ParameterError(
                     f"dims needs vector observations, got shape {arr.shape}"
                     + ("" if state_key is not None or not isinstance(value, Mapping)
                        else " (a dict: give state_key)")
                 )
             bad = [i for i in dims if not -arr.size <= i < arr.size]
             if bad:
-                raise ValueError(
+                raise ParameterError(
                     f"dims {list(dims)} out of range for observations with {arr.size} components"
                 )
             value = arr[list(dims)]
         if state_fn is not None:
             value = state_fn(value)
         elif isinstance(value, Mapping) and abstraction is None:
-            raise TypeError(
+            raise ParameterError(
                 f"observations are dictionaries (keys {sorted(map(str, value))}); pass "
                 "state_key (one entry), state_fn or, for an environment, state_attr"
             )
@@ -118,13 +120,13 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         elif state_fn is not None:
             s = value
             if not isinstance(s, Hashable):
-                raise TypeError(f"state_fn must return a hashable state, got {s!r}")
+                raise ParameterError(f"state_fn must return a hashable state, got {s!r}")
         else:
             s = _hashable(value)
             if isinstance(s, tuple):  # e.g. a tuple of numpy ints read with state_attr
                 s = tuple(_hashable(x) for x in s)
         if not isinstance(s, Hashable):
-            raise TypeError(f"the state {s!r} is not hashable; pass state_fn or an abstraction")
+            raise ParameterError(f"the state {s!r} is not hashable; pass state_fn or an abstraction")
         return s
 
     return extract
@@ -149,7 +151,7 @@ def check_observation_space(space, *, state_key=None, dims=None):
     >>> check_observation_space(gym.spaces.Box(0, 1, (2,)), state_key="observation")
     Traceback (most recent call last):
     ...
-    ValueError: state_key='observation' needs a Dict observation space, got Box(0.0, 1.0, (2,), float32)
+    ogahc_nx.errors.ParameterError: state_key='observation' needs a Dict observation space, got Box(0.0, 1.0, (2,), float32)
     """
     import gymnasium as gym
 
@@ -157,9 +159,9 @@ def check_observation_space(space, *, state_key=None, dims=None):
     sub = space
     if state_key is not None:
         if not isinstance(space, gym.spaces.Dict):
-            raise ValueError(f"state_key={state_key!r} needs a Dict observation space, got {space}")
+            raise ParameterError(f"state_key={state_key!r} needs a Dict observation space, got {space}")
         if state_key not in space.spaces:
-            raise ValueError(
+            raise ParameterError(
                 f"state_key={state_key!r} is not a key of the observation space "
                 f"(keys {sorted(map(str, space.spaces))})"
             )
@@ -168,10 +170,10 @@ def check_observation_space(space, *, state_key=None, dims=None):
         shape = getattr(sub, "shape", None)
         if not isinstance(sub, (gym.spaces.Box, gym.spaces.MultiDiscrete)) or shape is None or len(shape) != 1:
             hint = " (give state_key for a Dict space)" if isinstance(sub, gym.spaces.Dict) else ""
-            raise ValueError(f"dims needs a 1-D Box or MultiDiscrete space, got {sub}{hint}")
+            raise ParameterError(f"dims needs a 1-D Box or MultiDiscrete space, got {sub}{hint}")
         bad = [i for i in dims if not -shape[0] <= i < shape[0]]
         if bad:
-            raise ValueError(
+            raise ParameterError(
                 f"dims {list(dims)} out of range: the observation has {shape[0]} components "
                 f"(0 .. {shape[0] - 1})"
             )

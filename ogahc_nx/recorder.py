@@ -13,6 +13,7 @@ import networkx as nx
 from .abstractions import SELF_LOOPS
 from .abstractions import action_abstraction as action_abstraction_fn
 from .observations import check_observation_space, state_extractor
+from .errors import ParameterError
 from .sample_graph import add_transitions
 
 try:
@@ -151,18 +152,18 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if graph is not None and not isinstance(graph, nx.DiGraph):
             raise TypeError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
         if state_attr is not None and not isinstance(state_attr, str):
-            raise TypeError(f"state_attr must be an attribute name, got {state_attr!r}")
+            raise ParameterError(f"state_attr must be an attribute name, got {state_attr!r}")
         if state_attr is None:
             check_observation_space(env.observation_space, state_key=state_key, dims=dims)
         elif state_key is not None:
-            raise ValueError("give state_attr or state_key, not both")
+            raise ParameterError("give state_attr or state_key, not both")
         self._extract = state_extractor(state_key=state_key, dims=dims, state_fn=state_fn,
                                         abstraction=abstraction)
         self._label = action_abstraction_fn(action_abstraction)
         if self_loops is None:
             self_loops = "keep" if abstraction is None else "drop"
         if self_loops not in SELF_LOOPS:
-            raise ValueError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+            raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
         if graph is None and clusterer is None:
             graph = nx.DiGraph()
         if graph is not None:
@@ -184,7 +185,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
             try:
                 obs = getattr(self.env.unwrapped, self.state_attr)
             except AttributeError:
-                raise ValueError(
+                raise ParameterError(
                     f"state_attr={self.state_attr!r}: the environment "
                     f"{type(self.env.unwrapped).__name__} has no such attribute"
                 ) from None

@@ -28,6 +28,8 @@ transitions
     :func:`read_transitions` and :func:`iter_transition_chunks` (the public entry points).
 episodes
     Episode rows of a file and Minari-shaped episode records.
+minari
+    :func:`read_minari`: a Minari data set by id, from the local store.
 reader
     One file, chunk by chunk, coded to integer triples (internal).
 coding
@@ -40,6 +42,7 @@ delimited, jsonl, npz, parquet
 from ..errors import TransitionFileError
 from .episodes import episode_transitions, from_episodes
 from .transitions import DEFAULT_CHUNK_SIZE, iter_transition_chunks, read_transitions
+from .minari import read_minari
 
 __all__ = [
     "TransitionFileError",
@@ -47,5 +50,6 @@ __all__ = [
     "iter_transition_chunks",
     "episode_transitions",
     "from_episodes",
+    "read_minari",
     "DEFAULT_CHUNK_SIZE",
 ]

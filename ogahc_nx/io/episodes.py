@@ -144,6 +144,11 @@ def episode_transitions(episodes, *, state_fn=None):
     >>> list(episode_transitions([episode]))
     [((0, 0), 3, (0, 1)), ((0, 1), 2, (1, 1))]
     """
+    return _transitions(episodes, state_fn, None)
+
+
+def _transitions(episodes, state_fn, terminal):
+    """:func:`episode_transitions`; adds the final state of terminated episodes to ``terminal``."""
     for index, ep in enumerate(episodes):
         name = _episode_name(ep, index)
         obs = _episode_field(ep, "observations", name, required=True)
@@ -185,6 +190,8 @@ def episode_transitions(episodes, *, state_fn=None):
                     f"{name}: {field}[{t}] is true before the last step {n_act - 1}; "
                     "an episode must end at its last step"
                 )
+            if field == "terminations" and terminal is not None and n_act and flags[-1]:
+                terminal.add(states[-1])
         action_list = acts.tolist() if isinstance(acts, np.ndarray) else acts
         for t in range(n_act):
             s, a, s_next = states[t], hashable(action_list[t]), states[t + 1]
@@ -194,7 +201,8 @@ def episode_transitions(episodes, *, state_fn=None):
             yield (s, a, s_next)
 
 
-def from_episodes(episodes, *, state_fn=None, graph=None, actions=None):
+def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_key=None,
+                  dims=None, abstraction=None, action_abstraction="auto", self_loops=None):
     r"""Build a sample transition graph from episode records (e.g. a Minari data set).
 
     Parameters
@@ -202,17 +210,34 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None):
     episodes : iterable
         As for :func:`episode_transitions`.
     state_fn : callable, optional
-        As for :func:`episode_transitions`.
+        As for :func:`episode_transitions` (applied after ``state_key`` and ``dims``).
     graph : networkx.DiGraph, optional
         Add the transitions to this graph instead of a new one. It is changed only when
         all episodes have been read.
     actions : iterable, optional
         The full action set (as for :func:`~ogahc_nx.transition_graph`).
+    state_key : hashable, optional
+        For dict observations (a mapping of arrays, e.g. Minari's for a ``Dict`` space):
+        the state is the entry ``state_key``.
+    dims : sequence of int, optional
+        Keep only these components of vector observations.
+    abstraction : GridAbstraction, KMeansAbstraction or callable, optional
+        Maps an observation (after ``state_key``/``dims``/``state_fn``) to an abstract
+        state; a :class:`~ogahc_nx.KMeansAbstraction` that is not fitted yet is fitted on
+        all observations of the episodes.
+    action_abstraction : {"auto", "none", "sign", "grid"} or callable, default "auto"
+        Labels of actions (:func:`ogahc_nx.abstractions.action_abstraction`): discrete
+        actions are kept, continuous ones get one label.
+    self_loops : {"keep", "drop"}, optional
+        Default ``"drop"`` with an abstraction, else ``"keep"``
+        (:func:`ogahc_nx.abstractions.abstract_transitions`).
 
     Returns
     -------
     G : networkx.DiGraph
-        The sample transition graph.
+        The sample transition graph. ``G.graph["terminal_states"]`` holds the last state
+        of every episode whose last ``terminations`` entry is true (for
+        :func:`ogahc_nx.cluster_with_terminal_states`).
 
     Raises
     ------
@@ -230,11 +255,32 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None):
     """
     if graph is not None and not isinstance(graph, nx.DiGraph):
         raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
+    from ..abstractions import abstract_transitions
+    from ..observations import state_extractor
+
     staging = nx.DiGraph()
     staging.graph["actions"] = set()
     if actions is not None:
         staging.graph["actions"].update(actions)
-    n = add_transitions(staging, episode_transitions(episodes, state_fn=state_fn))
+    fitting = getattr(abstraction, "centers_", True) is None
+    extract = None
+    if state_key is not None or dims is not None or state_fn is not None:
+        extract = state_extractor(state_key=state_key, dims=dims, state_fn=state_fn,
+                                  abstraction=None if fitting else abstraction)
+    elif abstraction is not None and not fitting:
+        extract = state_extractor(abstraction=abstraction)
+    terminal = set()
+    raw = list(_transitions(episodes, extract, terminal))
+    if fitting:
+        raw = abstract_transitions(raw, abstraction=abstraction, actions=action_abstraction,
+                                   self_loops=self_loops)
+        terminal = {abstraction(t) for t in terminal}
+    else:
+        raw = abstract_transitions(raw, actions=action_abstraction,
+                                   self_loops=self_loops or ("keep" if abstraction is None else "drop"))
+    n = add_transitions(staging, raw)
+    if terminal:
+        staging.graph["terminal_states"] = {t for t in terminal if t in staging}
     if graph is None:
         if n == 0:
             raise ValueError("episodes hold no transition")
@@ -245,6 +291,8 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None):
         for a, c in ac.items()
     }
     graph.graph.setdefault("actions", set()).update(staging.graph["actions"])
+    if terminal:
+        graph.graph.setdefault("terminal_states", set()).update(staging.graph["terminal_states"])
     _add_counts(graph, counts)
     return graph
 
