@@ -46,6 +46,7 @@ def test_defaults_are_filled_in():
     assert check_parameters() == {
         "criterion": "ncut", "weights": None, "psi": -0.075, "n_clusters": None, "rho": 0,
         "online_every": None, "betweenness_k": None, "seed": None, "tolerance": 1,
+        "terminal": "attach",
     }
     online = check_parameters(online_every=10, rho=0.5)
     assert (online["psi"], online["rho"]) == (-0.075, 0.5)
@@ -78,3 +79,19 @@ def test_the_command_checks_its_options_once_before_reading(tmp_path, capsys, mo
     code, _, err = run_cli(["analyse", str(tmp_path / "missing.csv"), "--psi", "-0.1",
                             "--n-clusters", "2", "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "exactly one of psi" in err and "missing.csv" not in err
+
+
+def test_terminal_states_are_attached_and_are_no_boundary():
+    # two rooms {0,1,2} and {3,4,5}, each entering the shared goal "G" (terminal) often
+    rooms = [(0, 1, 2), (3, 4, 5)]
+    moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    into_goal = [(u, "g", 9) for u in (0, 1, 2, 3, 4, 5)] * 3 + [(2, "g", 9)]
+    glued = analyse_transitions(moves + into_goal, psi=-0.5, betweenness_k=0, terminal="cluster",
+                                terminal_states={9})
+    assert len(glued.partition) == 1
+    result = analyse_transitions(moves + into_goal, psi=-0.5, betweenness_k=0, terminal_states={9})
+    assert result.partition == [frozenset({0, 1, 2, 9}), frozenset({3, 4, 5})]
+    assert result.bottlenecks == {}  # the rooms only meet in the goal: no door
+    assert result.parameters["terminal"] == "attach" and result.terminal_states == {9}
+    with pytest.raises(ox.errors.ParameterError, match="terminal must be one of"):
+        analyse_transitions(moves, terminal="drop")

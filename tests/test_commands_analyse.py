@@ -54,7 +54,7 @@ def test_analyse_gymnasium_run(tmp_path, capsys):
     code, stdout, err = run_cli(argv, capsys)
     assert code == 0, err
     assert sorted(os.listdir(out)) == sorted(
-        TABLES + ["online.csv", "summary.json", "partition.png", "online.png"]
+        TABLES + ["online.csv", "summary.json", "partition.png", "clusters.png", "online.png"]
     )
     partition, summary = check_tables(out)
     assert list(partition[0]) == ["state", "row", "col", "cluster"]

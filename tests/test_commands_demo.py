@@ -9,7 +9,7 @@ def test_demo_end_to_end(tmp_path, capsys):
     out = tmp_path / "ogahc-demo"
     code, stdout, err = run_cli(["demo", "--out", str(out)], capsys)
     assert code == 0, err
-    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "partition.png"])
+    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "partition.png", "clusters.png"])
     assert (out / "partition.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     partition, summary = check_tables(out)
     assert list(partition[0]) == ["x", "y", "cluster"] and len(partition) == 400
@@ -18,7 +18,7 @@ def test_demo_end_to_end(tmp_path, capsys):
     assert summary["parameters"]["betweenness"] == "exact"
     assert summary["ground_truth"]["accordance"] > 0.95
     assert summary["ground_truth"]["recall_boundary"] > 0.9
-    assert summary["files"] == TABLES + ["partition.png", "summary.json"]
+    assert summary["files"] == TABLES + ["partition.png", "clusters.png", "summary.json"]
     assert summary["ogahc_nx_version"]
     # printed: the equivalent command, the summary, clusters and their boundaries
     assert "--state x y --next-state next_x next_y" in stdout

@@ -19,7 +19,7 @@ __all__ = ["write_outputs", "OUTPUT_FILES"]
 #: Every file :func:`write_outputs` may write; nothing else in the directory is touched.
 OUTPUT_FILES = (
     "partition.csv", "bottlenecks.csv", "betweenness.csv", "online.csv",
-    "summary.json", "partition.png", "online.png",
+    "summary.json", "partition.png", "clusters.png", "online.png",
 )
 
 
@@ -37,7 +37,11 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
       ``distance_to_true``;
     * ``online.csv`` (online analysis only): one row per OGAHC update;
     * ``summary.json``: counts, parameters, comparison, timings, package version;
-    * ``partition.png`` and, online, ``online.png`` (unless ``plot=False``).
+    * ``partition.png``, ``clusters.png`` (the cluster graph,
+      :func:`ogahc_nx.draw.draw_cluster_graph`) and, online, ``online.png`` (unless
+      ``plot=False``).
+
+    ``docs/outputs.md`` explains every file, column and summary field.
 
     The files are first written to a temporary directory next to ``out_dir`` and only
     moved into place once all of them are complete, so an error never leaves
@@ -158,6 +162,8 @@ def _write_all(result, d, *, plot, title):
         else:
             plots.plot_partition(result, d / "partition.png", title)
             written.append("partition.png")
+            plots.plot_clusters(result, d / "clusters.png", title)
+            written.append("clusters.png")
             if result.history is not None:
                 plots.plot_online(result, d / "online.png", title)
                 written.append("online.png")

@@ -24,7 +24,8 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
-from ..agglomerative import _check_stop, agglomerative_clustering
+from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states
+from ..agglomerative import _check_stop
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
@@ -82,6 +83,13 @@ class AnalysisResult:
         Names of the components of tuple states (e.g. ``["x", "y"]``) for the CSV files.
     cells : dict or None
         ``{state: (row, col)}`` for drawing states that are cells of a map.
+    abstraction : object or None
+        The state abstraction that made the states (drawn at ``abstraction.center(s)``).
+    preprocessing : dict or None
+        How observations became states (abstraction and its parameters, action
+        abstraction, self-loops), for the summary.
+    terminal_states : set
+        The terminal states known (see ``terminal`` of :func:`analyse_transitions`).
     notes : list of str
         Remarks worth showing the user (sampled betweenness, skipped plots, ...).
 
@@ -108,6 +116,9 @@ class AnalysisResult:
     state_columns: list = None
     cells: dict = None
     notes: list = field(default_factory=list)
+    abstraction: object = None
+    preprocessing: dict = None
+    terminal_states: set = field(default_factory=set)
 
     @property
     def boundary_states(self):
@@ -130,6 +141,8 @@ def analyse_transitions(
     ground_truth=None,
     tolerance=1,
     progress=False,
+    terminal_states=None,
+    terminal="attach",
 ):
     r"""Cluster transitions, find bottlenecks and compare them with betweenness maxima.
 
@@ -168,6 +181,17 @@ def analyse_transitions(
         Hops within which a found state matches a true door.
     progress : bool, default False
         Show a progress bar over the online updates.
+    terminal_states : collection, optional
+        The terminal (absorbing) states, e.g. FrozenLake's holes and goal. By default
+        ``G.graph["terminal_states"]`` of a graph that has it (the recorder and
+        :func:`ogahc_nx.io.from_episodes` set it from ``terminated``).
+    terminal : {"attach", "cluster", "separate"}, default "attach"
+        How the (offline) clustering treats them
+        (:func:`ogahc_nx.cluster_with_terminal_states`): by default they are left out and
+        attached afterwards to the cluster they are most often entered from, so that a
+        state shared by several regions does not glue them together. Boundaries are then
+        taken over the moves between non-terminal states: entering a terminal state is
+        not crossing a door. Online analysis clusters them as usual.
 
     Returns
     -------
@@ -200,12 +224,14 @@ def analyse_transitions(
     parameters = check_parameters(
         criterion=criterion, weights=weights, psi=psi, n_clusters=n_clusters, rho=rho,
         online_every=online_every, betweenness_k=betweenness_k, seed=seed, tolerance=tolerance,
+        terminal=terminal,
     )
     return run_analysis(transitions, parameters, actions=actions, ground_truth=ground_truth,
-                        progress=progress)
+                        progress=progress, terminal_states=terminal_states)
 
 
-def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, progress=False):
+def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, progress=False,
+                 terminal_states=None):
     """:func:`analyse_transitions` with parameters already checked by :func:`check_parameters`.
 
     For callers that check the parameters before a long step (the command line checks
@@ -217,7 +243,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         As for :func:`analyse_transitions`.
     parameters : dict
         What :func:`check_parameters` returned.
-    actions, ground_truth, progress
+    actions, ground_truth, progress, terminal_states
         As for :func:`analyse_transitions`.
 
     Returns
@@ -239,22 +265,33 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     timings = {}
     t = time.perf_counter()
     G, n_transitions, history = _sample_graph(transitions, p, progress)
+    if terminal_states is None:
+        terminal_states = G.graph.get("terminal_states", ())
+    terminal = {s for s in terminal_states if s in G}
+    handling = p.get("terminal", "attach")
+    notes = []
     if history is None:
         t = time.perf_counter()
         H = smooth(G, p["rho"], actions=p["actions"]) if p["rho"] > 0 else G
-        partition = agglomerative_clustering(
-            H, criterion=criterion, weights=p["weights"], psi=p["psi"],
-            n_clusters=p["n_clusters"],
+        partition = cluster_with_terminal_states(
+            H, terminal, terminal=handling, criterion=criterion, weights=p["weights"],
+            psi=p["psi"], n_clusters=p["n_clusters"],
         )
     else:
         partition = history[-1].partition
+        if terminal and handling != "cluster":
+            notes.append("online analysis clusters terminal states as usual")
+            handling = "cluster"
     timings["cluster"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    pairs = boundaries_of(G, partition)
+    moves = G
+    if terminal and handling != "cluster":  # entering a terminal state is no door
+        moves = nx.DiGraph(G)
+        moves.remove_edges_from([(u, v) for u, v in G.edges() if u in terminal or v in terminal])
+    pairs = boundaries_of(moves, partition)
     timings["bottlenecks"] = time.perf_counter() - t
 
-    notes = []
     t = time.perf_counter()
     maxima, bt_mode = _betweenness(G, betweenness_k, seed, notes)
     timings["betweenness"] = time.perf_counter() - t
@@ -282,16 +319,19 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         "seed": seed,
         "tolerance": tolerance if ground_truth is not None else None,
     }
+    if terminal:
+        parameters["terminal"] = handling
     return AnalysisResult(
         graph=G, partition=partition, bottlenecks=pairs, betweenness=maxima,
         comparison=comparison, parameters=parameters, timings=timings,
         n_transitions=int(n_transitions), history=history, ground_truth_accordance=acc,
-        notes=notes,
+        notes=notes, terminal_states=terminal,
     )
 
 
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
-                     online_every=None, betweenness_k=None, seed=None, tolerance=1):
+                     online_every=None, betweenness_k=None, seed=None, tolerance=1,
+                     terminal="attach"):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -300,7 +340,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
 
     Parameters
     ----------
-    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance
+    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal
         As for :func:`analyse_transitions`.
 
     Returns
@@ -347,9 +387,11 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
         raise ParameterError(f"betweenness_k must be a non-negative int, got {betweenness_k!r}")
     if isinstance(tolerance, bool) or not isinstance(tolerance, Integral) or tolerance < 0:
         raise ParameterError(f"tolerance must be a non-negative int, got {tolerance!r}")
+    if terminal not in TERMINAL_HANDLING:
+        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
             "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
-            "seed": seed, "tolerance": tolerance}
+            "seed": seed, "tolerance": tolerance, "terminal": terminal}
 
 
 def _as_parameter_error(check, *args, **kwargs):

@@ -5,7 +5,8 @@ import networkx as nx
 
 from .summary import count
 
-__all__ = ["plot_skipped", "plot_partition", "plot_online", "PLOT_LIMIT_LAYOUT", "PLOT_LIMIT_GRID"]
+__all__ = ["plot_skipped", "plot_partition", "plot_clusters", "plot_online", "PLOT_LIMIT_LAYOUT",
+           "PLOT_LIMIT_GRID"]
 
 
 #: Without grid coordinates, graphs larger than this are not drawn (the layout is slow).
@@ -29,7 +30,7 @@ def plot_skipped(result):
     True
     """
     n = result.graph.number_of_nodes()
-    grid = result.cells is not None or all(
+    grid = result.cells is not None or result.abstraction is not None or all(
         isinstance(v, tuple) and len(v) == 2 and all(isinstance(x, Real) for x in v)
         for v in result.graph
     )
@@ -50,6 +51,11 @@ def _drawable(result):
         maxima = None if maxima is None else [(cells[m.state], m.score) for m in maxima]
         coords = "rowcol"
     return G, P, maxima, coords
+
+
+def _terminal(result):
+    cells = result.cells
+    return {cells[v] if cells else v for v in result.terminal_states} or None
 
 
 def plot_partition(result, path, title):
@@ -74,9 +80,9 @@ def plot_partition(result, path, title):
     from ..draw import draw_partition
 
     G, P, maxima, coords = _drawable(result)
-    grid = result.cells is not None or all(
+    grid = result.abstraction is None and (result.cells is not None or all(
         isinstance(v, tuple) and len(v) == 2 for v in G
-    )
+    ))
     if grid:
         xs = [v[1] if coords == "rowcol" else v[0] for v in G]
         ys = [v[0] if coords == "rowcol" else v[1] for v in G]
@@ -93,11 +99,43 @@ def plot_partition(result, path, title):
             f"{count(len(result.boundary_states), 'boundary state')} (ringed)"
             + (f"\n{count(n_max, 'betweenness maximum', 'betweenness maxima')} (stars)"
                if maxima is not None else ""))
-    draw_partition(G, P, ax=ax, coords=coords, betweenness=maxima or False, title=text)
+    draw_partition(G, P, ax=ax, coords=coords, betweenness=maxima or False, title=text,
+                   terminal_states=_terminal(result), abstraction=result.abstraction)
     if grid:  # room for the markers of the outermost cells
         ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
         lo, hi = min(ys) - 0.7, max(ys) + 0.7
         ax.set_ylim((hi, lo) if coords == "rowcol" else (lo, hi))
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+
+
+def plot_clusters(result, path, title):
+    """Draw the cluster graph of ``result`` (:func:`ogahc_nx.draw.draw_cluster_graph`) to ``path``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.plots import plot_clusters
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> path = os.path.join(tempfile.mkdtemp(), "clusters.png")
+    >>> plot_clusters(analyse_transitions(moves, n_clusters=2), path, "corridor")
+    >>> os.path.getsize(path) > 0
+    True
+    """
+    from matplotlib.figure import Figure
+
+    from ..draw import draw_cluster_graph
+
+    G, P, _, coords = _drawable(result)
+    n = len(P)
+    side = 5.5 if n <= 12 else 7.5 if n <= 30 else 9.5
+    fig = Figure(figsize=(side, side * 0.85), layout="constrained")
+    ax = fig.add_subplot()
+    head = f"{title}: " if title else ""
+    draw_cluster_graph(G, P, ax=ax, coords=coords, abstraction=result.abstraction,
+                       weights=result.parameters.get("weights") or "off_policy",
+                       title=f"{head}{count(n, 'cluster')}: size ~ states, "
+                             "line ~ connectivity mass c(A, B)")
     fig.savefig(path, dpi=110, bbox_inches="tight")
 
 

@@ -10,40 +10,63 @@ from .progress import progress_bar
 __all__ = ["record_environment"]
 
 
-def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=None):
+def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=None,
+                       state_key=None, dims=None, state_attr=None, abstraction=None,
+                       action_abstraction="auto", self_loops=None, repeat_action=1,
+                       action_subset=None, reset_seed=None):
     """Record a random-policy run of a Gymnasium environment.
 
-    Actions are drawn uniformly from the action space (seeded by ``seed``); the
-    environment is reset when an episode terminates or is truncated. Transitions are
-    recorded with :class:`ogahc_nx.TransitionRecorder`.
+    Actions are drawn uniformly from the action space (seeded by ``seed``), each held for
+    ``repeat_action`` steps; the environment is reset when an episode terminates or is
+    truncated. Transitions are recorded with :class:`ogahc_nx.TransitionRecorder`.
 
     Parameters
     ----------
     env_id : str
-        A registered Gymnasium id with a discrete observation space, e.g.
-        ``"FrozenLake-v1"``, ``"CliffWalking-v1"`` or Taxi.
+        A registered Gymnasium id, e.g. ``"FrozenLake-v1"``, ``"Taxi-v3"``,
+        ``"MountainCar-v0"`` (with an abstraction) or, with Gymnasium's ``module:EnvId``
+        form, ``"minigrid:MiniGrid-FourRooms-v0"`` (with ``state_attr="agent_pos"``).
     steps : int
         Number of transitions to record.
     seed : int, optional
-        Seeds the first reset and the action space.
+        Seeds the first reset, the actions and a k-means abstraction.
     env_kwargs : dict, optional
         Passed to ``gymnasium.make``.
     progress : bool, optional
-        Show a progress bar; by default for more than 100,000 steps (on a terminal).
+        Show a progress bar (on a terminal); by default for more than 100,000 steps.
+    state_key, dims, state_attr
+        Where the state is read (see :class:`ogahc_nx.TransitionRecorder`).
+    abstraction : GridAbstraction, KMeansAbstraction or callable, optional
+        Maps observations to abstract states; a k-means abstraction is fitted on all
+        observations of the run. Needed for continuous (``Box`` of floats) observations.
+    action_abstraction : {"auto", "none", "sign", "grid"} or callable, default "auto"
+    self_loops : {"keep", "drop"}, optional
+        Default ``"drop"`` with an abstraction, else ``"keep"``.
+    repeat_action : int, default 1
+        Hold each random action for this many steps (random walks with continuous
+        dynamics explore far better that way).
+    action_subset : sequence, optional
+        Draw discrete actions from these only (e.g. MiniGrid's 0, 1, 2: turn and move).
+    reset_seed : int, optional
+        Reset every episode with this seed: environments such as MiniGrid draw a new
+        layout at every reset, and a graph of many layouts has no structure to find.
 
     Returns
     -------
     transitions : list of tuple
         ``(s, a, s_next)`` in the order observed.
     info : dict
-        ``source`` (for :class:`AnalysisResult`), ``actions`` (the action set) and
+        ``source`` (for :class:`AnalysisResult`), ``actions`` (the action set),
         ``cells`` (``{state: (row, col)}`` for grid maps such as FrozenLake and
-        CliffWalking, else None).
+        CliffWalking, else None), ``terminal_states``, ``abstraction`` and
+        ``preprocessing`` (for the summary).
 
     Raises
     ------
     ogahc_nx.ParameterError
-        For an unknown id, bad ``steps`` or an observation space that is not discrete.
+        For an unknown id (with a hint at ``module:EnvId`` when a package of that name is
+        installed), bad options, or an observation space the options do not fit (the
+        message names the option).
     ImportError
         If Gymnasium is not installed (the ``gym`` extra).
 
@@ -53,15 +76,85 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     >>> transitions, info = record_environment("FrozenLake-v1", 5, seed=0)
     >>> len(transitions), info["actions"], info["cells"][5]
     (5, [0, 1, 2, 3], (1, 1))
+    >>> import ogahc_nx as ox
+    >>> T, info = record_environment("MountainCar-v0", 300, seed=0, repeat_action=10,
+    ...                              abstraction=ox.GridAbstraction([0.1, 0.01]))
+    >>> T[0][0], info["preprocessing"]["self_loops"]
+    ((-5, 0), 'drop')
     """
     try:
         import gymnasium as gym
     except ImportError:
         raise ImportError("recording an environment needs gymnasium: pip install 'ogahc_nx[gym]'") from None
+    from ..abstractions import abstract_transitions, describe
     from ..recorder import TransitionRecorder
 
     if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 1:
         raise ParameterError(f"steps must be a positive int, got {steps!r}")
+    if isinstance(repeat_action, bool) or not isinstance(repeat_action, Integral) or repeat_action < 1:
+        raise ParameterError(f"repeat_action must be a positive int, got {repeat_action!r}")
+    env = _make(gym, env_id, env_kwargs)
+    try:
+        space = env.observation_space
+        custom = state_key is not None or dims is not None or state_attr is not None
+        if not custom:
+            _check_space(gym, env_id, space, abstraction)
+        sample = _sampler(gym, env.action_space, action_subset, seed)
+        if isinstance(env.action_space, gym.spaces.Discrete):
+            actions = sorted(action_subset) if action_subset is not None else list(
+                range(env.action_space.start, env.action_space.start + env.action_space.n))
+        else:
+            actions = None
+        log = _TransitionLog()
+        rec = TransitionRecorder(env, log, state_key=state_key, dims=dims, state_attr=state_attr,
+                                 action_abstraction=lambda a: a)
+        rec.reset(seed=seed if reset_seed is None else reset_seed)
+        if progress is None:
+            progress = steps > 100_000
+        action, held = None, 0
+        with progress_bar(progress, total=steps, desc=f"recording {env_id}", unit=" steps",
+                          unit_scale=True) as bar:
+            for _ in range(steps):
+                if held == 0:
+                    action, held = sample(), repeat_action
+                held -= 1
+                _, _, terminated, truncated, _ = rec.step(action)
+                if terminated or truncated:
+                    rec.reset(seed=reset_seed)
+                    held = 0
+                bar.update(1)
+        cells = None if custom or abstraction is not None else _map_cells(env.unwrapped, space)
+        episodes = rec.episode_count
+        terminal = set(rec.terminal_states)
+    finally:
+        env.close()
+    if self_loops is None:
+        self_loops = "keep" if abstraction is None else "drop"
+    raw = log.transitions
+    transitions = abstract_transitions(raw, abstraction=abstraction, actions=action_abstraction,
+                                       self_loops=self_loops)
+    if abstraction is not None:
+        terminal = {abstraction(t) for t in terminal}
+    source = {"env": env_id, "steps": steps, "seed": seed, "policy": "uniform random",
+              "episodes": episodes}
+    for key, value in (("env_kwargs", env_kwargs), ("repeat_action", repeat_action),
+                       ("action_subset", action_subset), ("reset_seed", reset_seed)):
+        if value is not None and not (key == "repeat_action" and value == 1):
+            source[key] = list(value) if key == "action_subset" else (
+                dict(value) if key == "env_kwargs" else value)
+    preprocessing = None
+    if custom or abstraction is not None or action_abstraction != "auto" or self_loops != "keep":
+        preprocessing = {"state": describe(abstraction), "state_key": state_key,
+                         "dims": None if dims is None else list(dims), "state_attr": state_attr,
+                         "actions": action_abstraction if isinstance(action_abstraction, str)
+                         else "callable", "self_loops": self_loops,
+                         "self_loops_dropped": len(raw) - len(transitions)}
+    return transitions, {"source": source, "actions": actions, "cells": cells,
+                         "terminal_states": terminal, "abstraction": abstraction,
+                         "preprocessing": preprocessing}
+
+
+def _make(gym, env_id, env_kwargs):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -71,44 +164,72 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
                 register_envs()
             env = gym.make(env_id, **(env_kwargs or {}))
         except gym.error.Error as err:  # its warnings would only repeat the error
-            raise ParameterError(f"cannot make environment {env_id!r}: {_plain(err)}") from None
+            raise ParameterError(f"cannot make environment {env_id!r}: {_plain(err)}"
+                                 f"{_module_hint(env_id)}") from None
+        except TypeError as err:  # a keyword the environment does not take
+            raise ParameterError(f"cannot make environment {env_id!r} with env_kwargs "
+                                 f"{env_kwargs}: {err}") from None
     for w in caught:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    try:
-        space = env.observation_space
-        if not isinstance(space, (gym.spaces.Discrete, gym.spaces.MultiDiscrete, gym.spaces.Tuple)) or (
-            isinstance(space, gym.spaces.Tuple)
-            and not all(isinstance(s, gym.spaces.Discrete) for s in space.spaces)
-        ):
-            raise ParameterError(
-                f"environment {env_id!r} has a {type(space).__name__} observation space "
-                f"(shape {space.shape}); analysing it needs "
-                "discrete states (Discrete, MultiDiscrete or a Tuple of Discrete)"
-            )
-        actions = (list(range(env.action_space.start, env.action_space.start + env.action_space.n))
-                   if isinstance(env.action_space, gym.spaces.Discrete) else None)
-        log = _TransitionLog()
-        rec = TransitionRecorder(env, log)
-        env.action_space.seed(seed)
-        rec.reset(seed=seed)
-        if progress is None:
-            progress = steps > 100_000
-        with progress_bar(progress, total=steps, desc=f"recording {env_id}", unit=" steps",
-                       unit_scale=True) as bar:
-            for _ in range(steps):
-                _, _, terminated, truncated, _ = rec.step(env.action_space.sample())
-                if terminated or truncated:
-                    rec.reset()
-                bar.update(1)
-        cells = _map_cells(env.unwrapped, space)
-        episodes = rec.episode_count
-    finally:
-        env.close()
-    source = {"env": env_id, "steps": steps, "seed": seed, "policy": "uniform random",
-              "episodes": episodes}
-    if env_kwargs:
-        source["env_kwargs"] = dict(env_kwargs)
-    return log.transitions, {"source": source, "actions": actions, "cells": cells}
+    return env
+
+
+def _module_hint(env_id):
+    """A hint at Gymnasium's ``module:EnvId`` form when a package named like the id exists."""
+    import importlib.util
+
+    if ":" in env_id:
+        return ""
+    head = env_id.split("/")[0] if "/" in env_id else env_id.split("-")[0]
+    for name in dict.fromkeys([head.lower(), head.lower().replace("-", "_")]):
+        try:
+            found = importlib.util.find_spec(name) is not None
+        except (ImportError, ValueError):
+            found = False
+        if found:
+            return (f"; the package {name!r} is installed: its environments are registered "
+                    f"when it is imported, try {name}:{env_id}")
+    return ""
+
+
+def _check_space(gym, env_id, space, abstraction):
+    spaces = gym.spaces
+    if isinstance(space, spaces.Dict):
+        raise ParameterError(
+            f"environment {env_id!r} has a Dict observation space (keys "
+            f"{sorted(map(str, space.spaces))}); choose the state with --state-key KEY "
+            "(state_key) or --state-attr NAME (state_attr, an attribute of env.unwrapped "
+            "such as MiniGrid's agent_pos)"
+        )
+    if isinstance(space, spaces.Box) and abstraction is None and np.issubdtype(space.dtype, np.floating):
+        raise ParameterError(
+            f"environment {env_id!r} has continuous observations (Box, shape {space.shape}); "
+            "give a state abstraction: --cell-size H [H ...] (GridAbstraction) or --kmeans N "
+            "(KMeansAbstraction)"
+        )
+    if not isinstance(space, (spaces.Discrete, spaces.MultiDiscrete, spaces.Tuple, spaces.Box)) or (
+        isinstance(space, spaces.Tuple) and not all(isinstance(s, spaces.Discrete) for s in space.spaces)
+    ):
+        raise ParameterError(
+            f"environment {env_id!r} has a {type(space).__name__} observation space; "
+            "analysing it needs discrete states (Discrete, MultiDiscrete, a Tuple of Discrete), "
+            "a state abstraction, --state-key or --state-attr"
+        )
+
+
+def _sampler(gym, space, subset, seed):
+    """A function drawing random actions (from ``subset`` if given), seeded by ``seed``."""
+    space.seed(seed)
+    if subset is None:
+        return space.sample
+    if not isinstance(space, gym.spaces.Discrete):
+        raise ParameterError(f"action_subset needs a Discrete action space, got {space}")
+    allowed = list(dict.fromkeys(subset))
+    bad = [a for a in allowed if not space.contains(a)]
+    if not allowed or bad:
+        raise ParameterError(f"action_subset {list(subset)} has actions outside the action space {space}")
+    rng = np.random.default_rng(seed)
+    return lambda: allowed[int(rng.integers(len(allowed)))]
 
 
 class _TransitionLog:

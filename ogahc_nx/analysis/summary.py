@@ -4,7 +4,7 @@ import os
 
 from ..persistence import jsonable
 
-__all__ = ["summary_dict", "format_summary", "count"]
+__all__ = ["format_clusters", "summary_dict", "format_summary", "count"]
 
 
 def summary_dict(result):
@@ -56,6 +56,10 @@ def summary_dict(result):
             for i, c in enumerate(result.partition)
         ],
     }
+    if result.preprocessing is not None:
+        out["abstraction"] = jsonable(result.preprocessing)
+    if result.terminal_states:
+        counts["terminal_states"] = len(result.terminal_states)
     if result.ground_truth_accordance is not None:
         out["ground_truth"] = {
             "accordance": jsonable(result.ground_truth_accordance),
@@ -104,6 +108,14 @@ def format_summary(result, *, out_dir=None, files=None):
         f"{G.number_of_edges():,} distinct state pairs, "
         f"{count(len(G.graph.get('actions', ())), 'action')})"
     )
+    pre = result.preprocessing
+    if pre is not None:
+        lines.append(f"abstraction  {_describe_preprocessing(pre)}")
+    if result.terminal_states:
+        how = {"attach": "left out of the clustering, attached to the cluster they are "
+                         "entered from most", "separate": "left out, one cluster each",
+               "cluster": "clustered as usual"}[p.get("terminal", "cluster")]
+        lines.append(f"terminal     {count(len(result.terminal_states), 'terminal state')} ({how})")
     stop = f"n_clusters {p['n_clusters']}" if p["n_clusters"] is not None else f"psi {p['psi']:g}"
     mode = (f"online, re-clustered every {p['online_every']:,} transitions "
             f"({count(len(result.history), 'update')})" if p["online_every"] else "offline")
@@ -141,6 +153,75 @@ def format_summary(result, *, out_dir=None, files=None):
         lines.append(f"note         {note}")
     if out_dir is not None and files:
         lines.append(f"wrote        {os.path.join(os.fspath(out_dir), '')}: {', '.join(files)}")
+    return "\n".join(lines)
+
+
+def _describe_preprocessing(pre):
+    a = pre.get("state") or {}
+    kind = a.get("kind")
+    if kind == "grid":
+        text = f"grid cells of {_numbers(a['cell_size'])} (origin {_numbers(a['origin'])})"
+    elif kind == "kmeans":
+        text = f"nearest of {a['n_states']} k-means centres (seed {a['seed']})"
+    elif kind:
+        text = str(a.get("name", kind))
+    else:
+        text = "none"
+    parts = [text]
+    for key, name in (("state_key", "key"), ("dims", "components"), ("state_attr", "attribute")):
+        if pre.get(key) is not None:
+            parts.append(f"{name} {pre[key]}")
+    if pre.get("actions") not in (None, "auto"):
+        parts.append(f"actions {pre['actions']}")
+    if pre.get("self_loops") is not None:
+        dropped = pre.get("self_loops_dropped")
+        parts.append(f"self-loops {pre['self_loops']}"
+                     + (f" ({dropped:,} dropped)" if dropped else ""))
+    return "; ".join(parts)
+
+
+def _numbers(values):
+    values = list(values) if isinstance(values, (list, tuple)) else [values]
+    return values[0] if len(values) == 1 else "x".join(f"{v:g}" for v in values)
+
+
+def format_clusters(result, *, max_states=6):
+    """One line per cluster: size, extent (numeric tuple states) or first states, neighbours.
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.summary import format_clusters
+    >>> moves = [(s, d, s + d) for s in range(7) for d in (-1, 1) if 0 <= s + d < 7]
+    >>> print(format_clusters(analyse_transitions(moves, n_clusters=2, betweenness_k=0)))
+    clusters:
+      0:  4 states: 0, 1, 2, 3; borders 1
+      1:  3 states: 4, 5, 6; borders 0
+    """
+    from numbers import Real
+
+    from ..partitions import canonical_order
+
+    lines = ["clusters:"]
+    width = len(str(max((len(c) for c in result.partition), default=0)))
+    terminal = result.terminal_states
+    for i, c in enumerate(result.partition):
+        states = canonical_order(c)
+        nbrs = sorted({j for p in result.bottlenecks for j in p if i in p} - {i})
+        dims = {len(v) if isinstance(v, tuple) else None for v in states}
+        if len(dims) == 1 and None not in dims and len(states) > max_states and all(
+                isinstance(x, Real) for v in states for x in v):
+            (d,) = dims
+            where = ", ".join(f"{min(v[k] for v in states)}..{max(v[k] for v in states)}"
+                              for k in range(d))
+            what = f"components {where}"
+        else:
+            shown = ", ".join(map(str, states[:max_states]))
+            what = shown + (", ..." if len(states) > max_states else "")
+        n_term = sum(1 for v in c if v in terminal)
+        term = f" ({n_term} terminal)" if n_term else ""
+        lines.append(f"  {i}: {len(c):{width}d} states{term}: {what}; "
+                     f"borders {', '.join(map(str, nbrs)) or 'none'}")
     return "\n".join(lines)
 
 
