@@ -87,6 +87,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     except ImportError:
         raise ImportError("recording an environment needs gymnasium: pip install 'ogahc_nx[gym]'") from None
     from ..abstractions import abstract_transitions, describe
+    from ..io.coding import hashable
     from ..recorder import TransitionRecorder
 
     if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 1:
@@ -107,7 +108,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
             actions = None
         log = _TransitionLog()
         rec = TransitionRecorder(env, log, state_key=state_key, dims=dims, state_attr=state_attr,
-                                 action_abstraction=lambda a: a)
+                                 action_abstraction=hashable)
         rec.reset(seed=seed if reset_seed is None else reset_seed)
         if progress is None:
             progress = steps > 100_000

@@ -11,6 +11,9 @@ import math
 import sys
 import time
 
+import networkx as nx
+import numpy as np
+
 from ..analysis import (
     EXACT_BETWEENNESS_LIMIT,
     OUTPUT_FILES,
@@ -22,6 +25,9 @@ from ..analysis import (
     run_analysis,
     write_outputs,
 )
+from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
+from ..absorbing import TERMINAL_HANDLING
+from ..analysis.summary import format_clusters
 from ..errors import ParameterError
 
 DESCRIPTION = """\
@@ -34,12 +40,13 @@ analyse that.
 
 EPILOG = f"""\
 files written to --out:
-  partition.csv    state column(s), cluster
+  partition.csv    one column per state component, cluster
   bottlenecks.csv  cluster_i, cluster_j, boundary state, the cluster it is in
   betweenness.csv  rank, state, score, cluster, is_boundary, distance_to_boundary
   online.csv       one row per OGAHC update (with --online-every)
   summary.json     counts, parameters, comparison, timings, package version
   partition.png    the clusters, boundary states ringed, betweenness maxima starred
+  clusters.png     the cluster graph: one node per cluster, lines ~ connectivity mass
   online.png       partitions over time (with --online-every)
 
 The files are written to a temporary directory first and moved into --out only when all
@@ -52,11 +59,19 @@ blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
 source states above (--betweenness-k).
 
+Every file and summary field is explained in docs/outputs.md.
+
 examples:
   ogahc-nx analyse log.csv --out results
   ogahc-nx analyse log.parquet --state x y --next-state next_x next_y --out results
   ogahc-nx analyse steps.jsonl --episode episode --online-every 500 --out results
   ogahc-nx analyse --env FrozenLake-v1 --steps 20000 --seed 0 --out frozenlake
+  ogahc-nx analyse --env FrozenLake-v1 --env-kwargs map_name=8x8 is_slippery=false --out lake8
+  ogahc-nx analyse --env minigrid:MiniGrid-FourRooms-v0 --state-attr agent_pos \\
+      --reset-seed 0 --action-subset 0 1 2 --self-loops drop --steps 30000 --out fourrooms
+  ogahc-nx analyse --env MountainCar-v0 --cell-size 0.1 0.01 --repeat-action 10 --out car
+  ogahc-nx analyse --env ogahc_nx/ContinuousRooms-v0 --kmeans 300 --repeat-action 5 --out rooms
+  ogahc-nx analyse --minari D4RL/pointmaze/umaze-v2 --state-key achieved_goal --cell-size 0.5 --out umaze
 """
 
 
@@ -85,6 +100,53 @@ def add_parser(subparsers):
                           "instead of reading a file (e.g. FrozenLake-v1)")
     src.add_argument("--steps", type=positive_int, metavar="N", default=None,
                      help="with --env: transitions to record (default 10000)")
+    src.add_argument("--minari", metavar="ID", default=None,
+                     help="read this Minari data set from the local store "
+                          "(MINARI_DATASETS_PATH; get it first with `minari download ID`)")
+    env = p.add_argument_group("environment (with --env)")
+    env.add_argument("--env-kwargs", nargs="+", metavar="KEY=VALUE", default=None,
+                     help="keyword arguments of gymnasium.make; VALUE is read as JSON when it "
+                          "is JSON (numbers, true/false/null, lists, objects), else as a string "
+                          "(e.g. map_name=8x8 is_slippery=false)")
+    env.add_argument("--repeat-action", type=positive_int, metavar="K", default=None,
+                     help="hold each random action for K steps (default 1)")
+    env.add_argument("--action-subset", nargs="+", type=int, metavar="A", default=None,
+                     help="draw the random actions from these discrete actions only")
+    env.add_argument("--reset-seed", type=int, metavar="N", default=None,
+                     help="reset every episode with seed N (MiniGrid draws a new layout at "
+                          "every reset otherwise)")
+    st = p.add_argument_group("states and actions (--env, --minari; abstractions also for files)")
+    st.add_argument("--state-key", metavar="KEY", default=None,
+                    help="the entry of a Dict observation that is the state (e.g. observation)")
+    st.add_argument("--state-dims", nargs="+", type=int, metavar="I", default=None,
+                    help="keep these components of a vector observation")
+    st.add_argument("--state-attr", metavar="NAME", default=None,
+                    help="with --env: read the state from env.unwrapped.NAME after every "
+                         "reset and step (e.g. agent_pos of MiniGrid)")
+    st.add_argument("--cell-size", nargs="+", type=positive_real, metavar="H", default=None,
+                    help="grid abstraction of continuous states: cells of side H (one per "
+                         "component, or one for all)")
+    st.add_argument("--cell-origin", nargs="+", type=real, metavar="O", default=None,
+                    help="a corner of cell 0 (default 0)")
+    st.add_argument("--kmeans", type=positive_int, metavar="N", default=None,
+                    help="k-means abstraction of continuous states: the nearest of N centres "
+                         "(seeded by --seed)")
+    st.add_argument("--action-abstraction", choices=ACTION_ABSTRACTIONS, default="auto",
+                    help="labels of continuous actions: none (one label), sign (sign "
+                         "pattern), grid (cells of --action-cell-size); auto keeps discrete "
+                         "actions and gives continuous ones one label (default)")
+    st.add_argument("--action-cell-size", nargs="+", type=positive_real, metavar="H", default=None,
+                    help="cell side of --action-abstraction grid")
+    st.add_argument("--self-loops", choices=SELF_LOOPS, default=None,
+                    help="transitions that stay in their (abstract) state: default drop with "
+                         "an abstraction, keep otherwise")
+    st.add_argument("--terminal-states", nargs="+", metavar="S", default=None,
+                    help="terminal states of a log file (JSON values, e.g. 5 or [3,4]), or "
+                         "'last' for the last state of every episode; --env and --minari "
+                         "know them from `terminated`")
+    st.add_argument("--terminal", choices=TERMINAL_HANDLING, default="attach",
+                    help="how terminal states are clustered: attach (left out, then added to "
+                         "the cluster they are entered from most; default), separate, cluster")
     add_clustering_options(p)
     out = p.add_argument_group("output")
     out.add_argument("--out", metavar="DIR", required=True, help="output directory")
@@ -121,37 +183,191 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
-    if (args.path is None) == (args.env is None):
-        raise ParameterError("give a log file PATH or --env ID (one of them)")
-    cells = actions = None
-    if args.env is not None:
-        for name in ("format", "state", "action", "next_state", "episode"):
+    sources = [x for x in (args.path, args.env, args.minari) if x is not None]
+    if len(sources) != 1:
+        raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")
+    abstraction = state_abstraction(args)
+    action_labels = action_labelling(args)
+    cells = actions = terminal = None
+    preprocessing = _preprocessing(args, abstraction)
+    if args.env is None:
+        for name in ("steps", "env_kwargs", "repeat_action", "action_subset", "reset_seed",
+                     "state_attr"):
             if getattr(args, name) is not None:
-                raise ParameterError(f"--{name.replace('_', '-')} is for log files, not --env")
+                raise ParameterError(f"--{name.replace('_', '-')} is for --env")
+    if args.env is not None or args.minari is not None:
+        for name in ("format", "state", "action", "next_state", "episode", "terminal_states"):
+            if getattr(args, name) is not None:
+                raise ParameterError(f"--{name.replace('_', '-')} is for log files, not "
+                                     f"{'--env' if args.env else '--minari'}")
+    elif args.state_key is not None or args.state_dims is not None:
+        raise ParameterError("--state-key and --state-dims are for --env and --minari; "
+                             "a log file chooses its state columns with --state")
+    if args.env is not None:
         steps = 10000 if args.steps is None else args.steps
-        transitions, info = record_environment(args.env, steps, seed=args.seed)
+        transitions, info = record_environment(
+            args.env, steps, seed=args.seed, env_kwargs=parse_env_kwargs(args.env_kwargs),
+            progress=True, state_key=args.state_key, dims=args.state_dims,
+            state_attr=args.state_attr, abstraction=abstraction,
+            action_abstraction=action_labels, self_loops=args.self_loops,
+            repeat_action=args.repeat_action or 1, action_subset=args.action_subset,
+            reset_seed=args.reset_seed,
+        )
         source, actions, cells = info["source"], info["actions"], info["cells"]
+        terminal, preprocessing = info["terminal_states"], info["preprocessing"]
         data, state_columns, title = transitions, None, args.env
+    elif args.minari is not None:
+        if args.online_every is not None:
+            raise ParameterError("--online-every needs transitions in order; --minari reads "
+                                 "a data set into its sample transition graph")
+        from ..io import read_minari
+
+        data = read_minari(args.minari, state_key=args.state_key, dims=args.state_dims,
+                           abstraction=abstraction, action_abstraction=action_labels,
+                           self_loops=args.self_loops)
+        source = dict(data.graph["source"])
+        terminal = data.graph.get("terminal_states", set())
+        state_columns, title = None, args.minari
     else:
-        if args.steps is not None:
-            raise ParameterError("--steps is for --env, not for a log file")
         data, source = read_log(
             args.path, format=args.format,
             state=_one(args.state) if args.state else "state",
             action=args.action or "action",
             next_state=_one(args.next_state) if args.next_state else None,
-            episode=args.episode, ordered=args.online_every is not None,
+            episode=args.episode,
+            ordered=args.online_every is not None or abstraction is not None
+            or args.self_loops is not None or args.action_abstraction != "auto"
+            or args.terminal_states == ["last"],
         )
-        state_columns = args.state
+        if args.terminal_states == ["last"]:
+            terminal = _episode_ends(data)
+        elif args.terminal_states is not None:
+            terminal = {parse_state(text) for text in args.terminal_states}
+        if not isinstance(data, nx.DiGraph) and (
+                abstraction is not None or args.self_loops is not None
+                or args.action_abstraction != "auto"):
+            if isinstance(data, np.ndarray):
+                data = list(map(tuple, data.tolist()))
+            n_raw = len(data)
+            data = abstract_transitions(data, abstraction=abstraction, actions=action_labels,
+                                        self_loops=args.self_loops)
+            preprocessing["self_loops_dropped"] = n_raw - len(data)
+            if terminal and abstraction is not None:
+                terminal = {abstraction(t) for t in terminal}
+        state_columns = args.state if abstraction is None else None
         from pathlib import Path
 
         title = Path(args.path).name
     analyse_and_report(
         data, parameters, args, source=source, read_seconds=time.perf_counter() - start,
         actions=actions, cells=cells, state_columns=state_columns, title=title,
-        read_key="record" if args.env is not None else "read",
+        read_key="record" if args.env is not None else "read", terminal_states=terminal,
+        abstraction=abstraction, preprocessing=preprocessing, listing=True,
     )
     return 0
+
+
+def state_abstraction(args):
+    """The state abstraction the options ask for (None for none).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> from ogahc_nx.commands.analyse import state_abstraction
+    >>> state_abstraction(argparse.Namespace(cell_size=[0.1, 0.01], cell_origin=None,
+    ...                                      kmeans=None, seed=None))
+    GridAbstraction([0.1, 0.01])
+    """
+    from ..abstractions import GridAbstraction, KMeansAbstraction
+
+    if args.cell_size is not None and args.kmeans is not None:
+        raise ParameterError("give --cell-size or --kmeans, not both")
+    if args.cell_origin is not None and args.cell_size is None:
+        raise ParameterError("--cell-origin needs --cell-size")
+    if args.cell_size is not None:
+        size = args.cell_size[0] if len(args.cell_size) == 1 else args.cell_size
+        origin = 0.0 if args.cell_origin is None else (
+            args.cell_origin[0] if len(args.cell_origin) == 1 else args.cell_origin)
+        return GridAbstraction(size, origin=origin)
+    if args.kmeans is not None:
+        return KMeansAbstraction(args.kmeans, seed=args.seed)
+    return None
+
+
+def action_labelling(args):
+    """The action abstraction of ``--action-abstraction`` (a name, or a grid)."""
+    from ..abstractions import action_abstraction
+
+    if args.action_cell_size is not None and args.action_abstraction != "grid":
+        raise ParameterError("--action-cell-size needs --action-abstraction grid")
+    if args.action_abstraction == "grid":
+        if args.action_cell_size is None:
+            raise ParameterError("--action-abstraction grid needs --action-cell-size")
+        size = args.action_cell_size
+        return action_abstraction("grid", cell_size=size[0] if len(size) == 1 else size)
+    return args.action_abstraction
+
+
+def _preprocessing(args, abstraction):
+    from ..abstractions import describe
+
+    if (abstraction is None and args.state_key is None and args.state_dims is None
+            and args.state_attr is None and args.self_loops is None
+            and args.action_abstraction == "auto"):
+        return None
+    return {"state": describe(abstraction), "state_key": args.state_key,
+            "dims": args.state_dims, "state_attr": args.state_attr,
+            "actions": args.action_abstraction,
+            "self_loops": args.self_loops or ("keep" if abstraction is None else "drop")}
+
+
+def _episode_ends(transitions):
+    """The last state of every episode of ordered transitions (a state not continued)."""
+    if isinstance(transitions, np.ndarray):
+        transitions = list(map(tuple, transitions.tolist()))
+    ends = {t for (_, _, t), (s, _, _) in zip(transitions, transitions[1:]) if s != t}
+    if transitions:
+        ends.add(transitions[-1][2])
+    return ends
+
+
+def parse_env_kwargs(items):
+    """``KEY=VALUE`` words as a dict; VALUE is JSON when it parses as JSON, else a string.
+
+    Examples
+    --------
+    >>> from ogahc_nx.commands.analyse import parse_env_kwargs
+    >>> parse_env_kwargs(["map_name=8x8", "is_slippery=false", "max_steps=100", "p=[1, 2]"])
+    {'map_name': '8x8', 'is_slippery': False, 'max_steps': 100, 'p': [1, 2]}
+    """
+    if items is None:
+        return None
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.isidentifier():
+            raise ParameterError(f"--env-kwargs takes KEY=VALUE words, got {item!r}")
+        out[key] = _json_or_text(value)
+    return out
+
+
+def parse_state(text):
+    """A state given on the command line: a JSON value (lists become tuples), else the text."""
+    value = _json_or_text(text)
+
+    def tuples(v):
+        return tuple(tuples(x) for x in v) if isinstance(v, list) else v
+
+    return tuples(value)
+
+
+def _json_or_text(text):
+    import json
+
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
 
 
 def clustering_parameters(args):
@@ -172,28 +388,39 @@ def clustering_parameters(args):
         criterion=args.criterion, weights=args.weights, psi=args.psi,
         n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
         betweenness_k=args.betweenness_k, seed=args.seed,
+        terminal=getattr(args, "terminal", "attach"),
     )
 
 
 def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=None,
                        cells=None, state_columns=None, title=None, ground_truth=None, out=None,
-                       header=True, read_key="read"):
+                       header=True, read_key="read", terminal_states=None, abstraction=None,
+                       preprocessing=None, listing=False):
     """Analyse ``data`` with the checked ``parameters``, write the files, print the summary.
 
     Returns the result (an :class:`ogahc_nx.analysis.AnalysisResult`).
     """
     out = sys.stdout if out is None else out
     result = run_analysis(data, parameters, actions=actions, ground_truth=ground_truth,
-                          progress=True)
+                          progress=True, terminal_states=terminal_states)
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
+    result.abstraction, result.preprocessing = abstraction, preprocessing
     if not args.no_plot:
         _use_agg()
     files = write_outputs(result, args.out, plot=not args.no_plot, title=title)
-    name = source.get("path") or f"{source['env']}, {source['steps']:,} random steps"
+    if "path" in source:
+        name = source["path"]
+    elif "minari" in source:
+        name = f"Minari data set {source['minari']}, {source['steps']:,} steps"
+    else:
+        name = f"{source['env']}, {source['steps']:,} random steps"
     if header:
         print(f"ogahc-nx analyse: {name}", file=out)
     print(format_summary(result, out_dir=args.out, files=files), file=out)
+    if listing:
+        print(file=out)
+        print(format_clusters(result), file=out)
     return result
 
 
@@ -219,6 +446,13 @@ def real(text):
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if math.isnan(x):
         raise argparse.ArgumentTypeError("must be a number, not NaN")
+    return x
+
+
+def positive_real(text):
+    x = real(text)
+    if x <= 0 or math.isinf(x):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
     return x
 
 
