@@ -420,6 +420,11 @@ class Agglomeration:
         return np.array(rows, dtype=np.float64).reshape(-1, 4)
 
 
+#: The paper's threshold ψ for the N̂cut linkage (Sections 4 and 5), the default of
+#: :func:`agglomerative_clustering` with ``criterion="ncut"``.
+NCUT_DEFAULT_PSI = -0.075
+
+
 def agglomerative_clustering(
     G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None
 ):
@@ -440,7 +445,9 @@ def agglomerative_clustering(
     psi : float, optional
         Threshold ψ: a pair merges while its linkage is :math:`\le \psi`.
     n_clusters : int, optional
-        Stop at this many clusters. Exactly one of ``psi`` and ``n_clusters`` is required.
+        Stop at this many clusters. Give at most one of ``psi`` and ``n_clusters``; with
+        neither, the N̂cut criterion stops at the paper's :math:`\psi = -0.075` (as
+        ``ogahc-nx``), while M, whose scale differs, requires one of them.
     constraints : callable, PartitionConstraint or list of them, optional
         Extra admissibility rules (see :class:`Agglomeration`).
 
@@ -479,6 +486,8 @@ def agglomerative_clustering(
     >>> ox.agglomerative_clustering(G, psi=-0.5)
     [frozenset({0, 1, 2, 3, 4, 5})]
     """
+    if psi is None and n_clusters is None and criterion == "ncut":
+        psi = NCUT_DEFAULT_PSI  # the paper's threshold; M's scale differs, it needs psi or k
     psi, n_clusters = _check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters)

@@ -25,7 +25,7 @@ import networkx as nx
 import numpy as np
 
 from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states
-from ..agglomerative import _check_stop
+from ..agglomerative import NCUT_DEFAULT_PSI, _check_stop
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
@@ -41,7 +41,7 @@ __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_ana
            "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K"]
 
 #: The paper's threshold ψ (Sections 4 and 5).
-DEFAULT_PSI = -0.075
+DEFAULT_PSI = NCUT_DEFAULT_PSI
 #: Betweenness is exact up to this many states and sampled above.
 EXACT_BETWEENNESS_LIMIT = 2000
 #: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
