@@ -271,6 +271,7 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
         extract = state_extractor(abstraction=abstraction)
     terminal = set()
     raw = list(_transitions(episodes, extract, terminal))
+    raw_count = len(raw)
     if fitting:
         raw = abstract_transitions(raw, abstraction=abstraction, actions=action_abstraction,
                                    self_loops=self_loops)
@@ -283,7 +284,8 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
         staging.graph["terminal_states"] = {t for t in terminal if t in staging}
     if graph is None:
         if n == 0:
-            raise ValueError("episodes hold no transition")
+            raise ParameterError("episodes hold no transition"
+                                 + (" (all were self-loops of the abstraction)" if raw_count else ""))
         return staging
     counts = {
         (s, a, t): c
