@@ -226,7 +226,7 @@ def draw_partition(
         [to_rgba(color_of[label[v]]) if v in label else to_rgba(_UNCLUSTERED) for v in nodes]
     ).reshape(n, 4)
     edge = np.array([(0, 0, 0, 1) if v in ringed else (0, 0, 0, 0) for v in nodes]).reshape(n, 4)
-    ring_width = max(0.8, math.sqrt(size) / 7)
+    ring_width = max(0.35 if size < 40 else 0.8, math.sqrt(size) / 7)  # thin rings on tiny cells
     states = ax.scatter(
         xy[:, 0], xy[:, 1], s=size, c=face, marker=shape, edgecolors=edge,
         linewidths=ring_width, zorder=2,

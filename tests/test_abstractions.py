@@ -120,3 +120,13 @@ def test_abstract_transitions_fits_an_unfitted_kmeans_on_all_observations():
     assert km.centers_ is not None
     assert out == [(s, 0, t) for s, t in zip(km.transform(X[:-1]).tolist(), km.transform(X[1:]).tolist())
                    if s != t]
+
+
+def test_importing_the_package_imports_no_optional_dependency():
+    import subprocess
+    import sys
+
+    code = ("import sys, ogahc_nx as ox; ox.GridAbstraction, ox.KMeansAbstraction, ox.read_minari; "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'gymnasium', 'minari', 'pandas'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
