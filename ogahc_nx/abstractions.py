@@ -37,6 +37,7 @@ __all__ = [
     "KMeansAbstraction",
     "action_abstraction",
     "abstract_transitions",
+    "abstract_counts",
     "ACTION_ABSTRACTIONS",
     "SELF_LOOPS",
 ]
@@ -431,31 +432,73 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
         raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
-    if abstraction is None:
-        from .io.coding import hashable as _hashable
-
-        states = [(_hashable(s), _hashable(t)) for s, _, t in transitions]
-    else:
-        if not callable(abstraction):
-            raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
-        if hasattr(abstraction, "transform") and transitions:
-            S = np.array([_as_vector(s) for s, _, _ in transitions])
-            T = np.array([_as_vector(t) for _, _, t in transitions])
-            if _needs_fit(abstraction):
-                abstraction.fit(np.concatenate([S, T]))
-            S, T = abstraction.transform(S), abstraction.transform(T)
-            if S.ndim == 1:
-                states = list(zip(S.tolist(), T.tolist()))
-            else:
-                states = list(zip(map(tuple, S.tolist()), map(tuple, T.tolist())))
-        else:
-            states = [(abstraction(s), abstraction(t)) for s, _, t in transitions]
+    states = _state_map([x for s, _, t in transitions for x in (s, t)], abstraction)
     out = []
-    for (s, t), (_, a, _) in zip(states, transitions):
+    for s, a, t in transitions:
+        s, t = states[_key(s)], states[_key(t)]
         if self_loops == "drop" and s == t:
             continue
         out.append((s, label(a), t))
     return out
+
+
+def abstract_counts(counts, *, abstraction=None, actions=None, self_loops=None):
+    """:func:`abstract_transitions` for counted transitions ``{(s, a, s_next): n}``.
+
+    A :class:`KMeansAbstraction` that is not fitted yet is fitted on the distinct states.
+
+    Examples
+    --------
+    >>> from ogahc_nx import GridAbstraction
+    >>> from ogahc_nx.abstractions import abstract_counts
+    >>> abstract_counts({((0.1,), 0.5, (0.6,)): 2, ((0.6,), 0.2, (0.8,)): 1,
+    ...                  ((0.2,), 0.3, (0.7,)): 1}, abstraction=GridAbstraction(0.5))
+    {((0,), 0, (1,)): 3}
+    """
+    if self_loops is None:
+        self_loops = "keep" if abstraction is None else "drop"
+    if self_loops not in SELF_LOOPS:
+        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+    label = action_abstraction("auto" if actions is None else actions)
+    states = _state_map(list(dict.fromkeys(x for s, _, t in counts for x in (s, t))), abstraction)
+    out = {}
+    for (s, a, t), n in counts.items():
+        s, t = states[_key(s)], states[_key(t)]
+        if self_loops == "drop" and s == t:
+            continue
+        key = (s, label(a), t)
+        out[key] = out.get(key, 0) + n
+    return out
+
+
+def _key(x):
+    """A dict key for an observation (numpy arrays are not hashable)."""
+    if isinstance(x, np.ndarray):
+        return x.tobytes() + str(x.shape).encode()
+    from .io.coding import hashable
+
+    return hashable(x)
+
+
+def _state_map(observations, abstraction):
+    """``{key(obs): state}`` for the observations (fitting an unfitted k-means on all of them)."""
+    from .io.coding import hashable
+
+    if abstraction is None:
+        return {_key(o): hashable(o) for o in observations}
+    if not callable(abstraction):
+        raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
+    if not observations:
+        return {}
+    if not hasattr(abstraction, "transform"):
+        return {_key(o): abstraction(o) for o in observations}
+    X = np.array([_as_vector(o) for o in observations])
+    if _needs_fit(abstraction):
+        abstraction.fit(X)
+    Y = abstraction.transform(X).tolist()
+    if Y and isinstance(Y[0], list):
+        Y = [tuple(y) for y in Y]
+    return {_key(o): y for o, y in zip(observations, Y)}
 
 
 def describe(abstraction):

@@ -130,3 +130,26 @@ def test_importing_the_package_imports_no_optional_dependency():
             "print(sorted({m.split('.')[0] for m in sys.modules} & {'gymnasium', 'minari', 'pandas'}))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_read_transitions_with_an_abstraction_equals_abstracting_the_rows(tmp_path):
+    import csv
+
+    from ogahc_nx.envs import ContinuousRooms
+
+    ep = ContinuousRooms(step=0.02).random_walk(3000, seed=4)
+    obs = ep["observations"]
+    path = tmp_path / "walk.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["x", "y", "action", "next_x", "next_y"])
+        for t in range(3000):
+            w.writerow([repr(float(obs[t, 0])), repr(float(obs[t, 1])), float(ep["actions"][t, 0]),
+                        repr(float(obs[t + 1, 0])), repr(float(obs[t + 1, 1]))])
+    grid = ox.GridAbstraction(0.1)
+    G = ox.read_transitions(path, state=["x", "y"], next_state=["next_x", "next_y"], abstraction=grid)
+    raw = [(obs[t], ep["actions"][t, 0], obs[t + 1]) for t in range(3000)]
+    H = ox.transition_graph(abstract_transitions(raw, abstraction=grid))
+    def counts(K):
+        return {(s, t): dict(ac) for s, t, ac in K.edges(data="action_counts")}
+    assert counts(G) == counts(H) and G.graph["actions"] == {0}

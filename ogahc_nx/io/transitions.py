@@ -35,6 +35,9 @@ def read_transitions(
     graph=None,
     actions=None,
     chunk_size=DEFAULT_CHUNK_SIZE,
+    abstraction=None,
+    action_abstraction="auto",
+    self_loops=None,
 ):
     r"""Read a sample transition graph from a file of transitions.
 
@@ -73,6 +76,17 @@ def read_transitions(
     chunk_size : int, default 262144
         Rows read and counted at a time. Memory grows with ``chunk_size`` and with the
         number of distinct :math:`(s, a, s')`, not with the length of the file.
+    abstraction : GridAbstraction, KMeansAbstraction or callable, optional
+        Map the states read (e.g. continuous positions from ``state=["x", "y"]``) to
+        abstract states (:mod:`ogahc_nx.abstractions`); a
+        :class:`~ogahc_nx.KMeansAbstraction` that is not fitted yet is fitted on the
+        distinct states of the file.
+    action_abstraction : {"auto", "none", "sign", "grid"} or callable, default "auto"
+        Labels of the actions (:func:`ogahc_nx.abstractions.action_abstraction`):
+        discrete actions are kept, real-valued ones get one label.
+    self_loops : {"keep", "drop"}, optional
+        Drop the transitions that stay in their (abstract) state; default ``"drop"`` with
+        an ``abstraction``, else ``"keep"``.
 
     Returns
     -------
@@ -163,6 +177,14 @@ def read_transitions(
     s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
     n = len(triples)
     counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
+    if abstraction is not None or self_loops is not None or action_abstraction != "auto":
+        from ..abstractions import abstract_counts
+
+        counts = abstract_counts(counts, abstraction=abstraction, actions=action_abstraction,
+                                 self_loops=self_loops)
+        if not counts:
+            raise TransitionFileError(reader.path, "no transitions left: every transition "
+                                      "stays in its (abstract) state")
     # Nothing above touched G: it is updated only now, when the whole file is read.
     G.graph.setdefault("actions", set())
     if actions is not None:
