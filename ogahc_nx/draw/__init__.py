@@ -1,0 +1,25 @@
+r"""Drawing partitions, bottlenecks and dendrograms of transition graphs.
+
+* :func:`draw_partition`: states coloured by cluster, boundary states :math:`b_G(A, B)`
+  ringed, betweenness maxima starred, edges shaded by weight.
+* :func:`draw_cluster_graph`: one node per cluster (sized by :math:`|A|`), edges weighted by
+  the connectivity mass :math:`c(A, B)` and labelled with the boundary pairs.
+* :func:`draw_online`: small multiples of an OGAHC run (Algorithm 2) over time.
+* :func:`draw_dendrogram`: the merge tree of Algorithm 1 from a SciPy linkage matrix.
+
+Matplotlib is imported when a function is called, never at import time, and nothing here
+calls ``plt.show()``: the functions return their Axes (or Figure) to the caller.
+
+Modules: ``partition``, ``cluster_graph``, ``online``, ``dendrogram`` (one picture each),
+``styles`` (colours, glyphs, legends shared by them) and ``layout`` (positions).
+"""
+from .cluster_graph import draw_cluster_graph
+from .dendrogram import draw_dendrogram
+from .layout import KAMADA_KAWAI_LIMIT, grid_positions
+from .online import draw_online
+from .partition import draw_partition
+from .styles import GLYPHS, KELLY_COLORS, LEGEND_LIMIT, cluster_styles
+
+__all__ = ["draw_partition", "draw_cluster_graph", "draw_online", "draw_dendrogram",
+           "grid_positions", "cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT",
+           "KAMADA_KAWAI_LIMIT"]
