@@ -70,3 +70,20 @@ def test_keeping_self_loops_of_large_cells_stops_the_merging():
     grid = ox.GridAbstraction(0.05)
     kept = ox.transition_graph(abstract_transitions(raw, abstraction=grid, self_loops="keep"))
     assert len(ox.agglomerative_clustering(kept, psi=-0.075)) > 8
+
+
+def test_the_default_pipeline_from_episodes_recovers_the_rooms():
+    from ogahc_nx.analysis import analyse_transitions
+
+    rooms, episode, _ = rooms_walk(seed=3)
+    grid = ox.GridAbstraction(0.05)
+    G = ox.from_episodes([episode], abstraction=grid)  # self-loops dropped, one action label
+    assert G.graph["actions"] == {0} and not any(s == t for s, t in G.edges)
+    result = analyse_transitions(G, betweenness_k=0)  # N-cut, off-policy, psi -0.075
+    assert len(result.partition) == 4
+    assert ox.accordance(result.partition, true_rooms(rooms, G, grid)) >= 0.97
+    # every boundary state lies next to a doorway
+    for s in result.boundary_states:
+        x, y = grid.center(s)
+        near_wall = abs(x - 0.5) < 0.1 or abs(y - 0.5) < 0.1
+        assert near_wall
