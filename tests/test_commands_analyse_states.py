@@ -154,3 +154,12 @@ def test_minari_by_id(tmp_path, capsys, monkeypatch):
     assert "Minari data set ogahc/rooms-random-v0" in stdout
     code, _, err = run_cli(["analyse", "--minari", "ogahc/nothing-v0", "--out", str(out)], capsys)
     assert code == 2 and "minari download ogahc/nothing-v0" in err
+
+
+def test_unregistered_id_hints_at_module_form():
+    from ogahc_nx.analysis.recording import _module_hint
+
+    assert _module_hint("NoSuchPackage-v0") == ""
+    assert _module_hint("minigrid:MiniGrid-FourRooms-v0") == ""
+    pytest.importorskip("minigrid")
+    assert "try minigrid:MiniGrid-FourRooms-v0" in _module_hint("MiniGrid-FourRooms-v0")
