@@ -112,6 +112,7 @@ def draw_online(
     for ax in axes.flat[k:]:
         ax.remove()
     kwargs.setdefault("legend", False)
+    kwargs.setdefault("labels", False)  # small panels: the colours match across panels
     for ax, rec, part, i in zip(axes.flat, records, partitions, picks):
         n_transitions = _field(rec, "n_transitions", int(i), default=None)
         seconds = _field(rec, "seconds", int(i), default=None)
