@@ -47,7 +47,8 @@ def draw_cluster_graph(
         position of its state nearest the mean position of its states, so the cluster
         graph lies over the map. Without positions (states that are not grid cells and
         no ``pos``/``abstraction``), the clusters are laid out by
-        ``nx.kamada_kawai_layout`` of the cluster graph (distances ``1 / mass``).
+        ``nx.kamada_kawai_layout`` of each connected component of the cluster graph (hop
+        distances), the components side by side.
     ax : matplotlib.axes.Axes, optional
     weights : {"uniform", "on_policy", "off_policy"} or mapping, default "off_policy"
         Edge weights of the connectivity mass.

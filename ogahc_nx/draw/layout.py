@@ -104,7 +104,7 @@ def _center_positions(G, abstraction):
 
 
 def _component_layout(Q):
-    """Kamada-Kawai (distances 1 / mass) per connected component, components in a row-major grid."""
+    """Kamada-Kawai (hop distances) per connected component, components in a row-major grid."""
     comps = sorted((sorted(c) for c in nx.connected_components(Q)), key=lambda c: (-len(c), c))
     cols = max(1, math.ceil(math.sqrt(len(comps))))
     where = {}
@@ -113,10 +113,8 @@ def _component_layout(Q):
         if len(comp) == 1:
             local = {comp[0]: np.zeros(2)}
         else:
-            dist = {(a, b): 1.0 / m if m > 0 else 1e9 for a, b, m in H.edges(data="mass")}
-            D = nx.Graph()
-            D.add_weighted_edges_from((a, b, d) for (a, b), d in dist.items())
-            local = nx.kamada_kawai_layout(D, weight="weight")
+            # hop distances: lines of one length, the mass is shown by their width
+            local = nx.kamada_kawai_layout(nx.Graph(H.edges()))
         pts = np.array([local[v] for v in comp], dtype=float)
         pts -= pts.mean(axis=0)
         extent = np.abs(pts).max() or 1.0
