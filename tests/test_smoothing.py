@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.smoothing import nearest_neighbors
-from reference import random_transitions
+from reference import literal_smooth, random_transitions
 
 
 def line_graph():
@@ -28,7 +28,7 @@ def test_smooth_by_hand():
     G = line_graph()
     H = ox.smooth(G, 2, neighbors="hops")
     # k = max(5, 2) = 5 hop-nearest neighbours of 3, ties by canonical order: 2, 4, 1, 5, 0
-    assert nearest_neighbors(G, 3, 5, metric="hops") == [2, 4, 1, 5, 0]
+    assert nearest_neighbors(G, 3, 5, neighbors="hops") == [2, 4, 1, 5, 0]
     assert H.nodes[3]["action_counts"] == {"r": 2, "l": 2}
     assert H.nodes[3]["pseudo_counts"] == {"r": 1, "l": 2}
     for t in (2, 1, 5, 0):
@@ -74,7 +74,7 @@ def test_euclidean_neighbors_for_coordinates_and_ties():
     # integer states are indices: "auto" uses hops for them
     G2 = ox.transition_graph([(0, 0, 5), (5, 0, 9), (9, 0, 1)])
     assert nearest_neighbors(G2, 0, 2) == [5, 9]
-    assert nearest_neighbors(G2, 0, 2, metric="euclidean") == [1, 5]
+    assert nearest_neighbors(G2, 0, 2, neighbors="euclidean") == [1, 5]
 
 
 @settings(max_examples=30, deadline=None)
@@ -128,5 +128,56 @@ def test_bad_input(rho, kwargs, exc, match):
 
 
 def test_bad_graph():
-    with pytest.raises(TypeError, match="DiGraph"):
+    with pytest.raises(nx.NetworkXNotImplemented, match="undirected"):
         ox.smooth(nx.Graph(), 1)
+    with pytest.raises(nx.NetworkXNotImplemented, match="multigraph"):
+        ox.smooth(nx.MultiDiGraph([(0, 1)]), 1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 0.5, 1, 2, 3, 7]), st.sampled_from(["hops", "euclidean"]))
+def test_smooth_equals_the_literal_smooth(seed, rho, metric):
+    rng = np.random.default_rng(seed)
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    T = []
+    for _ in range(int(rng.integers(1, 60))):
+        s = (int(rng.integers(5)), int(rng.integers(5)))
+        a = moves[rng.integers(4)]
+        T.append((s, a, (s[0] + a[0], s[1] + a[1]) if rng.random() < 0.8 else s))
+    G = ox.transition_graph(T, actions=moves)
+    H, L = ox.smooth(G, rho, neighbors=metric), literal_smooth(G, rho, metric=metric)
+    assert set(H.edges) == set(L.edges)
+    for s in G:  # exact equality: the same additions in the same order
+        assert H.nodes[s]["action_counts"] == L.nodes[s]["action_counts"]
+    for u, v in L.edges:
+        assert H.edges[u, v]["action_counts"] == L.edges[u, v]["action_counts"]
+
+
+def test_metric_is_a_deprecated_alias_of_neighbors():
+    G = ox.transition_graph([(i, 0, i + 1) for i in range(6)])
+    with pytest.warns(DeprecationWarning, match="use neighbors="):
+        old = nearest_neighbors(G, 3, 2, metric="hops")
+    assert old == nearest_neighbors(G, 3, 2, neighbors="hops") == [2, 4]
+
+
+def test_bad_neighbors_are_refused_even_without_smoothing():
+    G = ox.transition_graph([(0, 0, 1)])
+    with pytest.raises(ValueError, match="neighbors must be one of"):
+        ox.smooth(G, 0, neighbors="manhattan")
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0.5, 2, 6]))
+def test_pseudo_counts_are_what_smooth_adds(seed, rho):
+    from ogahc_nx.smoothing import pseudo_counts
+    from ogahc_nx.weights import check_counts
+
+    rng = np.random.default_rng(seed)
+    G = ox.transition_graph(random_transitions(rng, int(rng.integers(3, 15)), n_transitions=20))
+    H = ox.smooth(G, rho, neighbors="hops")
+    pseudo = pseudo_counts(G, rho, check_counts(G), neighbors="hops")
+    assert {s for s in H if "pseudo_counts" in H.nodes[s]} == set(pseudo)
+    for s, p in pseudo.items():
+        assert H.nodes[s]["pseudo_counts"] == p.node
+        for t in p.near:
+            assert H.edges[s, t]["pseudo_counts"] == p.edge
