@@ -68,8 +68,9 @@ examples:
   ogahc-nx analyse steps.jsonl --episode episode --online-every 500 --out results
   ogahc-nx analyse --env FrozenLake-v1 --steps 20000 --seed 0 --out frozenlake
   ogahc-nx analyse --env FrozenLake-v1 --env-kwargs map_name=8x8 is_slippery=false --out lake8
-  ogahc-nx analyse --env minigrid:MiniGrid-FourRooms-v0 --state-attr agent_pos \\
-      --reset-seed 0 --action-subset 0 1 2 --self-loops drop --steps 30000 --out fourrooms
+  ogahc-nx analyse --env minigrid:MiniGrid-FourRooms-v0 --env-kwargs max_steps=10000 \\
+      --state-attr agent_pos --reset-seed 0 --action-subset 0 1 2 --self-loops drop \\
+      --steps 30000 --out fourrooms
   ogahc-nx analyse --env MountainCar-v0 --cell-size 0.1 0.01 --repeat-action 10 --out car
   ogahc-nx analyse --env ogahc_nx/ContinuousRooms-v0 --kmeans 300 --repeat-action 5 --out rooms
   ogahc-nx analyse --minari D4RL/pointmaze/umaze-v2 --state-key achieved_goal --cell-size 0.5 --out umaze

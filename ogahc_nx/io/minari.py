@@ -6,7 +6,8 @@ r"""Minari data sets by id, from the local Minari store.
 :func:`~ogahc_nx.io.from_episodes`: one episode at a time, so no transition ever joins the
 last state of an episode to the first of the next. Nothing is downloaded.
 
-This module needs Minari only when :func:`read_minari` is called (``pip install minari``).
+This module needs Minari only when :func:`read_minari` is called (the ``minari`` extra:
+``pip install 'ogahc_nx[minari]'``).
 """
 import os
 
@@ -57,7 +58,7 @@ def read_minari(dataset_id, *, state_key=None, dims=None, state_fn=None, abstrac
     try:
         import minari
     except ImportError:
-        raise ImportError("reading a Minari data set needs minari: pip install minari") from None
+        raise ImportError("reading a Minari data set needs minari: pip install 'ogahc_nx[minari]'") from None
     if not isinstance(dataset_id, str) or not dataset_id:
         raise ParameterError(f"dataset_id must be a Minari id (a string), got {dataset_id!r}")
     local = _local_ids(minari)
