@@ -325,3 +325,20 @@ def test_dendrogram_finite_without_labels():
 def test_dendrogram_bad_arguments(Z, kwargs, match):
     with pytest.raises(ValueError, match=match):
         draw_dendrogram(Z, **kwargs)
+
+
+def test_terminal_states_are_no_boundary_when_ringing(two_rooms):
+    # the door is terminal: entering it from either room is no crossing
+    ax = draw_partition(two_rooms, [ROOM_A, ROOM_B | {DOOR}], terminal_states={DOOR}, coords="rowcol")
+    rings = collection(ax, "ogahc_nx.states").get_edgecolors()[:, 3]
+    assert rings.sum() == 0
+    ax = draw_partition(two_rooms, [ROOM_A, ROOM_B | {DOOR}], coords="rowcol")
+    assert collection(ax, "ogahc_nx.states").get_edgecolors()[:, 3].sum() == 2  # (2, 4) and the door
+
+
+def test_cluster_graph_leaves_terminal_transitions_out(two_rooms):
+    from ogahc_nx.draw import draw_cluster_graph
+
+    ax = draw_cluster_graph(two_rooms, [ROOM_A, ROOM_B | {DOOR}], terminal_states={DOOR})
+    assert collection(ax, "ogahc_nx.cluster_edges") is None  # the rooms meet only at the door
+    assert ax.get_title() == "2 clusters, 0 connected pairs"

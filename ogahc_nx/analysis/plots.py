@@ -99,8 +99,11 @@ def plot_partition(result, path, title):
             f"{count(len(result.boundary_states), 'boundary state')} (ringed)"
             + (f"\n{count(n_max, 'betweenness maximum', 'betweenness maxima')} (stars)"
                if maxima is not None else ""))
+    cells = result.cells
+    ringed = {cells[v] if cells else v for v in result.boundary_states}
     draw_partition(G, P, ax=ax, coords=coords, betweenness=maxima or False, title=text,
-                   terminal_states=_terminal(result), abstraction=result.abstraction)
+                   bottlenecks=ringed, terminal_states=_terminal(result),
+                   abstraction=result.abstraction)
     if grid:  # room for the markers of the outermost cells
         ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
         lo, hi = min(ys) - 0.7, max(ys) + 0.7
@@ -133,6 +136,7 @@ def plot_clusters(result, path, title):
     ax = fig.add_subplot()
     head = f"{title}: " if title else ""
     draw_cluster_graph(G, P, ax=ax, coords=coords, abstraction=result.abstraction,
+                       terminal_states=_terminal(result),
                        weights=result.parameters.get("weights") or "off_policy",
                        title=f"{head}{count(n, 'cluster')}: size ~ states, "
                              "line ~ connectivity mass c(A, B)")

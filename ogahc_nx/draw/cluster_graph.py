@@ -24,6 +24,7 @@ def draw_cluster_graph(
     cmap=None,
     title=None,
     edge_labels=True,
+    terminal_states=None,
 ):
     r"""Draw the cluster graph: one node per cluster, edges weighted by connectivity mass.
 
@@ -59,6 +60,10 @@ def draw_cluster_graph(
         By default the numbers of clusters and of connected cluster pairs.
     edge_labels : bool, default True
         Label the edges with mass and boundary size.
+    terminal_states : collection of states, optional
+        Leave the transitions into and out of these states out of the masses and
+        boundaries (entering a terminal state is not crossing a door), as
+        :func:`ogahc_nx.analysis.analyse_transitions` does.
 
     Returns
     -------
@@ -93,6 +98,13 @@ def draw_cluster_graph(
     clusters = check_partition(partition, G)
     label = {v: i for i, c in enumerate(clusters) for v in c}
     w = edge_weights(G, weights) if G.is_directed() else {e: 1 for e in G.edges()}
+    moves = G
+    if terminal_states:
+        w = {(u, v): x for (u, v), x in w.items()
+             if u not in terminal_states and v not in terminal_states}
+        moves = nx.DiGraph(G) if G.is_directed() else nx.Graph(G)
+        moves.remove_edges_from([(u, v) for u, v in G.edges()
+                                 if u in terminal_states or v in terminal_states])
     mass = {}
     for (u, v), x in w.items():
         a, b = label.get(u), label.get(v)
@@ -109,7 +121,7 @@ def draw_cluster_graph(
         relabel=False,
     )
     Q = nx.relabel_nodes(Q, index)
-    pairs = _bottlenecks(G, clusters)
+    pairs = _bottlenecks(moves, clusters)
 
     if abstraction is not None:
         if pos is not None:

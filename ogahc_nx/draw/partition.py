@@ -83,7 +83,9 @@ def draw_partition(
     legend : bool, default True
         Legend for the markers and the clusters (up to :data:`LEGEND_LIMIT` clusters).
     terminal_states : collection of states, optional
-        Mark these states with a black cross (e.g. the holes and the goal of FrozenLake).
+        Mark these states with a black cross (e.g. the holes and the goal of FrozenLake);
+        the boundary states ringed by ``bottlenecks=True`` are then taken over the moves
+        between the other states, as :func:`ogahc_nx.analysis.analyse_transitions` does.
     abstraction : object with ``center(state)``, optional
         Draw every state at ``abstraction.center(state)`` (its first two coordinates):
         the abstract states of a :class:`~ogahc_nx.GridAbstraction` or
@@ -139,7 +141,12 @@ def draw_partition(
     label = {v: i for i, c in enumerate(clusters) for v in c}
 
     if bottlenecks is True:
-        ringed = set().union(*_bottlenecks(G, clusters).values())
+        moves = G
+        if terminal_states:  # entering a terminal state is not crossing a door
+            moves = nx.DiGraph(G) if G.is_directed() else nx.Graph(G)
+            moves.remove_edges_from([(u, v) for u, v in G.edges()
+                                     if u in terminal_states or v in terminal_states])
+        ringed = set().union(*_bottlenecks(moves, clusters).values())
     elif bottlenecks is False or bottlenecks is None:
         ringed = set()
     else:
