@@ -25,7 +25,7 @@ from .agglomerative import agglomerative_clustering
 from .errors import ParameterError
 from .partitions import canonical_order, check_partition
 
-__all__ = ["attach_states", "cluster_with_terminal_states", "TERMINAL_HANDLING"]
+__all__ = ["attach_states", "cluster_with_terminal_states", "movement_graph", "TERMINAL_HANDLING"]
 
 #: Values of ``terminal`` in :func:`cluster_with_terminal_states`.
 TERMINAL_HANDLING = ("attach", "cluster", "separate")
@@ -138,3 +138,25 @@ def cluster_with_terminal_states(G, terminal_states, *, terminal="attach",
     if terminal == "separate":
         return [frozenset(c) for c in partition] + [frozenset({t}) for t in canonical_order(absorbing)]
     return attach_states(G, partition, absorbing)
+
+
+def movement_graph(G, terminal_states):
+    """``G`` without the transitions into or out of ``terminal_states`` (``G`` itself if none).
+
+    The boundaries of a partition over this graph are the doors between clusters:
+    entering a terminal state is not crossing one. The nodes are all kept.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.absorbing import movement_graph
+    >>> G = ox.transition_graph([(0, "r", 1), (1, "r", "goal")])
+    >>> sorted(movement_graph(G, {"goal"}).edges), len(movement_graph(G, {"goal"}))
+    ([(0, 1)], 3)
+    """
+    if not terminal_states:
+        return G
+    moves = G.copy()
+    moves.remove_edges_from([(u, v) for u, v in G.edges()
+                             if u in terminal_states or v in terminal_states])
+    return moves

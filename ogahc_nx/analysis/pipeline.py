@@ -24,7 +24,7 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
-from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states
+from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states, movement_graph
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
@@ -285,10 +285,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     timings["cluster"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    moves = G
-    if terminal and handling != "cluster":  # entering a terminal state is no door
-        moves = nx.DiGraph(G)
-        moves.remove_edges_from([(u, v) for u, v in G.edges() if u in terminal or v in terminal])
+    moves = movement_graph(G, terminal if handling != "cluster" else ())
     pairs = boundaries_of(moves, partition)
     timings["bottlenecks"] = time.perf_counter() - t
 

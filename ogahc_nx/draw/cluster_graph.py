@@ -2,6 +2,7 @@
 import networkx as nx
 import numpy as np
 
+from ..absorbing import movement_graph
 from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
@@ -98,13 +99,9 @@ def draw_cluster_graph(
     clusters = check_partition(partition, G)
     label = {v: i for i, c in enumerate(clusters) for v in c}
     w = edge_weights(G, weights) if G.is_directed() else {e: 1 for e in G.edges()}
-    moves = G
+    moves = movement_graph(G, terminal_states)
     if terminal_states:
-        w = {(u, v): x for (u, v), x in w.items()
-             if u not in terminal_states and v not in terminal_states}
-        moves = nx.DiGraph(G) if G.is_directed() else nx.Graph(G)
-        moves.remove_edges_from([(u, v) for u, v in G.edges()
-                                 if u in terminal_states or v in terminal_states])
+        w = {(u, v): x for (u, v), x in w.items() if moves.has_edge(u, v)}
     mass = {}
     for (u, v), x in w.items():
         a, b = label.get(u), label.get(v)

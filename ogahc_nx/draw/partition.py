@@ -4,6 +4,7 @@ import math
 import networkx as nx
 import numpy as np
 
+from ..absorbing import movement_graph
 from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
@@ -141,12 +142,7 @@ def draw_partition(
     label = {v: i for i, c in enumerate(clusters) for v in c}
 
     if bottlenecks is True:
-        moves = G
-        if terminal_states:  # entering a terminal state is not crossing a door
-            moves = nx.DiGraph(G) if G.is_directed() else nx.Graph(G)
-            moves.remove_edges_from([(u, v) for u, v in G.edges()
-                                     if u in terminal_states or v in terminal_states])
-        ringed = set().union(*_bottlenecks(moves, clusters).values())
+        ringed = set().union(*_bottlenecks(movement_graph(G, terminal_states), clusters).values())
     elif bottlenecks is False or bottlenecks is None:
         ringed = set()
     else:
