@@ -18,6 +18,7 @@ from ..analysis import (
     EXACT_BETWEENNESS_LIMIT,
     OUTPUT_FILES,
     SAMPLED_BETWEENNESS_K,
+    check_output_dir,
     check_parameters,
     format_summary,
     read_log,
@@ -27,6 +28,7 @@ from ..analysis import (
 )
 from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
 from ..absorbing import TERMINAL_HANDLING
+from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
 from ..analysis.summary import format_clusters
 from ..errors import ParameterError
 from ..validation import CRITERIA, PAPER_PSI, WEIGHT_SCHEMES
@@ -58,7 +60,8 @@ defaults: off-policy Ncut linkage, psi {PAPER_PSI}, rho 0 for a complete log (sm
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
-source states above (--betweenness-k).
+source states above (--betweenness-k), with seed {DEFAULT_BETWEENNESS_SEED} unless --seed is
+given; summary.json records the sample and the seed.
 
 Every file and summary field is explained in docs/outputs.md.
 
@@ -185,6 +188,7 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
+    check_output_dir(args.out)  # before a long analysis, not after it
     sources = [x for x in (args.path, args.env, args.minari) if x is not None]
     if len(sources) != 1:
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")
