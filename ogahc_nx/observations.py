@@ -105,7 +105,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
             bad = [i for i in dims if not -arr.size <= i < arr.size]
             if bad:
                 raise ParameterError(
-                    f"dims {list(dims)} out of range for observations with {arr.size} components"
+                    f"dims must index the {arr.size} components of the observation "
+                    f"(0 .. {arr.size - 1}), got {list(dims)}"
                 )
             value = arr[list(dims)]
         if state_fn is not None:
@@ -174,7 +175,7 @@ def check_observation_space(space, *, state_key=None, dims=None):
         bad = [i for i in dims if not -shape[0] <= i < shape[0]]
         if bad:
             raise ParameterError(
-                f"dims {list(dims)} out of range: the observation has {shape[0]} components "
-                f"(0 .. {shape[0] - 1})"
+                f"dims must index the {shape[0]} components of the observation "
+                f"(0 .. {shape[0] - 1}), got {list(dims)}"
             )
     return sub

@@ -85,10 +85,10 @@ def test_dict_observations_need_a_state_option(tmp_path, capsys):
     assert code == 2 and "--cell-size" in err and "--kmeans" in err
     code, _, err = run_cli(["analyse", "--env", "MountainCar-v0", "--state-key", "observation",
                             "--out", str(tmp_path / "x")], capsys)
-    assert code == 2 and "state_key='observation' needs a Dict observation space" in err
+    assert code == 2 and "'observation' needs a Dict observation space" in err and "state" in err
     code, _, err = run_cli(["analyse", "--env", "MountainCar-v0", "--state-dims", "0", "3",
                             "--cell-size", "0.1", "--out", str(tmp_path / "x")], capsys)
-    assert code == 2 and "dims [0, 3] out of range" in err
+    assert code == 2 and "--state-dims must index the 2 components" in err and "[0, 3]" in err
     code, _, err = run_cli(["analyse", "--env", "FrozenLake-v1", "--env-kwargs", "8x8",
                             "--out", str(tmp_path / "x")], capsys)
     assert code == 2 and "KEY=VALUE" in err

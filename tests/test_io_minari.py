@@ -25,7 +25,7 @@ def test_from_episodes_state_key_dims_abstraction_and_terminal_states():
     assert km.centers_ is not None and set(G) == {0, 1}
     with pytest.raises(ox.errors.ParameterError, match="state_key='position' is not a key"):
         ox.from_episodes([ep], state_key="position")
-    with pytest.raises(ox.errors.ParameterError, match=r"dims \[5\] out of range"):
+    with pytest.raises(ox.errors.ParameterError, match=r"dims must index the 2 components.*got \[5\]"):
         ox.from_episodes([ep], state_key="pos", dims=[5])
 
 

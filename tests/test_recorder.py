@@ -213,7 +213,7 @@ def test_options_that_do_not_fit_the_space_are_named():
         TransitionRecorder(gym.make("MountainCar-v0"), state_key="observation")
     with pytest.raises(ValueError, match=r"state_key='pos2' is not a key.*\['noise', 'pos'\]"):
         TransitionRecorder(DictWalk(), state_key="pos2")
-    with pytest.raises(ValueError, match=r"dims \[2\] out of range: the observation has 2 components"):
+    with pytest.raises(ValueError, match=r"dims must index the 2 components of the observation \(0 \.\. 1\), got \[2\]"):
         TransitionRecorder(gym.make("MountainCar-v0"), dims=[2])
     with pytest.raises(ValueError, match="dims needs a 1-D Box"):
         TransitionRecorder(DictWalk(), dims=[0])

@@ -123,7 +123,7 @@ def add_parser(subparsers):
     st = p.add_argument_group("states and actions (--env, --minari; abstractions also for files)")
     st.add_argument("--state-key", metavar="KEY", default=None,
                     help="the entry of a Dict observation that is the state (e.g. observation)")
-    st.add_argument("--state-dims", nargs="+", type=int, metavar="I", default=None,
+    st.add_argument("--state-dims", dest="dims", nargs="+", type=int, metavar="I", default=None,
                     help="keep these components of a vector observation")
     st.add_argument("--state-attr", metavar="NAME", default=None,
                     help="with --env: read the state from env.unwrapped.NAME after every "
@@ -206,14 +206,14 @@ def run(args):
             if getattr(args, name) is not None:
                 raise ParameterError(f"--{name.replace('_', '-')} is for log files, not "
                                      f"{'--env' if args.env else '--minari'}")
-    elif args.state_key is not None or args.state_dims is not None:
+    elif args.state_key is not None or args.dims is not None:
         raise ParameterError("--state-key and --state-dims are for --env and --minari; "
                              "a log file chooses its state columns with --state")
     if args.env is not None:
         steps = 10000 if args.steps is None else args.steps
         transitions, info = record_environment(
             args.env, steps, seed=args.seed, env_kwargs=parse_env_kwargs(args.env_kwargs),
-            progress=True, state_key=args.state_key, dims=args.state_dims,
+            progress=True, state_key=args.state_key, dims=args.dims,
             state_attr=args.state_attr, abstraction=abstraction,
             action_abstraction=action_labels, self_loops=args.self_loops,
             repeat_action=args.repeat_action or 1, action_subset=args.action_subset,
@@ -228,7 +228,7 @@ def run(args):
                                  "a data set into its sample transition graph")
         from ..io import read_minari
 
-        data = read_minari(args.minari, state_key=args.state_key, dims=args.state_dims,
+        data = read_minari(args.minari, state_key=args.state_key, dims=args.dims,
                            abstraction=abstraction, action_abstraction=action_labels,
                            self_loops=args.self_loops)
         source = dict(data.graph["source"])
@@ -317,12 +317,12 @@ def action_labelling(args):
 def _preprocessing(args, abstraction):
     from ..abstractions import describe
 
-    if (abstraction is None and args.state_key is None and args.state_dims is None
+    if (abstraction is None and args.state_key is None and args.dims is None
             and args.state_attr is None and args.self_loops is None
             and args.action_abstraction == "auto"):
         return None
     return {"state": describe(abstraction), "state_key": args.state_key,
-            "dims": args.state_dims, "state_attr": args.state_attr,
+            "dims": args.dims, "state_attr": args.state_attr,
             "actions": args.action_abstraction,
             "self_loops": args.self_loops or ("keep" if abstraction is None else "drop")}
 
