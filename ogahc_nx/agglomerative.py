@@ -30,7 +30,7 @@ from networkx.utils import not_implemented_for
 
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
-from .validation import check_criterion, check_stop, check_transition_graph
+from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
 from .weights import resolve_weights, weighted_edges
 
@@ -473,7 +473,9 @@ def agglomerative_clustering(
     psi : float, optional
         Threshold ψ: a pair merges while its linkage is :math:`\le \psi`.
     n_clusters : int, optional
-        Stop at this many clusters. Exactly one of ``psi`` and ``n_clusters`` is required.
+        Stop at this many clusters. Give at most one of ``psi`` and ``n_clusters``; with
+        neither, the N̂cut criterion stops at the paper's :math:`\psi = -0.075` (as
+        ``ogahc-nx``), while M, whose scale differs, requires one of them.
     constraints : callable, PartitionConstraint or list of them, optional
         Extra admissibility rules (see :class:`Agglomeration`).
 
@@ -512,6 +514,8 @@ def agglomerative_clustering(
     >>> ox.agglomerative_clustering(G, psi=-0.5)
     [frozenset({0, 1, 2, 3, 4, 5})]
     """
+    if psi is None and n_clusters is None and criterion == "ncut":
+        psi = PAPER_PSI  # the command line's default; M's scale differs, it needs psi or k
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters)
