@@ -56,6 +56,10 @@ OFFLINE_M_PSI = 50.0
 class SkillDiscovery:
     """The strategy interface: fed transitions, it maintains ``skills``.
 
+    A strategy subclasses this class, sets ``name`` and overrides :meth:`observe`
+    (counting ``n_steps`` and calling ``self._changed()`` when ``skills`` changed). The
+    base class itself discovers nothing.
+
     Attributes
     ----------
     skills : dict
@@ -64,6 +68,23 @@ class SkillDiscovery:
         Transitions observed.
     events : list of (int, int)
         ``(step, number of skills)`` after every change of ``skills``.
+
+    See Also
+    --------
+    make_discovery : A strategy by name.
+
+    Examples
+    --------
+    Every strategy is fed the same way, one transition at a time:
+
+    >>> from ogahc_nx.agents import SkillDiscovery, make_discovery
+    >>> d = make_discovery("none")
+    >>> isinstance(d, SkillDiscovery)
+    True
+    >>> [d.observe(s, 0, s + 1, done=s == 2) for s in range(3)]
+    [False, False, False]
+    >>> d.n_steps, d.skills, d.events
+    (3, {}, [])
     """
 
     name = None
@@ -74,7 +95,20 @@ class SkillDiscovery:
         self.events = []
 
     def observe(self, s, a, s_next, done=False):
-        """Record a transition; return True if ``skills`` changed."""
+        """Record a transition; return True if ``skills`` changed.
+
+        Parameters
+        ----------
+        s, a, s_next : hashable
+            State, action and successor state of the transition.
+        done : bool, default False
+            Whether the episode ended in ``s_next`` (a terminal state).
+
+        Returns
+        -------
+        bool
+            True if ``skills`` has new or changed entries.
+        """
         self.n_steps += 1
         return False
 
@@ -275,6 +309,45 @@ class OGAHCDiscovery(_GraphStrategy):
         stochastic ``(s, a)`` or (on-policy) no count at all increased. Re-clustering an
         unchanged graph only re-applies the constraints of its own partition; skipping
         it keeps the cost of a run proportional to the novelty it sees.
+
+    Attributes
+    ----------
+    skills : dict
+        ``{key: SkillPrototype}``, see :class:`SkillLibrary`.
+    partition : list of frozenset or None
+        The partition of the last re-clustering (None before the first).
+    terminal_states : list
+        States in which an episode ended, in order of first encounter.
+    n_reclusterings : int
+        Re-clusterings made so far (skipped ones not counted).
+    clusterer : ogahc_nx.OGAHC
+        The online clusterer; ``clusterer.graph`` is the sample transition graph.
+
+    Raises
+    ------
+    ValueError
+        If ``rho`` is negative, ``psi`` or ``r_p`` is not a real number, or ``every`` is
+        not a positive integer.
+
+    Examples
+    --------
+    A random walk of 3,000 steps in an 8 x 8 cluster-grid MDP with 3 clusters, fed
+    transition by transition; OGAHC re-clusters every 500 steps:
+
+    >>> from ogahc_nx.agents import OGAHCDiscovery
+    >>> from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
+    >>> from ogahc_nx.metrics import accordance
+    >>> mdp = ClusterGridMDP(8, 3, seed=0)
+    >>> T = mdp.decode_transitions(sample_trajectory(mdp, 3000, seed=0))
+    >>> d = OGAHCDiscovery(rho=1, actions=mdp.actions)
+    >>> changed = [d.observe(s, a, t, done=t == mdp.terminal) for s, a, t in T]
+    >>> d.n_reclusterings, len(d.partition), round(accordance(d.partition, mdp.ground_truth), 3)
+    (6, 3, 0.982)
+    >>> d.events
+    [(500, 1), (1000, 1), (1500, 1), (2000, 2), (2500, 2), (3000, 4)]
+    >>> {k: sorted(p.target) for k, p in d.skills.items()}  # doctest: +NORMALIZE_WHITESPACE
+    {('terminal', (7, 7), 0): [(7, 7)], ('bottleneck', 1): [(1, 2), (2, 2)],
+     ('bottleneck', 2): [(4, 6), (5, 6)], ('bottleneck', 3): [(6, 4), (6, 5)]}
     """
 
     name = "ogahc"
@@ -340,7 +413,14 @@ class OGAHCDiscovery(_GraphStrategy):
         return self.recluster()
 
     def recluster(self):
-        """Re-cluster now with all transitions so far; return True if skills changed."""
+        """Re-cluster now with all transitions so far; return True if skills changed.
+
+        Returns
+        -------
+        bool
+            True if ``skills`` has new or changed entries (False also when nothing was
+            observed since the last re-clustering).
+        """
         if not self._pending and self.partition is not None:
             return False
         partition = self.clusterer.update(self._pending) if self._pending else self.clusterer.partition
@@ -385,6 +465,47 @@ class OfflineClustering(_GraphStrategy):
     120 states through a one-state door (4 uniform edges) costs about
     :math:`120 \log 120 / 4 \approx 140`. The default :math:`\psi_M = 50` lies between the
     two on the 23 x 23 four-room maze; it is a parameter because it depends on room sizes.
+
+    Attributes
+    ----------
+    skills : dict
+        ``{key: SkillPrototype}``, see :class:`SkillLibrary`; fixed after the clustering.
+    clustered_at : int or None
+        The step after which the clustering ran (None before).
+    graph : networkx.DiGraph or None
+        The sample transition graph that was clustered.
+    partition : list of frozenset or None
+        The partition found.
+    terminal_states : list
+        States in which an episode ended before the clustering.
+
+    Raises
+    ------
+    ValueError
+        If ``m`` or ``n_clusters`` is not a positive integer, ``criterion`` is unknown,
+        both ``psi`` and ``n_clusters`` are given, or ``psi`` or ``r_p`` is not a real
+        number.
+
+    Examples
+    --------
+    The random walk of the :class:`OGAHCDiscovery` example, clustered into 3 clusters
+    after 500 steps without a new state:
+
+    >>> from ogahc_nx.agents import OfflineClustering
+    >>> from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
+    >>> from ogahc_nx.metrics import accordance
+    >>> mdp = ClusterGridMDP(8, 3, seed=0)
+    >>> T = mdp.decode_transitions(sample_trajectory(mdp, 3000, seed=0))
+    >>> d = OfflineClustering(m=500, n_clusters=3, actions=mdp.actions)
+    >>> changed = [d.observe(s, a, t, done=t == mdp.terminal) for s, a, t in T]
+    >>> d.clustered_at, d.events, round(accordance(d.partition, mdp.ground_truth), 3)
+    (1320, [(1320, 4)], 0.972)
+    >>> list(d.skills)  # doctest: +NORMALIZE_WHITESPACE
+    [('bottleneck', 0), ('bottleneck', 1), ('bottleneck', 2), ('terminal', (7, 7), 3)]
+    >>> OfflineClustering(psi=50.0, n_clusters=3)
+    Traceback (most recent call last):
+    ...
+    ValueError: give psi or n_clusters, not both
     """
 
     name = "offline"
@@ -437,7 +558,13 @@ class OfflineClustering(_GraphStrategy):
         return self.cluster()
 
     def cluster(self):
-        """Cluster all transitions so far now; return True if skills were made."""
+        """Cluster all transitions so far now; return True if skills were made.
+
+        Returns
+        -------
+        bool
+            True if the clustering produced skills.
+        """
         from ..agglomerative import agglomerative_clustering
 
         G = transition_graph(self._transitions, actions=self.actions)
