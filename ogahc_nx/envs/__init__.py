@@ -43,12 +43,34 @@ def __getattr__(name):
 def register_envs():
     """Register the Gymnasium ids (idempotent); needs the ``gym`` extra.
 
-    Called on ``import ogahc_nx.envs.gym_envs``.
+    Registers every id of :data:`GYMNASIUM_ENVS` that is not registered yet, with an
+    entry point that imports :mod:`ogahc_nx.envs.gym_envs` only when
+    :func:`gymnasium.make` is called. Called on ``import ogahc_nx.envs.gym_envs``.
+
+    Returns
+    -------
+    None
 
     Raises
     ------
     ImportError
         If Gymnasium is not installed.
+
+    Examples
+    --------
+    >>> import gymnasium
+    >>> from ogahc_nx.envs import register_envs
+    >>> register_envs()
+    >>> register_envs()  # a second call changes nothing
+    >>> "ogahc_nx/FourRoomMaze-v0" in gymnasium.registry
+    True
+    >>> env = gymnasium.make("ogahc_nx/FourRoomMaze-v0")
+    >>> env.action_space
+    Discrete(4)
+    >>> obs, info = env.reset(seed=0)
+    >>> sorted(info)
+    ['state', 'task']
+    >>> env.close()
     """
     try:
         from gymnasium.envs.registration import register, registry
