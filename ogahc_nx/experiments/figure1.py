@@ -152,6 +152,30 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
         The summary written to ``linkage.json``: per panel, x value and criterion the
         mean accordance, its SEM and n; p-values of the paper's comparisons; the
         parameters, seed and version; ``"outputs"``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_mdps`` or ``n_transitions`` is not a positive int.
+
+    Examples
+    --------
+    A tiny sweep (2 MDPs, 500 transitions, two x values per panel), in memory:
+
+    >>> from ogahc_nx.experiments.figure1 import linkage_experiment
+    >>> s = linkage_experiment(n_mdps=2, n_transitions=500, epsilon_decays=(0.0, 1e-3),
+    ...                        chis=(0.0, 0.2), workers=1, progress=False)
+    >>> [e["x"] for e in s["panels"]["chi"]]
+    [0.0, 0.2]
+    >>> acc = s["panels"]["epsilon_decay"][1]["accordance"]
+    >>> sorted(acc)
+    ['m_uniform', 'ncut_off_policy', 'ncut_on_policy']
+    >>> acc["ncut_off_policy"]["n"], round(acc["ncut_off_policy"]["mean"], 2)
+    (2, 0.59)
+    >>> linkage_experiment(n_mdps=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_mdps must be a positive int, got 0
     """
     defaults = _QUICK if quick else _FULL
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps
@@ -253,7 +277,31 @@ _STYLE = {"m_uniform": dict(color="C0", marker="o"),
 
 
 def plot_linkage(summary):
-    """Figure 1 from a summary: accordance vs ε_decay (upper) and vs χ (lower), SEM error bars."""
+    """Figure 1 from a summary: accordance vs ε_decay (upper) and vs χ (lower), SEM error bars.
+
+    Parameters
+    ----------
+    summary : dict
+        A summary of :func:`linkage_experiment` (or read back from ``linkage.json``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels, one line per linkage criterion, mean ± SEM over the MDPs.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from ogahc_nx.experiments.figure1 import linkage_experiment, plot_linkage
+    >>> s = linkage_experiment(n_mdps=2, n_transitions=500, epsilon_decays=(0.0, 1e-3),
+    ...                        chis=(0.0, 0.2), workers=1, progress=False)
+    >>> fig = plot_linkage(s)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['accordance ratio', 'accordance ratio']
+    >>> [len(ax.get_legend().get_texts()) for ax in fig.axes]  # three criteria per panel
+    [3, 3]
+    >>> plt.close(fig)
+    """
     import matplotlib
 
     if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):

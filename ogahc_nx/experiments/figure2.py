@@ -131,7 +131,33 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     Returns
     -------
     dict
-        The summary written to ``online.json``.
+        The summary written to ``online.json``: per setting (OGAHC per ρ, offline per m)
+        the accordance curve over time and the average accordance (mean, SEM, n over
+        the MDPs), the best ρ and m, t-test p-values of the paper's comparisons, the
+        parameters, timing, seed and ``"outputs"``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_mdps``, ``n_transitions`` or ``every`` is not a positive int, or
+        ``n_transitions`` is not a multiple of ``every``.
+
+    Examples
+    --------
+    A tiny run (2 MDPs, 1,000 transitions, ρ ∈ {0, 1}, m ∈ {500, 1000}), in memory:
+
+    >>> from ogahc_nx.experiments.figure2 import online_experiment
+    >>> s = online_experiment(n_mdps=2, n_transitions=1000, rhos=(0, 1), ms=(500, 1000),
+    ...                       workers=1, progress=False)
+    >>> s["times"], s["best_rho"], s["best_offline_m"]
+    ([500, 1000], 1, 500)
+    >>> avg = s["average_accordance"]
+    >>> round(avg["ogahc"]["1"]["mean"], 2), round(avg["offline"]["500"]["mean"], 2)
+    (0.6, 0.52)
+    >>> online_experiment(n_transitions=1200)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_transitions (1200) must be a multiple of every (500)
     """
     defaults = _QUICK if quick else _FULL
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps
@@ -243,6 +269,33 @@ def plot_online(summary, *, rhos=(0, 1, 6, 30), ms=(1000, 4500, 15000)):
     dashed), mean ± SEM, drawn as steps (a clustering holds until the next one), y axis stretched towards 1 (:math:`-\\log_{10}(1 - acc)`, as the
     paper's "non-linearly transformed" axis). Lower panel: average accordance over the
     run against ρ (bottom axis) and m (top axis), mean ± SEM.
+
+    Parameters
+    ----------
+    summary : dict
+        A summary of :func:`online_experiment` (or read back from ``online.json``).
+    rhos, ms : sequences of numbers
+        The ρ and m whose curves the upper panel shows, those of them the summary has;
+        if that leaves fewer than three (or, in a summary with fewer than three, not
+        all), up to four evenly spread values of the summary instead.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from ogahc_nx.experiments.figure2 import online_experiment, plot_online
+    >>> s = online_experiment(n_mdps=2, n_transitions=1000, rhos=(0, 1), ms=(500, 1000),
+    ...                       workers=1, progress=False)
+    >>> fig = plot_online(s)
+    >>> for ax in fig.axes:
+    ...     print(ax.get_xlabel())
+    steps
+    $\\rho$ (OGAHC)
+    m (offline clustering)
+    >>> plt.close(fig)
     """
     import matplotlib
 
