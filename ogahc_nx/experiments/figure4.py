@@ -134,10 +134,37 @@ def _label(strategy, value):
 def multitask_task(task):
     """One run of one setting: per-episode arrays and the run's statistics.
 
-    ``task`` is ``{"strategy", "value", "run", "seq", "episodes"}`` and optionally
-    ``"slip"`` (of the maze, default 0); the result holds the
-    episode ``rewards``, ``lengths``, ``tasks``, ``n_skills`` (NumPy arrays) and a
-    ``row`` for ``multitask_runs.csv``.
+    The runner's task function of :func:`multitask_experiment` (a top-level function, so
+    that it can run in another process).
+
+    Parameters
+    ----------
+    task : dict
+        ``{"strategy", "value", "run", "seq", "episodes"}`` and optionally ``"slip"``
+        (of the maze, default 0): the discovery strategy (see :data:`PARAMETER`), the
+        value of its varied parameter (None for the baselines), the run index, the
+        run's seed sequence (``task_seeds(seed, runs)[run]``) and the number of
+        episodes.
+
+    Returns
+    -------
+    dict
+        ``rewards``, ``lengths``, ``tasks``, ``n_skills``: per-episode NumPy arrays (the
+        reward, the number of primitive steps, the task index, the number of skills at
+        the end of the episode); ``row``: the run's row of ``multitask_runs.csv``.
+
+    Examples
+    --------
+    Three episodes of the agent with the predefined skills (8 skills from the start):
+
+    >>> from ogahc_nx.experiments import task_seeds
+    >>> from ogahc_nx.experiments.figure4 import multitask_task
+    >>> seq = task_seeds(0, 1)[0]
+    >>> r = multitask_task({"strategy": "predefined", "value": None, "run": 0, "seq": seq, "episodes": 3})
+    >>> r["lengths"].tolist(), r["n_skills"].tolist()
+    ([3566, 365, 683], [8, 8, 8])
+    >>> r["row"]["mean_reward"], r["row"]["total_steps"], r["row"]["first_skill_episode"]
+    (-1538.0, 4614, 0)
     """
     from ..agents import run_multitask
     from ..envs import FourRoomMaze
@@ -295,6 +322,50 @@ def load_results(out):
     Returns the list :func:`multitask_experiment` summarises (one dict per setting × run,
     with ``row`` and the per-episode arrays), so that a summary and its figures can be
     made again from the tables alone (``--replot``).
+
+    Parameters
+    ----------
+    out : path-like
+        The output directory of the sweep.
+
+    Returns
+    -------
+    list of dict
+        As :func:`multitask_task` returns them, in the row order of
+        ``multitask_runs.csv``: ``row`` with its numbers parsed (empty cells are None),
+        and ``rewards``, ``lengths``, ``tasks``, ``n_skills`` as NumPy arrays in episode
+        order.
+
+    Raises
+    ------
+    FileNotFoundError
+        If one of the two tables is missing.
+    KeyError
+        If a row of ``multitask_episodes.csv`` belongs to no run of ``multitask_runs.csv``.
+    ValueError
+        If a number cannot be parsed.
+
+    Examples
+    --------
+    A sweep of one run of two episodes, its tables written by hand:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from ogahc_nx.experiments.figure4 import load_results
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     _ = (Path(out) / "multitask_runs.csv").write_text(
+    ...         "strategy,parameter,value,run,seed,mean_reward,total_steps,n_skills,first_skill_step,"
+    ...         "first_skill_episode,final_skills_episode,truncated,seconds\\n"
+    ...         "ogahc,rho,10,0,7,-350.5,701,3,120,1,2,0,0.5\\n")
+    ...     _ = (Path(out) / "multitask_episodes.csv").write_text(
+    ...         "strategy,parameter,value,run,episode,task,reward,length,n_skills\\n"
+    ...         "ogahc,rho,10,0,2,9,-201.0,201,3\\n"
+    ...         "ogahc,rho,10,0,1,4,-500.0,500,1\\n")
+    ...     [r] = load_results(out)
+    >>> r["row"]["value"], r["row"]["first_skill_step"], r["row"]["mean_reward"]
+    (10, 120, -350.5)
+    >>> r["rewards"].tolist(), r["tasks"].tolist(), r["n_skills"].tolist()
+    ([-500.0, -201.0], [4, 9], [1, 3])
     """
     import csv
 
@@ -380,7 +451,9 @@ def summarize_multitask(results, params, *, window=25, early=50):
     results : list of dict
         Results of :func:`multitask_task`.
     params : dict
-        The run's parameters (stored in the summary).
+        The run's parameters (stored in the summary); ``params["rhos"]`` (the OGAHC
+        grid) names the comparisons with OGAHC. The figures also read ``"runs"``,
+        ``"episodes"``, ``"t_os"``, ``"ms"`` and (optionally) ``"slip"``.
     window : int, default 25
         Width of the moving average of the learning curves.
     early : int, default 50
@@ -396,6 +469,29 @@ def summarize_multitask(results, params, *, window=25, early=50):
         ``"best"``: best value per strategy; ``"comparisons"``: t-test p-values;
         ``"claims"``: the paper's statements on our numbers; ``"curves"``: per setting
         the moving-average reward curve and the mean skill count of the first episodes.
+
+    Raises
+    ------
+    KeyError
+        If ``params`` lacks ``"rhos"``.
+
+    Examples
+    --------
+    Two runs of three episodes of each baseline:
+
+    >>> from ogahc_nx.experiments import task_seeds
+    >>> from ogahc_nx.experiments.figure4 import multitask_task, summarize_multitask
+    >>> seqs = task_seeds(0, 2)
+    >>> results = [multitask_task({"strategy": s, "value": None, "run": i, "seq": seqs[i], "episodes": 3})
+    ...            for s in ("none", "predefined") for i in range(2)]
+    >>> params = {"runs": 2, "episodes": 3, "rhos": [], "t_os": [], "ms": []}
+    >>> summary = summarize_multitask(results, params)
+    >>> [(e["label"], e["reward"]["n"]) for e in summary["settings"]]
+    [('none', 2), ('predefined', 2)]
+    >>> {e["label"]: e["gain_share"] for e in summary["settings"]} == {"none": 0.0, "predefined": 1.0}
+    True
+    >>> sorted(summary["comparisons"])
+    ['predefined_vs_none']
     """
     groups = {}
     for r in results:
@@ -563,6 +659,27 @@ def plot_figure4(summary):
 
     ρ (OGAHC) and :math:`t_o` (LGP) share the bottom axis, m (offline clustering) has the
     top axis; no skills and predefined skills are horizontal bands (mean ± SEM).
+
+    Parameters
+    ----------
+    summary : dict
+        A summary of :func:`multitask_experiment` (or read back from ``multitask.json``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from ogahc_nx.experiments.figure4 import multitask_experiment, plot_figure4
+    >>> s = multitask_experiment(runs=2, episodes=3, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    >>> fig = plot_figure4(s)
+    >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    ['no skills', 'predefined skills']
+    >>> print(fig.axes[0].get_title())
+    mean $\\pm$ SEM over 2 runs of 3 episodes
+    >>> plt.close(fig)
     """
     plt = _pyplot()
     p = summary["parameters"]
@@ -615,6 +732,30 @@ def plot_learning_curves(summary, *, labels=None):
     axes (of the episode and of minus the reward, the number of steps). Right: mean number of skills at the end of each of the first episodes.
     By default the baselines, OGAHC with ρ = 10 (or its best ρ) and the best offline and
     LGP settings.
+
+    Parameters
+    ----------
+    summary : dict
+        A summary of :func:`multitask_experiment` (or read back from ``multitask.json``).
+    labels : sequence of str, optional
+        The settings to draw, by label (``"none"``, ``"ogahc rho=10"``, ...); labels
+        the summary lacks are left out.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from ogahc_nx.experiments.figure4 import multitask_experiment, plot_learning_curves
+    >>> s = multitask_experiment(runs=2, episodes=3, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    >>> fig = plot_learning_curves(s, labels=["predefined", "ogahc rho=10"])
+    >>> [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    ['predefined']
+    >>> [ax.get_xlabel() for ax in fig.axes]
+    ['episode', 'episode', 'episode']
+    >>> plt.close(fig)
     """
     plt = _pyplot()
     curves = summary["curves"]
@@ -670,6 +811,32 @@ def plot_slip_sensitivity(summaries, *, labels=("none", "predefined", "ogahc rho
     ``summaries`` are sweep summaries (:func:`multitask_experiment`) of different
     ``slip``; each setting in ``labels`` is drawn where a summary has it (mean ± SEM), the
     paper's numbers of the baselines and of OGAHC (ρ = 10) as dotted lines.
+
+    Parameters
+    ----------
+    summaries : iterable of dict
+        Summaries of :func:`multitask_experiment` (or read back from
+        ``multitask.json``); only ``summary["parameters"]["slip"]`` (0 if absent) and
+        the ``label`` and ``reward`` of ``summary["settings"]`` are read.
+    labels : sequence of str, default ("none", "predefined", "ogahc rho=10")
+        The settings to draw, by label; labels no summary has are left out.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    Two summaries reduced to what the plot reads:
+
+    >>> import matplotlib.pyplot as plt
+    >>> from ogahc_nx.experiments.figure4 import plot_slip_sensitivity
+    >>> summaries = [{"parameters": {"slip": slip}, "settings": [{"label": "none", "reward": {"mean": m, "sem": 2.0}}]}
+    ...              for slip, m in ((0.0, -330.0), (0.175, -395.0))]
+    >>> fig = plot_slip_sensitivity(summaries, labels=("none",))
+    >>> sorted(t.get_text() for t in fig.axes[0].get_legend().get_texts())
+    ['none (ours)', 'none (paper)']
+    >>> plt.close(fig)
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
