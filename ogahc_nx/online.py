@@ -13,14 +13,15 @@ References
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
    Section 3.4, Algorithm 2.
 """
+import os
 import time
 from itertools import islice
-from dataclasses import dataclass
 
 import networkx as nx
 
 from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
+from .history import StateIndex, UpdateRecord, check_history, check_history_limit
 from .persistence import (
     StateFileError,
     check_partition,
@@ -31,7 +32,7 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .sample_graph import add_transitions, transition_graph
+from .sample_graph import _add_counts, clear_cache, count_transitions, transition_graph
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
 from .validation import (
     PAPER_PSI,
@@ -47,29 +48,6 @@ from .weights import resolve_weights
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering", "ogahc_partitions"]
 
 _FORMAT = "ogahc_nx.OGAHC/1"
-
-
-@dataclass(frozen=True)
-class UpdateRecord:
-    """One OGAHC update: transitions seen so far, the partition, and the seconds taken.
-
-    Examples
-    --------
-    >>> import ogahc_nx as ox
-    >>> c = ox.OGAHC(rho=0, psi=-0.5)
-    >>> _ = c.update([(0, 0, 1), (1, 0, 0)])
-    >>> record = c.history[0]
-    >>> record.n_transitions, record.partition, record.n_clusters
-    (2, [frozenset({0, 1})], 1)
-    """
-
-    n_transitions: int
-    partition: list
-    seconds: float
-
-    @property
-    def n_clusters(self):
-        return len(self.partition)
 
 
 class OGAHC:
@@ -91,6 +69,11 @@ class OGAHC:
         actions seen so far.
     every : int, optional
         With :meth:`observe`: re-cluster after every ``every`` observed transitions.
+    history : int or None, default None
+        How many update records :attr:`history` keeps: None all of them, ``n`` the last
+        ``n``, 0 none. A record costs one small integer per known state (its partition
+        is built when read), so even unbounded histories stay small; bound it for very
+        long runs.
 
     Attributes
     ----------
@@ -99,9 +82,18 @@ class OGAHC:
     partition : list of frozenset
         The latest partition (empty before the first update).
     history : list of UpdateRecord
-        One record per update.
+        One record per update (the last ``history`` of them when bounded).
+    n_updates : int
+        Updates made so far (also those whose records were dropped).
     n_transitions : int
         Transitions added to :attr:`graph` so far.
+
+    Notes
+    -----
+    An :meth:`update` or :meth:`observe` that raises (a bad transition, a failing
+    ``neighbors`` callable, an interrupt) leaves the clusterer exactly as it was: the
+    batch is checked before anything changes, and counts added to the graph before the
+    clustering failed are taken out again.
 
     Examples
     --------
@@ -119,7 +111,7 @@ class OGAHC:
     """
 
     def __init__(self, *, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1, neighbors="auto",
-                 actions=None, every=None):
+                 actions=None, every=None, history=None):
         check_criterion(criterion)
         check_scheme(weights)
         if psi is None:
@@ -131,17 +123,20 @@ class OGAHC:
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
         self.actions = None if actions is None else list(actions)
         self.every = None if every is None else int(every)
+        self.history_limit = check_history_limit(history)
         self.graph = _empty_graph(self.actions)
         self.partition = []
         self.history = []
+        self.n_updates = 0
         self.n_transitions = 0
+        self._index = StateIndex()  # the states of the history records, in order seen
         self._pending = []
         self._near, self._near_key = {}, None  # SMOOTH's neighbour lists (a cache)
 
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
                 f"every={self.every}; {self.n_transitions} transitions, "
-                f"{len(self.partition)} clusters, {len(self.history)} updates)")
+                f"{len(self.partition)} clusters, {self.n_updates} updates)")
 
     def update(self, transitions=()):
         """Add transitions (and any pending observations), smooth, re-cluster.
@@ -150,11 +145,30 @@ class OGAHC:
         -------
         list of frozenset
             The new partition of all visited states.
+
+        Raises
+        ------
+        ValueError, TypeError
+            For a bad transition (wrong length, unhashable state, an array that is not
+            integer); the clusterer is then unchanged.
         """
         start = time.perf_counter()
-        pending, self._pending = self._pending, []
-        self.n_transitions += add_transitions(self.graph, pending) if pending else 0
-        self.n_transitions += add_transitions(self.graph, transitions)
+        batches = [count_transitions(self._pending), count_transitions(transitions)]
+        n, undo = _add_counts_undoable(self.graph, batches)
+        saved = self.partition, self._near, self._near_key
+        try:
+            self._recluster()
+        except BaseException:
+            undo()
+            self.partition, self._near, self._near_key = saved
+            raise
+        self._pending = []
+        self.n_transitions += n
+        self._record(time.perf_counter() - start)
+        return self.partition
+
+    def _recluster(self):
+        """Algorithm 1 on SMOOTH(G, rho) under the constraints of the last partition."""
         if self.graph.number_of_nodes() == 0:
             self.partition = []
         else:
@@ -177,8 +191,16 @@ class OGAHC:
             agg = Agglomeration.from_weighted_edges(
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
             self.partition = agg.run(psi=self.psi)
-        self.history.append(UpdateRecord(self.n_transitions, self.partition, time.perf_counter() - start))
-        return self.partition
+
+    def _record(self, seconds):
+        self.n_updates += 1
+        if self.history_limit == 0:
+            return
+        self._index.extend(self.graph)
+        self.history.append(self._index.record(self.n_transitions, self.partition, seconds,
+                                               self.history[-1] if self.history else None))
+        if self.history_limit is not None and len(self.history) > self.history_limit:
+            del self.history[:len(self.history) - self.history_limit]
 
     def observe(self, s, a, s_next):
         """Record one transition; re-cluster when ``every`` transitions are pending.
@@ -187,10 +209,26 @@ class OGAHC:
         -------
         list of frozenset or None
             The new partition if this observation triggered an update, else None.
+
+        Raises
+        ------
+        TypeError
+            If a state or the action is not hashable; the clusterer is then unchanged
+            (also when the update this observation triggers fails).
         """
+        try:
+            hash((s, a, s_next))
+        except TypeError:
+            name, bad = next((n, x) for n, x in (("s", s), ("a", a), ("s_next", s_next))
+                             if not _hashable(x))
+            raise TypeError(f"observe: {name} must be hashable, got {bad!r}") from None
         self._pending.append((s, a, s_next))
         if self.every is not None and len(self._pending) >= self.every:
-            return self.update()
+            try:
+                return self.update()
+            except BaseException:
+                self._pending.pop()
+                raise
         return None
 
     # -- saved state -------------------------------------------------------------------
@@ -198,20 +236,21 @@ class OGAHC:
         """Save the full state (counts, parameters, partition, history, pending) as JSON.
 
         The write is atomic (temporary file, then rename). A callable ``neighbors`` cannot
-        be saved; :meth:`load` then needs it again.
+        be saved; :meth:`load` then needs it again. The history is written compactly:
+        the states once, then one base64 label array per record.
         """
         payload = {
             "params": {
                 "criterion": self.criterion, "weights": self.weights, "psi": self.psi,
-                "rho": self.rho, "every": self.every,
+                "rho": self.rho, "every": self.every, "history": self.history_limit,
                 "neighbors": None if callable(self.neighbors) else self.neighbors,
                 "actions": None if self.actions is None else [encode_value(a, what="action") for a in self.actions],
             },
             "graph": graph_to_json(self.graph),
             "n_transitions": self.n_transitions,
             "partition": [_encode_cluster(c) for c in self.partition],
-            "history": [[r.n_transitions, [_encode_cluster(c) for c in r.partition], r.seconds]
-                        for r in self.history],
+            "n_updates": self.n_updates,
+            "history": self._index.to_json(self.history, encode_value, _encode_cluster),
             "pending": [[encode_value(x, what="state") for x in t] for t in self._pending],
         }
         write_json_atomic(path, payload, kind=_FORMAT)
@@ -223,28 +262,53 @@ class OGAHC:
         Raises
         ------
         StateFileError
-            If the file is truncated, edited, or not an OGAHC state file.
+            If the file is truncated, edited, or not an OGAHC state file, or its contents
+            are inconsistent (a negative count, a partition or history record that does not
+            cover exactly the states known then, a history that breaks the consistency
+            constraints). The message starts with the file's path.
         """
         payload = read_checked_json(path, kind=_FORMAT)
         try:
-            p = payload["params"]
-            if p["neighbors"] is None and neighbors is None:
-                raise StateFileError(f"{path}: saved with a callable neighbors; pass neighbors= to load")
-            actions = None if p["actions"] is None else [decode_value(a) for a in p["actions"]]
-            self = cls(criterion=p["criterion"], weights=p["weights"], psi=p["psi"], rho=p["rho"],
-                       neighbors=neighbors if neighbors is not None else p["neighbors"],
-                       actions=actions, every=p["every"])
-            self.graph = graph_from_json(payload["graph"])
-            self.n_transitions = int(payload["n_transitions"])
-            self.partition = [_decode_cluster(c) for c in payload["partition"]]
-            check_partition(self.partition, self.graph)
-            self.history = [UpdateRecord(int(n), [_decode_cluster(c) for c in part], float(sec))
-                            for n, part, sec in payload["history"]]
-            self._pending = [tuple(decode_value(x) for x in t) for t in payload["pending"]]
-        except StateFileError:
-            raise
-        except (KeyError, TypeError, ValueError) as err:
-            raise StateFileError(f"{path}: malformed OGAHC state ({type(err).__name__}: {err})") from None
+            return cls._from_payload(payload, neighbors)
+        except StateFileError as err:
+            raise StateFileError(f"{os.fspath(path)}: {err}") from None
+        except (KeyError, TypeError, ValueError, AttributeError) as err:
+            raise StateFileError(f"{os.fspath(path)}: malformed OGAHC state ({type(err).__name__}: {err})") from None
+
+    @classmethod
+    def _from_payload(cls, payload, neighbors):
+        p = payload["params"]
+        if p["neighbors"] is None and neighbors is None:
+            raise StateFileError("saved with a callable neighbors; pass neighbors= to load")
+        actions = None if p["actions"] is None else [decode_value(a) for a in p["actions"]]
+        self = cls(criterion=p["criterion"], weights=p["weights"], psi=p["psi"], rho=p["rho"],
+                   neighbors=neighbors if neighbors is not None else p["neighbors"],
+                   actions=actions, every=p["every"], history=p.get("history"))
+        self.graph = graph_from_json(payload["graph"])
+        n = payload["n_transitions"]
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise StateFileError(f"n_transitions is {n!r}, not a non-negative integer")
+        self.n_transitions = n
+        self.partition = [_decode_cluster(c) for c in payload["partition"]]
+        check_partition(self.partition, self.graph)
+        history = payload["history"]
+        if isinstance(history, list):  # the first format: every record's full partition
+            self._index = StateIndex(self.graph)
+            history = [[n, sec, len(part), part] for n, part, sec in history]
+        else:
+            self._index = StateIndex(decode_value(v) for v in history["states"])
+            history = history["records"]
+            if any(v not in self.graph for v in self._index.states):
+                raise StateFileError("the saved history has a state that is not in the graph")
+        self.history = self._index.records_from_json(history, _decode_cluster)
+        self.n_updates = payload.get("n_updates", len(self.history))
+        if isinstance(self.n_updates, bool) or not isinstance(self.n_updates, int):
+            raise StateFileError(f"n_updates is {self.n_updates!r}, not an integer")
+        if self.history_limit is not None and len(self.history) > self.history_limit:
+            raise StateFileError(f"the history has {len(self.history)} records, more than its "
+                                 f"limit history={self.history_limit}")
+        check_history(self.history, self.partition, self.n_transitions, self.n_updates)
+        self._pending = [_decode_transition(t) for t in payload["pending"]]
         return self
 
 
@@ -310,6 +374,80 @@ def _partitions(clusterer, transitions, every):
         if not chunk:
             return
         yield clusterer.update(chunk)
+
+
+def _decode_transition(t):
+    if not (isinstance(t, list) and len(t) == 3):
+        raise StateFileError(f"the pending observation {t!r} is not [s, a, s_next]")
+    t = tuple(decode_value(x) for x in t)
+    count_transitions([t])  # hashable
+    return t
+
+
+def _hashable(x):
+    try:
+        hash(x)
+    except TypeError:
+        return False
+    return True
+
+
+_ABSENT = object()
+
+
+def _snapshot(attrs):
+    if attrs is _ABSENT:
+        return _ABSENT
+    counts = attrs.get("action_counts")
+    return attrs, dict(attrs), counts, None if counts is None else dict(counts)
+
+
+def _restore(snapshot):
+    attrs, attrs_copy, counts, counts_copy = snapshot
+    if counts is not None:
+        counts.clear()
+        counts.update(counts_copy)  # the same dict, its keys in their old order
+    attrs.clear()
+    attrs.update(attrs_copy)
+
+
+def _add_counts_undoable(G, batches):
+    """Add each ``{(s, a, s'): n}`` batch to ``G`` in turn; return the total and an undo.
+
+    The undo restores ``G`` exactly (node, edge and count order included) from copies
+    of the few nodes and edges the batches touch, so it costs O(batch), not O(graph).
+    """
+    node, succ = G._node, G._succ
+    nodes, edges = {}, {}
+    new_action = False
+    actions = G.graph["actions"]
+    for counts in batches:
+        for s, a, t in counts:
+            for v in (s, t):
+                if v not in nodes:
+                    nodes[v] = _snapshot(node.get(v, _ABSENT))
+            if (s, t) not in edges:
+                edges[s, t] = _snapshot(succ[s].get(t, _ABSENT) if s in succ else _ABSENT)
+            new_action = new_action or a not in actions
+    if new_action:  # the old set stays untouched for the undo
+        G.graph["actions"] = set(actions)
+    total = sum(_add_counts(G, counts) for counts in batches if counts)
+
+    def undo():
+        for (s, t), snapshot in edges.items():
+            if snapshot is not _ABSENT:
+                _restore(snapshot)
+            elif G.has_edge(s, t):
+                G.remove_edge(s, t)
+        for v, snapshot in nodes.items():
+            if snapshot is not _ABSENT:
+                _restore(snapshot)
+            elif v in G:
+                G.remove_node(v)
+        G.graph["actions"] = actions
+        clear_cache(G)
+
+    return total, undo
 
 
 def _node_counts(G):

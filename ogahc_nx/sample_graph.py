@@ -106,11 +106,24 @@ def add_transitions(G, transitions):
     if not isinstance(G, nx.DiGraph):
         raise TypeError(f"G must be a networkx.DiGraph, got {type(G).__name__}")
     G.graph.setdefault("actions", set())
+    return _add_counts(G, count_transitions(transitions))
+
+
+def count_transitions(transitions):
+    """The ``{(s, a, s_next): n}`` counts of transitions, checked, without touching a graph.
+
+    Raises the errors of :func:`add_transitions` (wrong length, unhashable state, bad
+    array), so a caller can validate a batch before changing anything.
+
+    Examples
+    --------
+    >>> from ogahc_nx.sample_graph import count_transitions
+    >>> dict(count_transitions([(0, "r", 1), (0, "r", 0.5, 1)]))  # (s, a, reward, s_next) too
+    {(0, 'r', 1): 2}
+    """
     if isinstance(transitions, np.ndarray):
-        counts = _count_array(transitions)
-    else:
-        counts = _count_iterable(transitions)
-    return _add_counts(G, counts)
+        return _count_array(transitions)
+    return _count_iterable(transitions)
 
 
 def _check_actions(actions):
