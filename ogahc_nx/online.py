@@ -421,7 +421,8 @@ def _add_counts_undoable(G, batches):
     nodes, edges = {}, {}
     new_action = False
     actions = G.graph["actions"]
-    for counts in batches:
+    was_empty = not node
+    for counts in [] if was_empty else batches:
         for s, a, t in counts:
             for v in (s, t):
                 if v not in nodes:
@@ -429,11 +430,14 @@ def _add_counts_undoable(G, batches):
             if (s, t) not in edges:
                 edges[s, t] = _snapshot(succ[s].get(t, _ABSENT) if s in succ else _ABSENT)
             new_action = new_action or a not in actions
-    if new_action:  # the old set stays untouched for the undo
+    if new_action or was_empty:  # the old set stays untouched for the undo
         G.graph["actions"] = set(actions)
     total = sum(_add_counts(G, counts) for counts in batches if counts)
 
     def undo():
+        if was_empty:
+            for storage in (G._node, G._succ, G._pred):
+                storage.clear()
         for (s, t), snapshot in edges.items():
             if snapshot is not _ABSENT:
                 _restore(snapshot)

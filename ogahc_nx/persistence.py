@@ -287,7 +287,7 @@ def read_checked_json(path, *, kind):
         if size > MAX_STATE_BYTES:
             raise StateFileError(f"{path}: not a state file ({size:,} bytes, more than the "
                                  f"{MAX_STATE_BYTES:,} a state file may have)")
-        data = f.read(MAX_STATE_BYTES + 1)
+        data = f.read(size + 1)  # not MAX_STATE_BYTES: read(n) allocates n bytes first
     try:
         document = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
     except StateFileError as err:
