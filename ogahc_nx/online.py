@@ -392,63 +392,66 @@ def _hashable(x):
     return True
 
 
-_ABSENT = object()
-
-
-def _snapshot(attrs):
-    if attrs is _ABSENT:
-        return _ABSENT
-    counts = attrs.get("action_counts")
-    return attrs, dict(attrs), counts, None if counts is None else dict(counts)
-
-
-def _restore(snapshot):
-    attrs, attrs_copy, counts, counts_copy = snapshot
-    if counts is not None:
-        counts.clear()
-        counts.update(counts_copy)  # the same dict, its keys in their old order
-    attrs.clear()
-    attrs.update(attrs_copy)
-
-
 def _add_counts_undoable(G, batches):
     """Add each ``{(s, a, s'): n}`` batch to ``G`` in turn; return the total and an undo.
 
-    The undo restores ``G`` exactly (node, edge and count order included) from copies
-    of the few nodes and edges the batches touch, so it costs O(batch), not O(graph).
+    The undo restores ``G`` exactly (node, edge and count order included): it subtracts
+    the counts again and cuts each count dict back to its old length (new keys are
+    appended last), so recording costs O(batch) lookups, not copies of the graph.
     """
     node, succ = G._node, G._succ
-    nodes, edges = {}, {}
-    new_action = False
     actions = G.graph["actions"]
     was_empty = not node
+    # The touched dicts and their lengths before, as two lists: a tuple per entry would
+    # wake the garbage collector, which then walks the whole graph.
+    new_nodes, new_edges, dicts, sizes = {}, set(), [], []
+    new_action = was_empty
     for counts in [] if was_empty else batches:
         for s, a, t in counts:
-            for v in (s, t):
-                if v not in nodes:
-                    nodes[v] = _snapshot(node.get(v, _ABSENT))
-            if (s, t) not in edges:
-                edges[s, t] = _snapshot(succ[s].get(t, _ABSENT) if s in succ else _ABSENT)
-            new_action = new_action or a not in actions
-    if new_action or was_empty:  # the old set stays untouched for the undo
+            if t not in node:
+                new_nodes[t] = None
+            if s not in node:
+                new_nodes[s] = None
+                continue
+            attrs = node[s]
+            d = attrs.get("action_counts")
+            dicts.append(attrs if d is None else d)
+            sizes.append(-1 if d is None else len(d))
+            edge = succ[s].get(t)
+            if edge is None:
+                new_edges.add((s, t))
+            else:
+                d = edge.get("action_counts")
+                dicts.append(edge if d is None else d)
+                sizes.append(-1 if d is None else len(d))
+            if not new_action and a not in actions:
+                new_action = True
+    if new_action:  # the old set stays untouched for the undo
         G.graph["actions"] = set(actions)
     total = sum(_add_counts(G, counts) for counts in batches if counts)
 
     def undo():
+        G.graph["actions"] = actions
         if was_empty:
             for storage in (G._node, G._succ, G._pred):
                 storage.clear()
-        for (s, t), snapshot in edges.items():
-            if snapshot is not _ABSENT:
-                _restore(snapshot)
-            elif G.has_edge(s, t):
+            clear_cache(G)
+            return
+        for counts in batches:
+            for (s, a, t), n in counts.items():
+                if s not in new_nodes:
+                    node[s]["action_counts"][a] -= n
+                    if (s, t) not in new_edges:
+                        succ[s][t]["action_counts"][a] -= n
+        for d, size in zip(dicts, sizes):
+            if size < 0:
+                d.pop("action_counts", None)
+            while len(d) > size >= 0:
+                d.popitem()  # the keys added last
+        for s, t in new_edges:
+            if s not in new_nodes and t not in new_nodes:
                 G.remove_edge(s, t)
-        for v, snapshot in nodes.items():
-            if snapshot is not _ABSENT:
-                _restore(snapshot)
-            elif v in G:
-                G.remove_node(v)
-        G.graph["actions"] = actions
+        G.remove_nodes_from(new_nodes)
         clear_cache(G)
 
     return total, undo
