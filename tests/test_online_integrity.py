@@ -64,6 +64,19 @@ def test_a_failed_update_changes_nothing(tmp_path, bad, exc):
     assert snapshot(c, tmp_path, "after") == before
 
 
+def test_an_interrupt_inside_the_clustering_is_rolled_back(tmp_path):
+    def interrupted(G, s, k):
+        if POISON in G:
+            raise KeyboardInterrupt
+        return near(G, s, k)
+    c = ox.OGAHC(rho=1, neighbors=interrupted)
+    c.update([(0, 0, 1), (1, 1, 2)])
+    before = snapshot(c, tmp_path, "before")
+    with pytest.raises(KeyboardInterrupt):
+        c.update([(2, 0, POISON), (0, 0, 1)])
+    assert snapshot(c, tmp_path, "after") == before
+
+
 def test_a_failure_inside_the_clustering_is_rolled_back(tmp_path):
     c = ox.OGAHC(rho=1, neighbors=near, every=3)
     c.update([(0, 0, 1), (1, 1, 2), (2, 0, 0)])
