@@ -70,6 +70,9 @@ class UpdateRecord:
     def __setattr__(self, name, value):
         raise AttributeError(f"UpdateRecord is read-only (cannot set {name!r})")
 
+    def __reduce__(self):  # pickle and copy: the slots, set past __setattr__
+        return _rebuild, tuple(getattr(self, name) for name in self.__slots__)
+
     @property
     def partition(self):
         if self._partition is not None:
@@ -98,8 +101,22 @@ class UpdateRecord:
                 f"n_states={self.n_states}, seconds={self.seconds!r})")
 
 
+def _rebuild(*values):
+    record = object.__new__(UpdateRecord)
+    for name, value in zip(UpdateRecord.__slots__, values):
+        object.__setattr__(record, name, value)
+    return record
+
+
 def check_history_limit(history):
-    """``history=`` of OGAHC: None (keep all), 0 (keep none) or a positive int (keep the last)."""
+    """``history=`` of OGAHC: None (keep all), 0 (keep none) or a positive int (keep the last).
+
+    Examples
+    --------
+    >>> from ogahc_nx.history import check_history_limit
+    >>> check_history_limit(10), check_history_limit(None)
+    (10, None)
+    """
     if history is None:
         return None
     if isinstance(history, bool) or not isinstance(history, Integral) or history < 0:
@@ -116,7 +133,18 @@ def _label_dtype(n_clusters):
 
 
 class StateIndex:
-    """The states in the order they were first seen, and each one's position."""
+    """The states in the order they were first seen, and each one's position.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.history import StateIndex
+    >>> index = StateIndex()
+    >>> index.extend(ox.transition_graph([(0, "r", 1), (1, "r", 2)]))
+    >>> record = index.record(2, [frozenset({0, 1}), frozenset({2})], 0.01)
+    >>> record.labels, record.partition
+    (array([0, 0, 1], dtype=uint8), [frozenset({0, 1}), frozenset({2})])
+    """
 
     def __init__(self, states=()):
         self.states = list(states)

@@ -188,6 +188,23 @@ def test_update_record_from_a_partition_and_read_only():
     assert c.history[0] == ox.UpdateRecord(2, [frozenset({0, 1})], c.history[0].seconds)
 
 
+def test_a_clusterer_pickles_and_copies_with_its_history():
+    import copy
+    import pickle
+
+    c = ox.OGAHC(rho=1, psi=-0.2)
+    for chunk in chunks_of(4)[:5]:
+        c.update(chunk)
+    twins = [pickle.loads(pickle.dumps(c)), copy.deepcopy(c)]
+    for twin in twins:
+        assert twin.history == c.history and twin.partition == c.partition
+        assert twin.history[0]._states is twin.history[-1]._states is twin._index.states
+    expected = c.update(chunks_of(4)[5])
+    for twin in twins:  # they continue as the original does
+        assert twin.update(chunks_of(4)[5]) == expected
+        assert [r.partition for r in twin.history] == [r.partition for r in c.history]
+
+
 @pytest.mark.parametrize("history", [None, 0, 4])
 def test_save_load_continue_is_exact(tmp_path, history):
     chunks = chunks_of(1)
