@@ -273,7 +273,8 @@ class OGAHC:
         except StateFileError as err:
             raise StateFileError(f"{os.fspath(path)}: {err}") from None
         except (KeyError, TypeError, ValueError, AttributeError) as err:
-            raise StateFileError(f"{os.fspath(path)}: malformed OGAHC state ({type(err).__name__}: {err})") from None
+            raise StateFileError(f"{os.fspath(path)}: malformed OGAHC state "
+                                 f"({type(err).__name__}: {err})") from None
 
     @classmethod
     def _from_payload(cls, payload, neighbors):
