@@ -13,7 +13,7 @@ import sys
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import example, HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
@@ -380,6 +380,7 @@ FUZZ = settings(max_examples=60, deadline=None,
 
 @FUZZ
 @given(data=st.binary(max_size=400), kind=st.sampled_from(["csv", "tsv", "jsonl"]))
+@example(data=b"\r\x01", kind="csv")  # a bare CR ended the header line: csv.Error escaped
 def test_random_bytes_give_a_graph_or_an_input_error(tmp_path, csv_reader, data, kind):
     path = tmp_path / f"f.{kind}"
     header = {"csv": b"state,action,next_state\n", "tsv": b"state\taction\tnext_state\n",

@@ -23,19 +23,7 @@ atomic outputs — is :mod:`ogahc_nx.experiments.runner`.
 import importlib
 
 from . import runner
-from .runner import (  # noqa: F401
-    SINGLE_THREAD_ENV,
-    add_runner_arguments,
-    derive_seed,
-    make_executor,
-    mean_sem,
-    run_tasks,
-    ttest_pvalue,
-    save_figure,
-    task_seeds,
-    write_csv,
-    write_summary,
-)
+from .runner import *  # noqa: F401,F403  (the runner's public names)
 
 __all__ = ["EXPERIMENTS", "available_experiments", "get_experiment", "register_experiment"]
 __all__ += runner.__all__

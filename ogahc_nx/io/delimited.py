@@ -61,10 +61,14 @@ def _header(path, delimiter):
     with open_binary(path) as f:
         head = f.read(_HEAD)
     check_text(path, head)
-    first = head.split(b"\n", 1)[0].decode("utf-8-sig", errors="replace")
+    lines = head.decode("utf-8-sig", errors="replace").splitlines()
+    first = lines[0] if lines else ""
     if not first.strip():
         raise TransitionFileError(path, "the file is empty (no header line)", location="line 1")
-    return next(csv.reader([first], delimiter=delimiter))
+    try:
+        return next(csv.reader([first], delimiter=delimiter))
+    except csv.Error as exc:
+        raise TransitionFileError(path, f"the header line cannot be read: {exc}", location="line 1") from None
 
 
 def _text_stream(path):
