@@ -30,8 +30,6 @@ __all__ = []
 
 _EMPTY = -1
 _GOLDEN = -7046029254386353131  # 0x9E3779B97F4A7C15 as a signed 64-bit integer
-# Columns of the integer part of a heap entry (the float part, the linkage, is apart).
-_K1, _K2, _A, _B, _T = 0, 1, 2, 3, 4
 
 
 # -- the mass table ------------------------------------------------------------------------
@@ -73,81 +71,79 @@ def _capacity(m):
 
 
 # -- the heap ------------------------------------------------------------------------------
-@njit(cache=True, inline="always")
-def _less(hv, hi, i, j):
-    if hv[i] != hv[j]:
-        return hv[i] < hv[j]
-    for c in range(5):
-        if hi[i, c] != hi[j, c]:
-            return hi[i, c] < hi[j, c]
-    return False
-
-
-@njit(cache=True, inline="always")
-def _swap(hv, hi, i, j):
-    hv[i], hv[j] = hv[j], hv[i]
-    for c in range(5):
-        t = hi[i, c]
-        hi[i, c] = hi[j, c]
-        hi[j, c] = t
-
-
+# An entry is four parallel arrays: the linkage ``hv``, the pair's keys ``hk = min key * n +
+# max key`` (ordered as the Python engine's ``(min key, max key)``), the slots ``hab = a * n
+# + b`` and the merge stamp ``ht``. Only ``(hv, hk)`` order entries: two entries with equal
+# ``(hv, hk)`` belong to the same pair of clusters, and at most one of them is valid.
 @njit(cache=True)
-def _sift_down(hv, hi, size, i):
+def _sift_down(hv, hk, hab, ht, size, i):
+    v, k, ab, t = hv[i], hk[i], hab[i], ht[i]
     while True:
-        left = 2 * i + 1
-        if left >= size:
-            return
-        best = left
-        right = left + 1
-        if right < size and _less(hv, hi, right, left):
-            best = right
-        if _less(hv, hi, best, i):
-            _swap(hv, hi, best, i)
-            i = best
+        child = 2 * i + 1
+        if child >= size:
+            break
+        right = child + 1
+        if right < size and (hv[right] < hv[child] or (hv[right] == hv[child] and hk[right] < hk[child])):
+            child = right
+        if hv[child] < v or (hv[child] == v and hk[child] < k):
+            hv[i], hk[i], hab[i], ht[i] = hv[child], hk[child], hab[child], ht[child]
+            i = child
         else:
-            return
+            break
+    hv[i], hk[i], hab[i], ht[i] = v, k, ab, t
 
 
 @njit(cache=True)
-def _sift_up(hv, hi, i):
+def _push(hv, hk, hab, ht, size, v, k, ab, t):
+    """Add an entry at position ``size`` (capacity checked by the caller) and sift it up."""
+    i = size
     while i > 0:
-        parent = (i - 1) // 2
-        if _less(hv, hi, i, parent):
-            _swap(hv, hi, i, parent)
+        parent = (i - 1) >> 1
+        if v < hv[parent] or (v == hv[parent] and k < hk[parent]):
+            hv[i], hk[i], hab[i], ht[i] = hv[parent], hk[parent], hab[parent], ht[parent]
             i = parent
         else:
-            return
+            break
+    hv[i], hk[i], hab[i], ht[i] = v, k, ab, t
 
 
 @njit(cache=True)
-def _heapify(hv, hi, size):
+def _heapify(hv, hk, hab, ht, size):
     for i in range(size // 2 - 1, -1, -1):
-        _sift_down(hv, hi, size, i)
+        _sift_down(hv, hk, hab, ht, size, i)
 
 
 @njit(cache=True)
-def _grown(hv, hi, need):
+def _grown(hv, hk, hab, ht, need):
     cap = max(2 * len(hv), need, 16)
     nv = np.empty(cap, dtype=np.float64)
-    ni = np.empty((cap, 5), dtype=np.int64)
-    nv[: len(hv)] = hv
-    ni[: len(hv)] = hi
-    return nv, ni
+    nk = np.empty(cap, dtype=np.int64)
+    nab = np.empty(cap, dtype=np.int64)
+    nt = np.empty(cap, dtype=np.int64)
+    m = len(hv)
+    nv[:m] = hv
+    nk[:m] = hk
+    nab[:m] = hab
+    nt[:m] = ht
+    return nv, nk, nab, nt
 
 
 @njit(cache=True)
-def _pop(hv, hi, size):
+def _pop(hv, hk, hab, ht, size):
     """Remove the top entry (size > 0); return the new size."""
     size -= 1
     if size > 0:
-        hv[0] = hv[size]
-        hi[0] = hi[size]
-        _sift_down(hv, hi, size, 0)
+        hv[0], hk[0], hab[0], ht[0] = hv[size], hk[size], hab[size], ht[size]
+        _sift_down(hv, hk, hab, ht, size, 0)
     return size
 
 
 # -- initial state -------------------------------------------------------------------------
+# Positions in `meta`: clusters left, merges done, heap size, table cells used, pool cells
+# used, parked entries.
+_CLUSTERS, _MERGES, _HEAP, _USED, _POOL, _PARKED = 0, 1, 2, 3, 4, 5
+
+
 @njit(cache=True)
 def _initial_state(n, I, J, W, volume, ncut):
     """The cluster graph of the singletons and the heap of all connected pairs.
@@ -157,10 +153,9 @@ def _initial_state(n, I, J, W, volume, ncut):
     linkage sums all of them, as the Python engine's vectorised first pass does).
     """
     m = len(I)
-    keys = np.full(_capacity(m), _EMPTY, dtype=np.int64)
+    keys = np.full(_capacity(2 * m), _EMPTY, dtype=np.int64)
     vals = np.zeros(len(keys), dtype=np.float64)
     used = 0
-    # Undirected pairs in order of (lo, hi), their summed masses per direction.
     pair = np.empty(m, dtype=np.int64)
     for e in range(m):
         i, j = I[e], J[e]
@@ -170,48 +165,43 @@ def _initial_state(n, I, J, W, volume, ncut):
             keys[c] = i * n + j
             used += 1
         vals[c] = W[e]
+    # Undirected pairs in order of (lo, hi), with their masses summed per direction.
     order = np.argsort(pair, kind="mergesort")
     n_pairs = 0
     for r in range(m):
         if r == 0 or pair[order[r]] != pair[order[r - 1]]:
             n_pairs += 1
-    hv = np.empty(max(n_pairs, 16), dtype=np.float64)
-    hi = np.empty((len(hv), 5), dtype=np.int64)
+    cap = max(2 * n_pairs, 16)
+    hv = np.empty(cap, dtype=np.float64)
+    hk = np.empty(cap, dtype=np.int64)
+    hab = np.empty(cap, dtype=np.int64)
+    ht = np.full(cap, -1, dtype=np.int64)
     degree = np.zeros(n, dtype=np.int64)
-    p = -1
-    c_lohi = 0.0
-    c_hilo = 0.0
-    for r in range(m + 1):
-        if r == m or r == 0 or pair[order[r]] != pair[order[r - 1]]:
-            if r > 0:  # close pair p
-                a = pair[order[r - 1]] // n
-                b = pair[order[r - 1]] % n
-                cut = c_lohi + c_hilo
-                if ncut and cut > 0:
-                    value = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
-                else:
-                    value = 0.0
-                hv[p] = value
-                hi[p, _K1] = a
-                hi[p, _K2] = b
-                hi[p, _A] = a
-                hi[p, _B] = b
-                hi[p, _T] = -1
-                degree[a] += 1
-                degree[b] += 1
-            if r == m:
-                break
-            p += 1
-            c_lohi = 0.0
-            c_hilo = 0.0
-        e = order[r]
-        if I[e] < J[e]:
-            c_lohi += W[e]
-            c_hilo += 0.0
-        else:
-            c_lohi += 0.0
-            c_hilo += W[e]
-    _heapify(hv, hi, n_pairs)
+    p = 0
+    r = 0
+    while r < m:
+        q = pair[order[r]]
+        c_lohi = 0.0
+        c_hilo = 0.0
+        while r < m and pair[order[r]] == q:
+            e = order[r]
+            if I[e] < J[e]:
+                c_lohi += W[e]
+            else:
+                c_hilo += W[e]
+            r += 1
+        a, b = q // n, q % n
+        cut = c_lohi + c_hilo
+        if ncut and cut > 0:
+            hv[p] = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
+        else:  # no connectivity; or M of two singletons, whose numerator log(1) is 0
+            hv[p] = 0.0
+        hk[p] = q
+        hab[p] = q
+        degree[a] += 1
+        degree[b] += 1
+        p += 1
+    _heapify(hv, hk, hab, ht, n_pairs)
     # Neighbour lists: slot i's neighbours are pool[start[i] : start[i] + length[i]].
     start = np.zeros(n, dtype=np.int64)
     total = 0
@@ -221,19 +211,15 @@ def _initial_state(n, I, J, W, volume, ncut):
     pool = np.empty(max(2 * total, 16), dtype=np.int64)
     length = np.zeros(n, dtype=np.int64)
     for q in range(n_pairs):
-        a, b = hi[q, _A], hi[q, _B]
+        a, b = hab[q] // n, hab[q] % n
         pool[start[a] + length[a]] = b
         length[a] += 1
         pool[start[b] + length[b]] = a
         length[b] += 1
-    cap = degree.copy()
     meta = np.array([n, 0, n_pairs, used, total, 0], dtype=np.int64)
-    return keys, vals, hv, hi, pool, start, length, cap, meta
-
-
-# Positions in `meta`: clusters left, merges done, heap size, table cells used, pool
-# cells used, parked entries.
-_CLUSTERS, _MERGES, _HEAP, _USED, _POOL, _PARKED = 0, 1, 2, 3, 4, 5
+    parked = (np.empty(16), np.empty(16, dtype=np.int64), np.empty(16, dtype=np.int64),
+              np.empty(16, dtype=np.int64))
+    return (keys, vals, pool, start, length, degree, meta, (hv, hk, hab, ht), parked)
 
 
 @njit(cache=True)
@@ -259,7 +245,9 @@ def _append(pool, start, length, cap, meta, u, y):
 def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
-    keys, vals, hv, hi, pool, start, length, cap, meta, pv, pi = state
+    keys, vals, pool, start, length, cap, meta, heap, parked = state
+    hv, hk, hab, ht = heap
+    pv, pk, pab, pt = parked
     alive, stamp, size, volume, key, sid, merge_ids, merge_vals, merge_size = clusters
     n = len(alive)
     n_labels = labels.shape[0]
@@ -269,9 +257,9 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
         # -- the best admissible entry (the Python engine's _next_pair) --
         found = False
         while meta[_HEAP] > 0:
-            a, b, t = hi[0, _A], hi[0, _B], hi[0, _T]
+            a, b, t = hab[0] // n, hab[0] % n, ht[0]
             if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
-                meta[_HEAP] = _pop(hv, hi, meta[_HEAP])
+                meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
                 continue
             ok = True
             for c in range(n_labels):
@@ -279,19 +267,19 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                 if la >= 0 and lb >= 0 and la != lb:
                     ok = False
                     break
-            if not ok:
-                meta[_HEAP] = _pop(hv, hi, meta[_HEAP])
+            if not ok:  # permanent, as in the Python engine
+                meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
                 continue
             found = True
             break
         if not found or hv[0] > psi:
             break
         value = hv[0]
-        a, b = hi[0, _A], hi[0, _B]
-        meta[_HEAP] = _pop(hv, hi, meta[_HEAP])
-        # -- contract (the Python engine's _merge) --
+        a, b = hab[0] // n, hab[0] % n
+        meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
+        # -- contract b into a (the Python engine's _merge) --
         if length[a] < length[b]:
-            a, b = b, a
+            a, b = b, a  # the slot with the longer list absorbs the other
         # Keep the mass table at most half full (moving b's masses adds at most
         # 2 * length[b] keys).
         if 2 * (meta[_USED] + 2 * length[b]) > len(keys):
@@ -348,7 +336,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
         merge_size[t] = size[a]
         sid[a] = n + t
         meta[_MERGES] = t + 1
-        # -- new linkage values of the pairs touching a --
+        # -- new linkage values of the pairs touching a; merged slots leave a's list --
         size_a, vol_a, k_a = size[a], volume[a], key[a]
         w = start[a]
         for q in range(start[a], start[a] + length[a]):
@@ -372,49 +360,45 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                 else:
                     v = 0.0
             else:
-                small, large = min(size_a, size[y]), max(size_a, size[y])
-                numerator = small * logs[large]
+                numerator = min(size_a, size[y]) * logs[max(size_a, size[y])]
                 if cut <= 0:
                     v = 0.0 if numerator == 0 else math.inf
                 else:
                     v = numerator / cut
             k_y = key[y]
-            if v > park_above:
+            k = min(k_a, k_y) * n + max(k_a, k_y)
+            if v > park_above:  # cannot merge in this run: wait outside the heap
                 r = meta[_PARKED]
                 if r == len(pv):
-                    pv, pi = _grown(pv, pi, r + 1)
-                target_v, target_i, r_at = pv, pi, r
+                    pv, pk, pab, pt = _grown(pv, pk, pab, pt, r + 1)
+                pv[r], pk[r], pab[r], pt[r] = v, k, a * n + y, t
                 meta[_PARKED] = r + 1
             else:
                 r = meta[_HEAP]
                 if r == len(hv):
-                    hv, hi = _grown(hv, hi, r + 1)
-                target_v, target_i, r_at = hv, hi, r
+                    hv, hk, hab, ht = _grown(hv, hk, hab, ht, r + 1)
+                _push(hv, hk, hab, ht, r, v, k, a * n + y, t)
                 meta[_HEAP] = r + 1
-            target_v[r_at] = v
-            target_i[r_at, _K1] = min(k_a, k_y)
-            target_i[r_at, _K2] = max(k_a, k_y)
-            target_i[r_at, _A] = a
-            target_i[r_at, _B] = y
-            target_i[r_at, _T] = t
-            if not (v > park_above):
-                _sift_up(hv, hi, r_at)
         length[a] = w - start[a]
-    return keys, vals, hv, hi, pool, start, length, cap, meta, pv, pi
+    return (keys, vals, pool, start, length, cap, meta, (hv, hk, hab, ht), (pv, pk, pab, pt))
 
 
 @njit(cache=True)
-def _unpark(hv, hi, pv, pi, meta):
-    """Move all parked entries into the heap."""
-    size, parked = meta[_HEAP], meta[_PARKED]
-    if size + parked > len(hv):
-        hv, hi = _grown(hv, hi, size + parked)
-    hv[size : size + parked] = pv[:parked]
-    hi[size : size + parked] = pi[:parked]
-    meta[_HEAP] = size + parked
+def _unpark(heap, parked, meta):
+    """Move all parked entries into the heap; return the heap."""
+    hv, hk, hab, ht = heap
+    pv, pk, pab, pt = parked
+    size, m = meta[_HEAP], meta[_PARKED]
+    if size + m > len(hv):
+        hv, hk, hab, ht = _grown(hv, hk, hab, ht, size + m)
+    hv[size : size + m] = pv[:m]
+    hk[size : size + m] = pk[:m]
+    hab[size : size + m] = pab[:m]
+    ht[size : size + m] = pt[:m]
+    meta[_HEAP] = size + m
     meta[_PARKED] = 0
-    _heapify(hv, hi, size + parked)
-    return hv, hi
+    _heapify(hv, hk, hab, ht, size + m)
+    return (hv, hk, hab, ht)
 
 
 @njit(cache=True)
@@ -424,14 +408,9 @@ def _leaf_clusters(n, merge_ids, n_merges):
     for t in range(n_merges):
         parent[merge_ids[t, 0]] = n + t
         parent[merge_ids[t, 1]] = n + t
-    root = np.empty(n, dtype=np.int64)
-    for i in range(n + n_merges - 1, -1, -1):  # parents have larger ids
-        p = parent[i]
-        if p != i:
-            parent[i] = parent[p]
-    for i in range(n):
-        root[i] = parent[i]
-    return root
+    for i in range(n + n_merges - 1, -1, -1):  # a parent has a larger id than its children
+        parent[i] = parent[parent[i]]
+    return parent[:n].copy()
 
 
 class Kernel:
@@ -457,15 +436,13 @@ class Kernel:
         J = np.ascontiguousarray(J, dtype=np.int64)
         W = np.ascontiguousarray(W, dtype=np.float64)
         volume = np.array(volume, dtype=np.float64)
-        keys, vals, hv, hi, pool, start, length, cap, meta = _initial_state(
-            n, I, J, W, volume, self.ncut)
-        pv, pi = np.empty(16), np.empty((16, 5), dtype=np.int64)
-        self._state = (keys, vals, hv, hi, pool, start, length, cap, meta, pv, pi)
+        self._state = _initial_state(n, I, J, W, volume, self.ncut)
+        rows = max(n - 1, 1)
         self._clusters = (
             np.ones(n, dtype=np.bool_), np.full(n, -1, dtype=np.int64),
             np.ones(n, dtype=np.int64), volume, np.arange(n, dtype=np.int64),
-            np.arange(n, dtype=np.int64), np.zeros((max(n - 1, 1), 2), dtype=np.int64),
-            np.zeros(max(n - 1, 1)), np.zeros(max(n - 1, 1), dtype=np.int64),
+            np.arange(n, dtype=np.int64), np.zeros((rows, 2), dtype=np.int64),
+            np.zeros(rows), np.zeros(rows, dtype=np.int64),
         )
         self.labels = np.ascontiguousarray(labels, dtype=np.int64).reshape(-1, n)
         if self.ncut:
@@ -475,30 +452,29 @@ class Kernel:
         self._park_above = math.inf
 
     @property
-    def meta(self):
-        return self._state[8]
+    def _meta(self):
+        return self._state[6]
 
     def run(self, psi, n_clusters):
         """Merge until the stopping rule of :meth:`ogahc_nx.Agglomeration.steps` holds."""
-        above = math.inf if psi is None else psi
-        if above > self._park_above and self.meta[_PARKED]:
-            keys, vals, hv, hi, pool, start, length, cap, meta, pv, pi = self._state
-            hv, hi = _unpark(hv, hi, pv, pi, meta)
-            self._state = (keys, vals, hv, hi, pool, start, length, cap, meta, pv, pi)
+        above = math.inf if psi is None else float(psi)
+        if above > self._park_above and self._meta[_PARKED]:
+            state = list(self._state)
+            state[7] = _unpark(state[7], state[8], state[6])
+            self._state = tuple(state)
         self._park_above = above
         self._state = _contract(
-            self._state, self._clusters, self.labels, self._logs,
-            math.inf if psi is None else float(psi), 0 if n_clusters is None else n_clusters,
-            self.ncut, above)
+            self._state, self._clusters, self.labels, self._logs, above,
+            0 if n_clusters is None else int(n_clusters), self.ncut, above)
 
     # -- results, as arrays ------------------------------------------------------------
     @property
     def n_merges(self):
-        return int(self.meta[_MERGES])
+        return int(self._meta[_MERGES])
 
     @property
     def n_clusters(self):
-        return int(self.meta[_CLUSTERS])
+        return int(self._meta[_CLUSTERS])
 
     def merges(self):
         """``(ids (k, 2), linkage values (k,), sizes (k,))`` of the merges so far."""
@@ -512,11 +488,11 @@ class Kernel:
         return alive, size, volume, key, sid
 
     def leaf_clusters(self):
-        ids = self._clusters[6]
-        return _leaf_clusters(self.n, ids, self.n_merges)
+        """The current cluster id of each leaf."""
+        return _leaf_clusters(self.n, self._clusters[6], self.n_merges)
 
     def masses(self):
-        """``(i, j, c(i, j))`` arrays of the cluster graph between live slots."""
+        """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots."""
         keys, vals = self._state[0], self._state[1]
         alive = self._clusters[0]
         used = keys != _EMPTY
