@@ -28,38 +28,41 @@ from numba import njit
 
 __all__ = []
 
-_EMPTY = -1
+_EMPTY = -1.0
 _GOLDEN = -7046029254386353131  # 0x9E3779B97F4A7C15 as a signed 64-bit integer
 
 
 # -- the mass table ------------------------------------------------------------------------
+# Row i of T is (key, mass) with key = slot_u * n + slot_v as a float64 (exact below 2**53),
+# -1 for an empty cell: one memory access per probe.
 @njit(cache=True, inline="always")
-def _probe(keys, key):
-    """Index of ``key`` in ``keys``, or of the empty cell where it would go."""
-    mask = len(keys) - 1
+def _probe(T, key):
+    """Row of ``key`` in ``T``, or of the empty row where it would go."""
+    mask = len(T) - 1
     h = key * _GOLDEN
     i = (h ^ (h >> 29)) & mask
+    fkey = float(key)
     while True:
-        k = keys[i]
-        if k == key or k == _EMPTY:
+        k = T[i, 0]
+        if k == fkey or k == _EMPTY:
             return i
         i = (i + 1) & mask
 
 
 @njit(cache=True)
-def _rebuilt_table(keys, vals, alive, n, capacity):
-    """The table with only the masses between live slots, in ``capacity`` cells."""
-    new_keys = np.full(capacity, _EMPTY, dtype=np.int64)
-    new_vals = np.zeros(capacity, dtype=np.float64)
+def _rebuilt_table(T, alive, n, capacity):
+    """The table with only the masses between live slots, in ``capacity`` rows."""
+    new = np.full((capacity, 2), _EMPTY, dtype=np.float64)
     used = 0
-    for i in range(len(keys)):
-        k = keys[i]
-        if k != _EMPTY and alive[k // n] and alive[k % n]:
-            j = _probe(new_keys, k)
-            new_keys[j] = k
-            new_vals[j] = vals[i]
-            used += 1
-    return new_keys, new_vals, used
+    for i in range(len(T)):
+        if T[i, 0] != _EMPTY:
+            k = int(T[i, 0])
+            if alive[k // n] and alive[k % n]:
+                j = _probe(new, k)
+                new[j, 0] = T[i, 0]
+                new[j, 1] = T[i, 1]
+                used += 1
+    return new, used
 
 
 @njit(cache=True)
@@ -71,70 +74,64 @@ def _capacity(m):
 
 
 # -- the heap ------------------------------------------------------------------------------
-# An entry is four parallel arrays: the linkage ``hv``, the pair's keys ``hk = min key * n +
-# max key`` (ordered as the Python engine's ``(min key, max key)``), the slots ``hab = a * n
-# + b`` and the merge stamp ``ht``. Only ``(hv, hk)`` order entries: two entries with equal
-# ``(hv, hk)`` belong to the same pair of clusters, and at most one of them is valid.
+# An entry is a row of one float64 array: the linkage, the pair's keys ``min key * n + max
+# key`` (ordered as the Python engine's ``(min key, max key)``), the slots ``a * n + b``
+# and the merge stamp. Integers below 2**53 are exact in float64, and one row is one
+# memory access. Only the first two columns order entries: two entries with equal ones
+# belong to the same pair of clusters, and at most one of them is valid.
 @njit(cache=True)
-def _sift_down(hv, hk, hab, ht, size, i):
-    v, k, ab, t = hv[i], hk[i], hab[i], ht[i]
+def _sift_down(H, size, i):
+    v, k, ab, t = H[i, 0], H[i, 1], H[i, 2], H[i, 3]
     while True:
         child = 2 * i + 1
         if child >= size:
             break
         right = child + 1
-        if right < size and (hv[right] < hv[child] or (hv[right] == hv[child] and hk[right] < hk[child])):
+        if right < size and (H[right, 0] < H[child, 0] or (
+                H[right, 0] == H[child, 0] and H[right, 1] < H[child, 1])):
             child = right
-        if hv[child] < v or (hv[child] == v and hk[child] < k):
-            hv[i], hk[i], hab[i], ht[i] = hv[child], hk[child], hab[child], ht[child]
+        if H[child, 0] < v or (H[child, 0] == v and H[child, 1] < k):
+            H[i, 0], H[i, 1], H[i, 2], H[i, 3] = H[child, 0], H[child, 1], H[child, 2], H[child, 3]
             i = child
         else:
             break
-    hv[i], hk[i], hab[i], ht[i] = v, k, ab, t
+    H[i, 0], H[i, 1], H[i, 2], H[i, 3] = v, k, ab, t
 
 
 @njit(cache=True)
-def _push(hv, hk, hab, ht, size, v, k, ab, t):
-    """Add an entry at position ``size`` (capacity checked by the caller) and sift it up."""
+def _push(H, size, v, k, ab, t):
+    """Add an entry at row ``size`` (capacity checked by the caller) and sift it up."""
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if v < hv[parent] or (v == hv[parent] and k < hk[parent]):
-            hv[i], hk[i], hab[i], ht[i] = hv[parent], hk[parent], hab[parent], ht[parent]
+        if v < H[parent, 0] or (v == H[parent, 0] and k < H[parent, 1]):
+            H[i, 0], H[i, 1], H[i, 2], H[i, 3] = H[parent, 0], H[parent, 1], H[parent, 2], H[parent, 3]
             i = parent
         else:
             break
-    hv[i], hk[i], hab[i], ht[i] = v, k, ab, t
+    H[i, 0], H[i, 1], H[i, 2], H[i, 3] = v, k, ab, t
 
 
 @njit(cache=True)
-def _heapify(hv, hk, hab, ht, size):
+def _heapify(H, size):
     for i in range(size // 2 - 1, -1, -1):
-        _sift_down(hv, hk, hab, ht, size, i)
+        _sift_down(H, size, i)
 
 
 @njit(cache=True)
-def _grown(hv, hk, hab, ht, need):
-    cap = max(2 * len(hv), need, 16)
-    nv = np.empty(cap, dtype=np.float64)
-    nk = np.empty(cap, dtype=np.int64)
-    nab = np.empty(cap, dtype=np.int64)
-    nt = np.empty(cap, dtype=np.int64)
-    m = len(hv)
-    nv[:m] = hv
-    nk[:m] = hk
-    nab[:m] = hab
-    nt[:m] = ht
-    return nv, nk, nab, nt
+def _grown(H, need):
+    bigger = np.empty((max(2 * len(H), need, 16), 4), dtype=np.float64)
+    bigger[: len(H)] = H
+    return bigger
 
 
 @njit(cache=True)
-def _pop(hv, hk, hab, ht, size):
+def _pop(H, size):
     """Remove the top entry (size > 0); return the new size."""
     size -= 1
     if size > 0:
-        hv[0], hk[0], hab[0], ht[0] = hv[size], hk[size], hab[size], ht[size]
-        _sift_down(hv, hk, hab, ht, size, 0)
+        H[0, 0], H[0, 1], H[0, 2], H[0, 3] = H[size, 0], H[size, 1], H[size, 2], H[size, 3]
+        _sift_down(H, size, 0)
     return size
 
 
@@ -153,29 +150,24 @@ def _initial_state(n, I, J, W, volume, ncut):
     linkage sums all of them, as the Python engine's vectorised first pass does).
     """
     m = len(I)
-    keys = np.full(_capacity(2 * m), _EMPTY, dtype=np.int64)
-    vals = np.zeros(len(keys), dtype=np.float64)
+    T = np.full((_capacity(2 * m), 2), _EMPTY, dtype=np.float64)
     used = 0
     pair = np.empty(m, dtype=np.int64)
     for e in range(m):
         i, j = I[e], J[e]
         pair[e] = min(i, j) * n + max(i, j)
-        c = _probe(keys, i * n + j)
-        if keys[c] == _EMPTY:
-            keys[c] = i * n + j
+        c = _probe(T, i * n + j)
+        if T[c, 0] == _EMPTY:
+            T[c, 0] = i * n + j
             used += 1
-        vals[c] = W[e]
+        T[c, 1] = W[e]
     # Undirected pairs in order of (lo, hi), with their masses summed per direction.
     order = np.argsort(pair, kind="mergesort")
     n_pairs = 0
     for r in range(m):
         if r == 0 or pair[order[r]] != pair[order[r - 1]]:
             n_pairs += 1
-    cap = max(2 * n_pairs, 16)
-    hv = np.empty(cap, dtype=np.float64)
-    hk = np.empty(cap, dtype=np.int64)
-    hab = np.empty(cap, dtype=np.int64)
-    ht = np.full(cap, -1, dtype=np.int64)
+    H = np.empty((max(2 * n_pairs, 16), 4), dtype=np.float64)
     degree = np.zeros(n, dtype=np.int64)
     p = 0
     r = 0
@@ -193,15 +185,16 @@ def _initial_state(n, I, J, W, volume, ncut):
         a, b = q // n, q % n
         cut = c_lohi + c_hilo
         if ncut and cut > 0:
-            hv[p] = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
+            H[p, 0] = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
         else:  # no connectivity; or M of two singletons, whose numerator log(1) is 0
-            hv[p] = 0.0
-        hk[p] = q
-        hab[p] = q
+            H[p, 0] = 0.0
+        H[p, 1] = q
+        H[p, 2] = q
+        H[p, 3] = -1
         degree[a] += 1
         degree[b] += 1
         p += 1
-    _heapify(hv, hk, hab, ht, n_pairs)
+    _heapify(H, n_pairs)
     # Neighbour lists: slot i's neighbours are pool[start[i] : start[i] + length[i]].
     start = np.zeros(n, dtype=np.int64)
     total = 0
@@ -211,15 +204,13 @@ def _initial_state(n, I, J, W, volume, ncut):
     pool = np.empty(max(2 * total, 16), dtype=np.int64)
     length = np.zeros(n, dtype=np.int64)
     for q in range(n_pairs):
-        a, b = hab[q] // n, hab[q] % n
+        a, b = int(H[q, 2]) // n, int(H[q, 2]) % n
         pool[start[a] + length[a]] = b
         length[a] += 1
         pool[start[b] + length[b]] = a
         length[b] += 1
     meta = np.array([n, 0, n_pairs, used, total, 0], dtype=np.int64)
-    parked = (np.empty(16), np.empty(16, dtype=np.int64), np.empty(16, dtype=np.int64),
-              np.empty(16, dtype=np.int64))
-    return (keys, vals, pool, start, length, degree, meta, (hv, hk, hab, ht), parked)
+    return T, pool, start, length, degree, meta, H, np.empty((16, 4))
 
 
 @njit(cache=True)
@@ -245,9 +236,7 @@ def _append(pool, start, length, cap, meta, u, y):
 def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
-    keys, vals, pool, start, length, cap, meta, heap, parked = state
-    hv, hk, hab, ht = heap
-    pv, pk, pab, pt = parked
+    T, pool, start, length, cap, meta, H, P = state
     alive, stamp, size, volume, key, sid, merge_ids, merge_vals, merge_size = clusters
     n = len(alive)
     n_labels = labels.shape[0]
@@ -257,9 +246,10 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
         # -- the best admissible entry (the Python engine's _next_pair) --
         found = False
         while meta[_HEAP] > 0:
-            a, b, t = hab[0] // n, hab[0] % n, ht[0]
+            ab = int(H[0, 2])
+            a, b, t = ab // n, ab % n, H[0, 3]
             if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
-                meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
+                meta[_HEAP] = _pop(H, meta[_HEAP])
                 continue
             ok = True
             for c in range(n_labels):
@@ -268,54 +258,55 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                     ok = False
                     break
             if not ok:  # permanent, as in the Python engine
-                meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
+                meta[_HEAP] = _pop(H, meta[_HEAP])
                 continue
             found = True
             break
-        if not found or hv[0] > psi:
+        if not found or H[0, 0] > psi:
             break
-        value = hv[0]
-        a, b = hab[0] // n, hab[0] % n
-        meta[_HEAP] = _pop(hv, hk, hab, ht, meta[_HEAP])
+        value = H[0, 0]
+        ab = int(H[0, 2])
+        a, b = ab // n, ab % n
+        meta[_HEAP] = _pop(H, meta[_HEAP])
         # -- contract b into a (the Python engine's _merge) --
         if length[a] < length[b]:
             a, b = b, a  # the slot with the longer list absorbs the other
         # Keep the mass table at most half full (moving b's masses adds at most
         # 2 * length[b] keys).
-        if 2 * (meta[_USED] + 2 * length[b]) > len(keys):
+        if 2 * (meta[_USED] + 2 * length[b]) > len(T):
             live = 0
-            for i in range(len(keys)):
-                k = keys[i]
-                if k != _EMPTY and alive[k // n] and alive[k % n]:
-                    live += 1
-            keys, vals, used = _rebuilt_table(
-                keys, vals, alive, n, _capacity(2 * (live + 2 * length[b])))
+            for i in range(len(T)):
+                if T[i, 0] != _EMPTY:
+                    k = int(T[i, 0])
+                    if alive[k // n] and alive[k % n]:
+                        live += 1
+            T, used = _rebuilt_table(T, alive, n, _capacity(2 * (live + 2 * length[b])))
             meta[_USED] = used
         alive[b] = False
         for q in range(start[b], start[b] + length[b]):
             y = pool[q]
             if y == a or not alive[y]:
                 continue
-            i_ay = _probe(keys, a * n + y)
-            i_ya = _probe(keys, y * n + a)
-            adjacent = keys[i_ay] != _EMPTY or keys[i_ya] != _EMPTY
-            i_by = _probe(keys, b * n + y)
-            if keys[i_by] != _EMPTY:  # c(a, y) = c(b, y) + c(a, y)
-                if keys[i_ay] == _EMPTY:
-                    keys[i_ay] = a * n + y
-                    vals[i_ay] = vals[i_by] + 0.0
+            i_ay = _probe(T, a * n + y)
+            i_ya = _probe(T, y * n + a)
+            adjacent = T[i_ay, 0] != _EMPTY or T[i_ya, 0] != _EMPTY
+            i_by = _probe(T, b * n + y)
+            if T[i_by, 0] != _EMPTY:  # c(a, y) = c(b, y) + c(a, y)
+                if T[i_ay, 0] == _EMPTY:
+                    T[i_ay, 0] = a * n + y
+                    T[i_ay, 1] = T[i_by, 1] + 0.0
                     meta[_USED] += 1
                 else:
-                    vals[i_ay] = vals[i_by] + vals[i_ay]
-            i_yb = _probe(keys, y * n + b)
-            if keys[i_yb] != _EMPTY:  # c(y, a) = c(y, b) + c(y, a)
-                i_ya = _probe(keys, y * n + a)  # the insertion above may have taken the cell
-                if keys[i_ya] == _EMPTY:
-                    keys[i_ya] = y * n + a
-                    vals[i_ya] = vals[i_yb] + 0.0
+                    T[i_ay, 1] = T[i_by, 1] + T[i_ay, 1]
+            i_yb = _probe(T, y * n + b)
+            if T[i_yb, 0] != _EMPTY:  # c(y, a) = c(y, b) + c(y, a)
+                i_ya = _probe(T, y * n + a)  # the insertion above may have taken the cell
+                if T[i_ya, 0] == _EMPTY:
+                    T[i_ya, 0] = y * n + a
+                    T[i_ya, 1] = T[i_yb, 1] + 0.0
                     meta[_USED] += 1
                 else:
-                    vals[i_ya] = vals[i_yb] + vals[i_ya]
+                    T[i_ya, 1] = T[i_yb, 1] + T[i_ya, 1]
             if not adjacent:
                 pool = _append(pool, start, length, cap, meta, a, y)
                 pool = _append(pool, start, length, cap, meta, y, a)
@@ -345,11 +336,11 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                 continue
             pool[w] = y
             w += 1
-            i_ay = _probe(keys, a * n + y)
-            i_ya = _probe(keys, y * n + a)
-            has_ay = keys[i_ay] != _EMPTY
-            c_ay = vals[i_ay] if has_ay else 0.0
-            c_ya = vals[i_ya] if keys[i_ya] != _EMPTY else 0.0
+            i_ay = _probe(T, a * n + y)
+            i_ya = _probe(T, y * n + a)
+            has_ay = T[i_ay, 0] != _EMPTY
+            c_ay = T[i_ay, 1] if has_ay else 0.0
+            c_ya = T[i_ya, 1] if T[i_ya, 0] != _EMPTY else 0.0
             cut = c_ay + c_ya if has_ay else c_ya
             if ncut:
                 if cut > 0:
@@ -369,36 +360,31 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
             k = min(k_a, k_y) * n + max(k_a, k_y)
             if v > park_above:  # cannot merge in this run: wait outside the heap
                 r = meta[_PARKED]
-                if r == len(pv):
-                    pv, pk, pab, pt = _grown(pv, pk, pab, pt, r + 1)
-                pv[r], pk[r], pab[r], pt[r] = v, k, a * n + y, t
+                if r == len(P):
+                    P = _grown(P, r + 1)
+                P[r, 0], P[r, 1], P[r, 2], P[r, 3] = v, k, a * n + y, t
                 meta[_PARKED] = r + 1
             else:
                 r = meta[_HEAP]
-                if r == len(hv):
-                    hv, hk, hab, ht = _grown(hv, hk, hab, ht, r + 1)
-                _push(hv, hk, hab, ht, r, v, k, a * n + y, t)
+                if r == len(H):
+                    H = _grown(H, r + 1)
+                _push(H, r, v, k, a * n + y, t)
                 meta[_HEAP] = r + 1
         length[a] = w - start[a]
-    return (keys, vals, pool, start, length, cap, meta, (hv, hk, hab, ht), (pv, pk, pab, pt))
+    return T, pool, start, length, cap, meta, H, P
 
 
 @njit(cache=True)
-def _unpark(heap, parked, meta):
+def _unpark(H, P, meta):
     """Move all parked entries into the heap; return the heap."""
-    hv, hk, hab, ht = heap
-    pv, pk, pab, pt = parked
     size, m = meta[_HEAP], meta[_PARKED]
-    if size + m > len(hv):
-        hv, hk, hab, ht = _grown(hv, hk, hab, ht, size + m)
-    hv[size : size + m] = pv[:m]
-    hk[size : size + m] = pk[:m]
-    hab[size : size + m] = pab[:m]
-    ht[size : size + m] = pt[:m]
+    if size + m > len(H):
+        H = _grown(H, size + m)
+    H[size : size + m] = P[:m]
     meta[_HEAP] = size + m
     meta[_PARKED] = 0
-    _heapify(hv, hk, hab, ht, size + m)
-    return (hv, hk, hab, ht)
+    _heapify(H, size + m)
+    return H
 
 
 @njit(cache=True)
@@ -453,14 +439,14 @@ class Kernel:
 
     @property
     def _meta(self):
-        return self._state[6]
+        return self._state[5]
 
     def run(self, psi, n_clusters):
         """Merge until the stopping rule of :meth:`ogahc_nx.Agglomeration.steps` holds."""
         above = math.inf if psi is None else float(psi)
         if above > self._park_above and self._meta[_PARKED]:
             state = list(self._state)
-            state[7] = _unpark(state[7], state[8], state[6])
+            state[6] = _unpark(state[6], state[7], state[5])
             self._state = tuple(state)
         self._park_above = above
         self._state = _contract(
@@ -493,10 +479,10 @@ class Kernel:
 
     def masses(self):
         """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots."""
-        keys, vals = self._state[0], self._state[1]
+        T = self._state[0]
         alive = self._clusters[0]
-        used = keys != _EMPTY
-        k, v = keys[used], vals[used]
+        used = T[:, 0] != _EMPTY
+        k, v = T[used, 0].astype(np.int64), T[used, 1]
         i, j = k // self.n, k % self.n
         live = alive[i] & alive[j]
         return i[live], j[live], v[live]
