@@ -473,6 +473,10 @@ class Kernel:
         alive, _, size, volume, key, sid = self._clusters[:6]
         return alive, size, volume, key, sid
 
+    def stamps(self):
+        """The merge that last changed each slot (-1: none)."""
+        return self._clusters[1]
+
     def leaf_clusters(self):
         """The current cluster id of each leaf."""
         return _leaf_clusters(self.n, self._clusters[6], self.n_merges)

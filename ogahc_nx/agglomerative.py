@@ -23,8 +23,9 @@ from numbers import Integral, Real
 import networkx as nx
 import numpy as np
 
+from ._engine import resolve_engine
 from .constraints import PartitionConstraint
-from .linkages import LOWER_BOUND, check_criterion
+from .linkages import LOWER_BOUND, check_criterion, m_linkage_value, ncut_linkage_value
 from .partitions import canonical_order
 from .weights import resolve_weights, weighted_edges
 
@@ -139,8 +140,6 @@ class Agglomeration:
         # only the other one's edges move; `_sid` maps slots to the public SciPy-style
         # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
         # entries lazily.
-        succ = [{} for _ in range(n)]
-        pred = [{} for _ in range(n)]
         tails, heads, masses = [], [], []
         try:
             for u, v, wt in edges:
@@ -163,11 +162,9 @@ class Agglomeration:
             starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
             volume[Is[starts]] = np.add.reduceat(Ws, starts)
         cross = I != J
-        I, J, W = I[cross], J[cross], W[cross]
-        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
-            succ[i][j] = wt
-            pred[j][i] = wt
-        self._succ, self._pred = succ, pred
+        self._edges = (I[cross], J[cross], W[cross], volume)
+        self._engine = None  # "python" or "numba", fixed by the first run or steps
+        self._kernel = None
         self._alive = [True] * n
         self.n_clusters = n
         self._volume = volume.tolist()
@@ -179,10 +176,86 @@ class Agglomeration:
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
         self.merges = []
+
+    def _start(self, engine):
+        """Fix the engine on the first run/steps; build that engine's state."""
+        engine = resolve_engine(engine, predicates=bool(self._predicates))
+        if self._engine is None:
+            self._engine = engine
+            if engine == "numba":
+                from ._kernel import Kernel
+
+                labels = np.array([[-1 if x is None else x for x in row] for row in self._labels],
+                                  dtype=np.int64).reshape(-1, self.n)
+                self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
+            else:
+                self._python_state()
+        elif engine != self._engine and self._engine == "numba" and engine == "python":
+            self._python_state_from_kernel()
+        return self._engine
+
+    def _python_state(self):
+        I, J, W, volume = self._edges
+        succ = [{} for _ in range(self.n)]
+        pred = [{} for _ in range(self.n)]
+        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ[i][j] = wt
+            pred[j][i] = wt
+        self._succ, self._pred = succ, pred
         self._heap = self._initial_heap(I, J, W, volume)
         # Entries with linkage above the running psi can never merge in this run; they
         # wait here instead of in the heap (dense smoothed graphs push many of them).
         self._parked, self._park_above = [], math.inf
+
+    def _python_state_from_kernel(self):
+        """Continue a kernel run with the Python engine: its cluster graph and heap.
+
+        The masses are the kernel's (the same numbers); every current pair gets a heap
+        entry computed from them, as the pair's valid entry was.
+        """
+        self._sync_from_kernel()
+        I, J, W = self._kernel.masses()
+        succ = [{} if alive else None for alive in self._alive]
+        pred = [{} if alive else None for alive in self._alive]
+        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ[i][j] = wt
+            pred[j][i] = wt
+        self._succ, self._pred = succ, pred
+        self._stamp = self._kernel.stamps().tolist()
+        size, volume, key, stamp = self._size, self._volume, self._key, self._stamp
+        heap = []
+        for a, out in enumerate(succ):
+            if out is None:
+                continue
+            inn = pred[a]
+            for y in set(out) | set(inn):
+                if key[a] < key[y]:
+                    c_ay, c_ya = out.get(y, 0.0), inn.get(y, 0.0)
+                    if self.criterion == "ncut":
+                        v = ncut_linkage_value(c_ay, c_ya, volume[a], volume[y])
+                    else:
+                        v = m_linkage_value(size[a], size[y], c_ay, c_ya)
+                    heap.append((v, key[a], key[y], a, y, max(stamp[a], stamp[y])))
+        heapq.heapify(heap)
+        self._heap, self._parked, self._park_above = heap, [], math.inf
+        self._engine, self._kernel = "python", None
+
+    def _sync_from_kernel(self):
+        """Copy the kernel's clusters and new merges into the Python-side attributes."""
+        k = self._kernel
+        alive, size, volume, key, sid = k.slots()
+        self._alive, self._size, self._volume = alive.tolist(), size.tolist(), volume.tolist()
+        self._key, self._sid = key.tolist(), sid.tolist()
+        self.n_clusters = k.n_clusters
+        self._labels = [[None if x < 0 else x for x in row] for row in k.labels.tolist()]
+        ids, values, sizes = k.merges()
+        start = len(self.merges)
+        if start < len(ids):
+            rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
+                       values[start:].tolist(), sizes[start:].tolist())
+            for t, (first, second, value, size_) in enumerate(rows, start=self.n + start):
+                self.merges.append(Merge(first, second, t, value, size_))
+                self._children[t] = (first, second)
 
     def _initial_heap(self, I, J, W, volume):
         """Heap entries of all connected pairs of singletons, linkages vectorised."""
@@ -332,6 +405,7 @@ class Agglomeration:
         Merge
         """
         psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        self._start("python")
         self._set_threshold(psi)
         while True:
             entry = self._next_pair(psi, n_clusters)
@@ -339,9 +413,23 @@ class Agglomeration:
                 return
             yield self._merge(entry)
 
-    def run(self, *, psi=None, n_clusters=None):
-        """Merge until the stopping rule of :meth:`steps` holds; return the partition."""
+    def run(self, *, psi=None, n_clusters=None, engine="auto"):
+        """Merge until the stopping rule of :meth:`steps` holds; return the partition.
+
+        ``engine``: ``"python"`` (this class's loop, the reference), ``"numba"`` (the
+        compiled kernel of the ``fast`` extra; structured constraints only, no
+        predicates) or ``"auto"`` (Numba when installed and no predicate is given; once
+        an agglomeration has started with one engine, ``"auto"`` keeps it). Both engines
+        give the same merges, bit for bit. :meth:`steps` is Python only; it continues a
+        run of the kernel where it stopped.
+        """
         psi, n_clusters = _check_stop(psi, n_clusters, required=False)
+        if self._engine is not None and engine == "auto":
+            engine = self._engine
+        if self._start(engine) == "numba":
+            self._kernel.run(psi, n_clusters)
+            self._sync_from_kernel()
+            return self.partition()
         self._set_threshold(psi)
         next_pair, merge = self._next_pair, self._merge
         entry = next_pair(psi, n_clusters)
@@ -374,7 +462,19 @@ class Agglomeration:
 
     def partition(self):
         """The current partition: a list of frozensets, ordered by first canonical node."""
+        if self._engine == "numba":
+            return self._partition_from_kernel()
         return [self.members(c) for c in self.clusters()]
+
+    def _partition_from_kernel(self):
+        leaf = self._kernel.leaf_clusters()
+        order = np.argsort(leaf, kind="stable")
+        ids = leaf[order]
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [self.n]
+        leaves = self.leaves
+        groups = [order[i:j].tolist() for i, j in zip(starts[:-1], starts[1:])]
+        groups.sort(key=lambda g: g[0])  # by first node in canonical order
+        return [frozenset([leaves[i] for i in g]) for g in groups]
 
     @property
     def cluster_graph(self):
@@ -384,7 +484,16 @@ class Agglomeration:
         ``volume`` (:math:`c(A, V)`); an edge ``(A, B)`` carries ``mass`` =
         :math:`c(A, B)`. A snapshot: later merges do not change it.
         """
-        sid, succ = self._sid, self._succ
+        if self._engine is None:
+            self._start("python")
+        if self._engine == "numba":
+            I, J, W = self._kernel.masses()
+            succ = [{} for _ in range(self.n)]
+            for i, j, m in zip(I.tolist(), J.tolist(), W.tolist()):
+                succ[i][j] = m
+        else:
+            succ = self._succ
+        sid = self._sid
         H = nx.DiGraph()
         H.add_nodes_from(
             (sid[c], {"size": self._size[c], "volume": self._volume[c]}) for c in self._slots()
@@ -421,7 +530,8 @@ class Agglomeration:
 
 
 def agglomerative_clustering(
-    G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None
+    G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None,
+    engine="auto",
 ):
     r"""Constrained agglomerative clustering of a sample transition graph (Algorithm 1).
 
@@ -443,6 +553,11 @@ def agglomerative_clustering(
         Stop at this many clusters. Exactly one of ``psi`` and ``n_clusters`` is required.
     constraints : callable, PartitionConstraint or list of them, optional
         Extra admissibility rules (see :class:`Agglomeration`).
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who runs the contraction loop (see :meth:`Agglomeration.run`): the compiled
+        kernel (``pip install 'ogahc_nx[fast]'``) or the Python reference; the results
+        are the same, bit for bit. ``"auto"``: Numba when installed and no predicate
+        constraint is given.
 
     Returns
     -------
@@ -454,8 +569,11 @@ def agglomerative_clustering(
     Raises
     ------
     ValueError
-        Unknown criterion or weights, bad counts in G, both or neither of
-        ``psi``/``n_clusters``, ``psi`` NaN, ``n_clusters`` < 1.
+        Unknown criterion, weights or engine, bad counts in G, both or neither of
+        ``psi``/``n_clusters``, ``psi`` NaN, ``n_clusters`` < 1, ``engine="numba"``
+        with a predicate constraint.
+    ImportError
+        ``engine="numba"`` without Numba installed.
 
     See Also
     --------
@@ -481,7 +599,7 @@ def agglomerative_clustering(
     """
     psi, n_clusters = _check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
-    return agg.run(psi=psi, n_clusters=n_clusters)
+    return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
 
 
 def _m_value(size_a, size_b, cut):

@@ -14,6 +14,7 @@ from numbers import Integral
 
 import networkx as nx
 
+from ._engine import resolve_engine
 from .agglomerative import Agglomeration, _check_stop, agglomerative_clustering
 from .constraints import PartitionConstraint
 from .linkages import check_criterion
@@ -67,6 +68,9 @@ class OGAHC:
         actions seen so far.
     every : int, optional
         With :meth:`observe`: re-cluster after every ``every`` observed transitions.
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who re-clusters (see :meth:`ogahc_nx.Agglomeration.run`); SMOOTH's weights go to
+        the compiled kernel as arrays. Same partitions either way.
 
     Attributes
     ----------
@@ -95,8 +99,9 @@ class OGAHC:
     """
 
     def __init__(self, *, criterion="ncut", weights=None, psi=-0.075, rho=1, neighbors="auto",
-                 actions=None, every=None):
+                 actions=None, every=None, engine="auto"):
         check_criterion(criterion)
+        resolve_engine(engine)
         if weights is not None and weights not in WEIGHT_SCHEMES:
             raise ValueError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
         self.psi, _ = _check_stop(psi, None, required=False)
@@ -108,6 +113,7 @@ class OGAHC:
         if every is not None and (isinstance(every, bool) or not isinstance(every, Integral) or every < 1):
             raise ValueError(f"every must be a positive int or None, got {every!r}")
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
+        self.engine = engine
         self.actions = None if actions is None else list(actions)
         self.every = None if every is None else int(every)
         self.graph = _empty_graph(self.actions)
@@ -155,7 +161,7 @@ class OGAHC:
             constraints = PartitionConstraint(self.partition) if self.partition else None
             agg = Agglomeration.from_weighted_edges(
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
-            self.partition = agg.run(psi=self.psi)
+            self.partition = agg.run(psi=self.psi, engine=self.engine)
         self.history.append(UpdateRecord(self.n_transitions, self.partition, time.perf_counter() - start))
         return self.partition
 

@@ -1,0 +1,161 @@
+"""The compiled engine (``engine="numba"``) against the Python engine, bit for bit."""
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ogahc_nx as ox
+from ogahc_nx import _engine
+from reference import grid_rooms, random_transitions
+
+pytest.importorskip("numba")
+
+seeds = st.integers(0, 2**32 - 1)
+SCHEMES = ["uniform", "on_policy", "off_policy"]
+
+
+def random_graph(seed, n_min=4, n_max=40):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(n_min, n_max + 1))
+    return ox.transition_graph(random_transitions(rng, n, n_transitions=int(rng.integers(n, 8 * n))))
+
+
+def old_partition(G, seed, n_old):
+    rng = random.Random(seed)
+    old = [set() for _ in range(n_old)]
+    for v in sorted(G):
+        if rng.random() < 0.7:  # some nodes unconstrained (first visited since)
+            old[rng.randrange(n_old)].add(v)
+    return [c for c in old if c]
+
+
+def both(make, **stop):
+    """Run two fresh agglomerations, one per engine; return them."""
+    out = []
+    for engine in ("python", "numba"):
+        agg = make()
+        agg.run(engine=engine, **stop)
+        out.append(agg)
+    return out
+
+
+def assert_same(py, nb):
+    assert py.partition() == nb.partition()
+    assert py.merges == nb.merges  # ids, linkage values (exact float equality), sizes
+    Zp, Zn = py.linkage_matrix(), nb.linkage_matrix()
+    assert Zp.tobytes() == Zn.tobytes()
+    assert py.clusters() == nb.clusters()
+
+
+@settings(max_examples=80, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.sampled_from(SCHEMES),
+       st.floats(-2.0, 3.0), st.integers(1, 8), st.booleans(), st.integers(0, 3))
+def test_engines_agree(seed, criterion, scheme, psi, k, by_psi, n_constraints):
+    G = random_graph(seed)
+    constraints = [ox.PartitionConstraint(old_partition(G, seed + i, 2 + i))
+                   for i in range(n_constraints)] or None
+    stop = {"psi": psi} if by_psi else {"n_clusters": k}
+    py, nb = both(lambda: ox.Agglomeration(G, criterion=criterion, weights=scheme,
+                                           constraints=constraints), **stop)
+    assert_same(py, nb)
+    assert ox.agglomerative_clustering(G, criterion=criterion, weights=scheme,
+                                       constraints=constraints, engine="numba", **stop) \
+        == py.partition()
+
+
+@settings(max_examples=40, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]))
+def test_engines_agree_on_the_full_hierarchy(seed, criterion):
+    G = random_graph(seed)
+    py, nb = both(lambda: ox.Agglomeration(G, criterion=criterion))
+    assert_same(py, nb)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.integers(0, 5))
+def test_engines_agree_on_real_valued_weights_with_repeated_edges(seed, criterion, zeros):
+    # from_weighted_edges accepts any non-negative weights (zero included) and
+    # repeated edges; real-valued weights exercise the summation order of masses.
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 40))
+    m = int(rng.integers(n, 6 * n))
+    edges = [(int(rng.integers(n)), int(rng.integers(n)), float(rng.exponential()))
+             for _ in range(m)]
+    edges += [(int(rng.integers(n)), int(rng.integers(n)), 0.0) for _ in range(zeros)]
+    py, nb = both(lambda: ox.Agglomeration.from_weighted_edges(range(n), edges, criterion=criterion))
+    assert_same(py, nb)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seeds, st.floats(-1.5, -0.05), st.floats(-1.5, -0.05))
+def test_resumed_kernel_runs_equal_python_runs(seed, psi1, psi2):
+    low, high = sorted((psi1, psi2))
+    G = random_graph(seed)
+    py, nb = ox.Agglomeration(G), ox.Agglomeration(G)
+    for stop in ({"psi": low}, {"psi": high}, {"n_clusters": 2}, {"psi": None}):
+        assert py.run(engine="python", **stop) == nb.run(engine="numba", **stop)
+    assert_same(py, nb)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seeds, st.integers(1, 6))
+def test_steps_continue_a_kernel_run(seed, k):
+    G = random_graph(seed)
+    py, nb = ox.Agglomeration(G), ox.Agglomeration(G)
+    py.run(psi=-0.5, engine="python")
+    nb.run(psi=-0.5, engine="numba")
+    assert sorted(map(tuple, py.cluster_graph.edges(data="mass"))) == \
+        sorted(map(tuple, nb.cluster_graph.edges(data="mass")))
+    assert list(py.steps(n_clusters=k)) == list(nb.steps(n_clusters=k))
+    assert_same(py, nb)
+    assert nb.run(psi=None) == py.run(psi=None)  # "auto" keeps the Python engine now
+
+
+def test_kernel_on_rooms_finds_the_rooms():
+    transitions, rooms, _ = grid_rooms(6, 6, n_rooms=3)
+    G = ox.transition_graph(transitions)
+    P = ox.agglomerative_clustering(G, n_clusters=3, engine="numba")
+    assert all(any(room <= c for c in P) for room in rooms)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seeds, st.sampled_from([0, 1, 2.5]), st.sampled_from(["ncut", "m"]))
+def test_ogahc_engines_agree(seed, rho, criterion):
+    rng = np.random.default_rng(seed)
+    transitions = random_transitions(rng, int(rng.integers(6, 40)))
+    runs = []
+    for engine in ("python", "numba"):
+        clusterer = ox.OGAHC(psi=-0.3 if criterion == "ncut" else 1.0, rho=rho,
+                             criterion=criterion, engine=engine)
+        for part in np.array_split(np.arange(len(transitions)), 3):
+            clusterer.update([transitions[i] for i in part])
+        runs.append([r.partition for r in clusterer.history])
+    assert runs[0] == runs[1]
+
+
+def test_engine_errors(monkeypatch):
+    G = ox.transition_graph([(0, 0, 1), (1, 0, 0), (1, 0, 2)])
+    with pytest.raises(ValueError, match="unknown engine 'fortran'"):
+        ox.agglomerative_clustering(G, psi=0, engine="fortran")
+    with pytest.raises(ValueError, match="cannot evaluate predicate constraints"):
+        ox.agglomerative_clustering(G, psi=0, engine="numba", constraints=lambda p, q: True)
+    # "auto" falls back to Python for predicates, and when Numba is missing.
+    assert ox.agglomerative_clustering(G, psi=0, constraints=lambda p, q: True) == [frozenset({0, 1, 2})]
+    monkeypatch.setattr(_engine, "numba_available", lambda: False)
+    assert _engine.resolve_engine("auto") == "python"
+    with pytest.raises(ImportError, match=r"ogahc_nx\[fast\]"):
+        ox.agglomerative_clustering(G, psi=0, engine="numba")
+    with pytest.raises(ValueError, match="unknown engine"):
+        ox.OGAHC(engine="gpu")
+
+
+def test_importing_the_package_does_not_import_numba():
+    code = ("import sys, ogahc_nx as ox; G = ox.transition_graph([(0, 0, 1)]); "
+            "ox.agglomerative_clustering(G, psi=0, engine='python'); "
+            "print('numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
