@@ -167,7 +167,9 @@ def test_quick_run_writes_csv_json_and_figure(quick_runs, name, figure):
     import ogahc_nx
 
     d = quick_runs[name]
-    assert sorted(p.name for p in d.iterdir()) == sorted([f"{name}.csv", f"{name}.json", figure])
+    outputs = [p.name for p in d.iterdir() if not p.name.startswith(".")]
+    assert sorted(outputs) == sorted([f"{name}.csv", f"{name}.json", figure])
+    assert (d / ".tasks" / name / "sweep.json").exists()  # the finished tasks, for --resume
     assert (d / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     summary = json.loads((d / f"{name}.json").read_text())
     assert summary["seed"] == 0 and summary["ogahc_nx_version"] == ogahc_nx.__version__
@@ -261,3 +263,65 @@ def test_unreachable_scheduler_is_a_user_error(monkeypatch):
     monkeypatch.setattr(distributed, "Client", refuse)
     with pytest.raises(ValueError, match="cannot connect to the Dask scheduler"):
         run_tasks(abs, [1], scheduler="tcp://127.0.0.1:1", progress=False)
+
+
+# -- resumable sweeps ----------------------------------------------------------------------
+def test_killed_sweep_resumes_to_the_same_outputs(quick_runs, tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "ogahc_nx.cli", "experiment", "online", "--quick", "--workers", "1",
+           "--no-progress", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    store = out / ".tasks" / "online"
+    deadline = time.monotonic() + 300
+    try:
+        while not list(store.glob("*.pkl")) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    kept = {p.name: p.stat().st_mtime_ns for p in store.glob("*.pkl")}
+    n_tasks = json.loads((quick_runs["online"] / "online.json").read_text())["parameters"]["n_mdps"]
+    assert 1 <= len(kept) < n_tasks, "the sweep was not interrupted part-way"
+    assert not (out / "online.csv").exists()
+    assert not list(out.glob(".*.tmp")) and not list(store.glob(".*.tmp"))
+
+    assert _cli("online", "--quick", "--workers", "1", "--resume", "--out", str(out)) == 0
+    # the kept results were reused, not recomputed
+    assert all(store.joinpath(k).stat().st_mtime_ns == t for k, t in kept.items())
+    assert len(list(store.glob("*.pkl"))) == n_tasks
+    assert (out / "online.csv").read_bytes() == (quick_runs["online"] / "online.csv").read_bytes()
+    a = json.loads((out / "online.json").read_text())
+    b = json.loads((quick_runs["online"] / "online.json").read_text())
+    for doc in (a, b):
+        doc.pop("timing"), doc.pop("outputs")
+    assert a == b
+
+
+def test_resume_refuses_results_of_other_parameters(tmp_path, capsys):
+    from ogahc_nx.experiments.checkpoint import ResumeError, TaskStore
+
+    TaskStore(tmp_path / "s", {"experiment": "online", "parameters": {"n_mdps": 3}, "seed": 0})
+    with pytest.raises(ResumeError, match=r"other parameters \(parameters.n_mdps: 3 here, 4 asked for\)"):
+        TaskStore(tmp_path / "s", {"experiment": "online", "parameters": {"n_mdps": 4}, "seed": 0},
+                  resume=True)
+    assert _cli("linkage", "--quick", "--n-mdps", "1", "--workers", "1", "--out", str(tmp_path)) == 0
+    assert _cli("linkage", "--quick", "--n-mdps", "2", "--workers", "1", "--resume",
+                "--out", str(tmp_path)) == 2
+    assert "other parameters" in capsys.readouterr().err
+
+
+def test_damaged_task_result_is_a_clear_error(tmp_path):
+    from ogahc_nx.experiments.checkpoint import ResumeError, TaskStore, task_key
+
+    store = TaskStore(tmp_path, {"sweep": 1})
+    assert run_tasks(abs, [-1, -2], workers=1, progress=False, store=store) == [1, 2]
+    (tmp_path / f"{task_key(abs, -2)}.pkl").write_bytes(b"\x80\x05garbage")
+    with pytest.raises(ResumeError, match="damaged task result"):
+        run_tasks(abs, [-1, -2], workers=1, progress=False, store=TaskStore(tmp_path, {"sweep": 1}, resume=True))
+    # without resume the old results are discarded and the sweep starts afresh
+    assert run_tasks(abs, [-1, -2], workers=1, progress=False, store=TaskStore(tmp_path, {"sweep": 1})) == [1, 2]

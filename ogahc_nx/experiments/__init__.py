@@ -33,6 +33,7 @@ from .runner import (  # noqa: F401
     ttest_pvalue,
     save_figure,
     task_seeds,
+    task_store,
     write_csv,
     write_summary,
 )

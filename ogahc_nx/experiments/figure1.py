@@ -34,6 +34,7 @@ from .runner import (
     mean_sem,
     run_tasks,
     task_seeds,
+    task_store,
     ttest_pvalue,
     write_outputs,
 )
@@ -123,7 +124,7 @@ def linkage_task(task):
 # -- the experiment ----------------------------------------------------------------------------
 def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, n_clusters=N_CLUSTERS,
                        epsilon_decays=EPSILON_DECAYS, chis=CHIS, out=None, workers=None, scheduler=None,
-                       progress=True):
+                       progress=True, resume=False):
     r"""Run the Figure 1 experiment; write ``linkage.csv``, ``linkage.json``, ``figure1.png``.
 
     Parameters
@@ -145,6 +146,11 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     workers, scheduler :
         Where to run (see :func:`ogahc_nx.experiments.run_tasks`).
     progress : bool, default True
+    resume : bool, default False
+        With ``out``: every finished task's result is kept in ``out/.tasks`` as it
+        completes; ``resume=True`` reuses those of an interrupted run with the same
+        parameters and seed (outputs byte-identical to an uninterrupted run's) and
+        refuses those of other parameters.
 
     Returns
     -------
@@ -170,7 +176,8 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     tasks = [{"index": i, "seq": s, "params": params} for i, s in enumerate(task_seeds(seed, n_mdps))]
     start = time.perf_counter()
     results = run_tasks(linkage_task, tasks, workers=workers, scheduler=scheduler, progress=progress,
-                        desc="Figure 1 (MDPs)")
+                        desc="Figure 1 (MDPs)",
+                        store=task_store(out, "linkage", params, seed, resume=resume))
     wall = time.perf_counter() - start
     rows = [r for res in results for r in res["rows"]]
     summary = summarize_linkage(rows, params)
@@ -309,4 +316,4 @@ def add_arguments(parser):
 def run(args):
     return linkage_experiment(n_mdps=args.n_mdps, seed=args.seed, quick=args.quick,
                               n_transitions=args.n_transitions, out=args.out, workers=args.workers,
-                              scheduler=args.scheduler, progress=args.progress)
+                              scheduler=args.scheduler, progress=args.progress, resume=args.resume)

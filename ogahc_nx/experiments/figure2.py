@@ -31,6 +31,7 @@ from .runner import (
     mean_sem,
     run_tasks,
     task_seeds,
+    task_store,
     ttest_pvalue,
     write_outputs,
 )
@@ -101,7 +102,8 @@ def online_task(task):
 
 
 def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, rhos=None, ms=None,
-                      psi=PSI, every=EVERY, out=None, workers=None, scheduler=None, progress=True):
+                      psi=PSI, every=EVERY, out=None, workers=None, scheduler=None, progress=True,
+                      resume=False):
     r"""Run the Figure 2 experiment; write ``online.csv``, ``online.json``, ``figure2.png``.
 
     Parameters
@@ -126,6 +128,11 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     workers, scheduler :
         Where to run (see :func:`ogahc_nx.experiments.run_tasks`).
     progress : bool, default True
+    resume : bool, default False
+        With ``out``: every finished task's result is kept in ``out/.tasks`` as it
+        completes; ``resume=True`` reuses those of an interrupted run with the same
+        parameters and seed (outputs byte-identical to an uninterrupted run's) and
+        refuses those of other parameters.
 
     Returns
     -------
@@ -153,7 +160,8 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     tasks = [{"index": i, "seq": s, "params": params} for i, s in enumerate(task_seeds(seed, n_mdps))]
     start = time.perf_counter()
     results = run_tasks(online_task, tasks, workers=workers, scheduler=scheduler, progress=progress,
-                        desc="Figure 2 (MDPs)")
+                        desc="Figure 2 (MDPs)",
+                        store=task_store(out, "online", params, seed, resume=resume))
     wall = time.perf_counter() - start
     rows = [r for res in results for r in res["rows"]]
     summary = summarize_online(rows, params)
@@ -313,4 +321,4 @@ def add_arguments(parser):
 def run(args):
     return online_experiment(n_mdps=args.n_mdps, seed=args.seed, quick=args.quick,
                              n_transitions=args.n_transitions, out=args.out, workers=args.workers,
-                             scheduler=args.scheduler, progress=args.progress)
+                             scheduler=args.scheduler, progress=args.progress, resume=args.resume)

@@ -55,6 +55,7 @@ from .runner import (
     mean_sem,
     run_tasks,
     task_seeds,
+    task_store,
     ttest_pvalue,
     write_outputs,
 )
@@ -179,7 +180,8 @@ def _final_skills_episode(n_skills):
 
 # -- the experiment ----------------------------------------------------------------------------
 def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=None, t_os=None, ms=None,
-                         out=None, workers=None, scheduler=None, progress=True, replot=False):
+                         out=None, workers=None, scheduler=None, progress=True, replot=False,
+                         resume=False):
     r"""Run the Figure 4 experiment; write its CSV tables, JSON summary and figures.
 
     Parameters
@@ -201,6 +203,11 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     workers, scheduler :
         Where to run (see :func:`ogahc_nx.experiments.run_tasks`).
     progress : bool, default True
+    resume : bool, default False
+        With ``out``: every finished task's result is kept in ``out/.tasks`` as it
+        completes; ``resume=True`` reuses those of an interrupted run with the same
+        parameters and seed (outputs byte-identical to an uninterrupted run's) and
+        refuses those of other parameters.
     replot : bool, default False
         Run nothing: make the summary and the figures again from the CSV tables in
         ``out`` (see :func:`load_results`); the other arguments but ``out`` are ignored.
@@ -252,7 +259,8 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
              for s, v in sweep for i in range(runs)]
     start = time.perf_counter()
     results = run_tasks(multitask_task, tasks, workers=workers, scheduler=scheduler, progress=progress,
-                        desc="Figure 4 (runs)")
+                        desc="Figure 4 (runs)",
+                        store=task_store(out, "multitask", params, seed, resume=resume))
     wall = time.perf_counter() - start
     summary = summarize_multitask(results, params)
     summary["timing"] = {"wall_seconds": wall,
@@ -672,4 +680,5 @@ def add_arguments(parser):
 def run(args):
     return multitask_experiment(runs=args.runs, episodes=args.episodes, seed=args.seed, quick=args.quick,
                                 rhos=args.rho, t_os=args.t_o, ms=args.m, out=args.out, workers=args.workers,
-                                scheduler=args.scheduler, progress=args.progress, replot=args.replot)
+                                scheduler=args.scheduler, progress=args.progress, replot=args.replot,
+                                resume=args.resume)

@@ -48,6 +48,7 @@ __all__ = [
     "write_outputs",
     "save_figure",
     "add_runner_arguments",
+    "task_store",
     "mean_sem",
     "ttest_pvalue",
     "SINGLE_THREAD_ENV",
@@ -229,7 +230,8 @@ def _check_workers(workers):
     return int(workers)
 
 
-def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progress=True, desc=None):
+def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progress=True, desc=None,
+              store=None):
     """Apply ``func`` to every task, in parallel; return the results in task order.
 
     Parameters
@@ -250,6 +252,9 @@ def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progr
         Show a tqdm progress bar (on stderr), advanced as tasks complete.
     desc : str, optional
         Label of the progress bar.
+    store : ogahc_nx.experiments.checkpoint.TaskStore, optional
+        Keep each task's result as it completes, and take the results of tasks already
+        in the store instead of running them again (a resumed sweep).
 
     Returns
     -------
@@ -272,38 +277,58 @@ def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progr
     if not callable(func):
         raise TypeError(f"func must be callable, got {type(func).__name__}")
     tasks = list(tasks)
-    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, unit="task", dynamic_ncols=True)
+    results = [None] * len(tasks)
+    todo, keys = list(range(len(tasks))), None
+    if store is not None:
+        from .checkpoint import task_key
+
+        keys = [task_key(func, t) for t in tasks]
+        todo = []
+        for i, key in enumerate(keys):
+            found, result = store.get(key)
+            if found:
+                results[i] = result
+            else:
+                todo.append(i)
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, disable=not progress,
+               unit="task", dynamic_ncols=True)
+
+    def done(i, result):
+        results[i] = result
+        if store is not None:
+            store.put(keys[i], result)
+        bar.update(1)
+
     try:
         if executor is not None:
             if workers is not None or scheduler is not None:
                 raise ValueError("give either executor or workers/scheduler, not both")
             if not isinstance(executor, Executor):
                 raise TypeError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
-            return _run_on(executor, func, tasks, bar)
+            _run_on(executor, func, tasks, todo, done)
+            return results
+        if not todo:
+            return results
         with make_executor(workers=workers, scheduler=scheduler) as ex:
             if ex is None:
-                results = []
-                for t in tasks:
-                    results.append(func(t))
-                    bar.update(1)
-                return results
-            return _run_on(ex, func, tasks, bar)
+                for i in todo:
+                    done(i, func(tasks[i]))
+            else:
+                _run_on(ex, func, tasks, todo, done)
+            return results
     finally:
         bar.close()
 
 
-def _run_on(executor, func, tasks, bar):
-    futures = {executor.submit(func, t): i for i, t in enumerate(tasks)}
-    results = [None] * len(tasks)
+def _run_on(executor, func, tasks, todo, done):
+    futures = {executor.submit(func, tasks[i]): i for i in todo}
     try:
         for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            bar.update(1)
+            done(futures[fut], fut.result())
     except BaseException:
         for fut in futures:
             fut.cancel()
         raise
-    return results
 
 
 # -- outputs --------------------------------------------------------------------------------
@@ -529,7 +554,7 @@ def add_runner_arguments(parser, *, default_seed=0):
     """Add the options every experiment shares to an :mod:`argparse` parser.
 
     ``--out DIR`` (required), ``--seed``, ``--quick``, ``--workers``, ``--scheduler``,
-    ``--no-progress``. An experiment adds its own (e.g. ``--n-mdps``) next to them.
+    ``--no-progress``, ``--resume``. An experiment adds its own (e.g. ``--n-mdps``) next to them.
     """
     parser.add_argument("--out", required=True, metavar="DIR", help="directory for the CSV, JSON and PNG outputs")
     parser.add_argument("--seed", type=int, default=default_seed, help=f"master seed (default {default_seed})")
@@ -539,4 +564,24 @@ def add_runner_arguments(parser, *, default_seed=0):
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run on a Dask cluster at this scheduler address (needs the 'distributed' extra)")
     parser.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    parser.add_argument("--resume", action="store_true",
+                        help="reuse the results of tasks finished by an interrupted run into the same "
+                             "--out (refused if that run had other parameters)")
     return parser
+
+
+def task_store(out, name, parameters, seed, *, resume=False):
+    """The :class:`~ogahc_nx.experiments.checkpoint.TaskStore` of an experiment's sweep.
+
+    ``out / ".tasks" / name``, identified by the experiment's name, parameters and seed;
+    ``None`` when ``out`` is None (nothing is kept). With ``resume`` the results of an
+    earlier run with the same identity are reused.
+    """
+    if out is None:
+        if resume:
+            raise ValueError("resume needs out, the output directory of the interrupted run")
+        return None
+    from .checkpoint import TaskStore
+
+    identity = {"experiment": name, "parameters": jsonable(parameters), "seed": seed}
+    return TaskStore(Path(out) / ".tasks" / name, identity, resume=resume)
