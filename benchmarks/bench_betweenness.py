@@ -12,10 +12,17 @@ true doors, counting a state within ``--tolerance`` hops of a door as a match
 (betweenness peaks on the two cells flanking a one-cell door, hence the default of 1).
 ``recall@24`` is the recall of the 24 best maxima, two per door.
 
+With ``--backends`` the exact betweenness is also computed by other NetworkX backends
+through NetworkX's dispatching (``betweenness_bottlenecks(G, backend=...)``), e.g.
+``parallel`` (nx-parallel, the ``bench`` extra: one process per core) or ``cugraph``
+(nx-cugraph on a GPU); each row's ratio is against plain NetworkX in the same run, and
+"same maxima" says whether the backend found the same states.
+
 Run from the repository root::
 
     python benchmarks/bench_betweenness.py               # size 100: about 10^4 states
     python benchmarks/bench_betweenness.py --size 40 --ks 50 200
+    python benchmarks/bench_betweenness.py --size 60 --ks --backends parallel
 """
 import argparse
 import time
@@ -70,18 +77,23 @@ def main(argv=None):
     parser.add_argument("--tolerance", type=int, default=1)
     parser.add_argument("--no-exact", action="store_true", help="skip exact betweenness")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--backends", nargs="*", default=[],
+                        help="NetworkX backends to time on the exact betweenness (e.g. parallel)")
     args = parser.parse_args(argv)
 
     G, doors, rooms = rooms_grid(args.size)
     print(f"grid {args.size}x{args.size}: {len(G)} states, {G.number_of_edges()} edges, "
           f"{len(doors)} doors; radius={args.radius}, tolerance={args.tolerance}")
     rows = []
+    exact_states = None
     runs = ([None] if not args.no_exact else []) + list(args.ks)
     for k in runs:
         t = time.perf_counter()
         found = betweenness_bottlenecks(G, k=k, seed=args.seed, radius=args.radius)
         seconds = time.perf_counter() - t
         states = [m.state for m in found]
+        if k is None:
+            exact_states = states
         _, s = compare_bottlenecks(G, rooms, found, ground_truth=doors, tolerance=args.tolerance)
         top = set(states[: 2 * len(doors)])  # a door usually has two flanking maxima
         _, s_top = compare_bottlenecks(G, rooms, {v: 1.0 for v in top}, ground_truth=doors,
@@ -103,6 +115,21 @@ def main(argv=None):
                      s["precision_boundary"], s["recall_boundary"], float("nan")))
 
     exact = rows[0][1] if not args.no_exact else float("nan")
+    if args.backends and exact_states is None:
+        exact_states = [m.state for m in betweenness_bottlenecks(G, radius=args.radius)]
+    for backend in args.backends:
+        t = time.perf_counter()
+        try:
+            found = betweenness_bottlenecks(G, seed=args.seed, radius=args.radius, backend=backend)
+        except ImportError as err:
+            print(f"backend {backend!r}: {err}")
+            continue
+        seconds = time.perf_counter() - t
+        _, s = compare_bottlenecks(G, rooms, found, ground_truth=doors, tolerance=args.tolerance)
+        same = [m.state for m in found] == exact_states
+        rows.append((f"betweenness backend={backend}" + ("" if same else " (other maxima)"),
+                     seconds, len(found), s["precision_betweenness"], s["recall_betweenness"],
+                     float("nan")))
     header = ("method", "seconds", "/ exact", "found", "precision", "recall",
               f"recall@{2 * len(doors)}")
     print(f"{header[0]:<30} {header[1]:>9} {header[2]:>8} {header[3]:>6} {header[4]:>9} "

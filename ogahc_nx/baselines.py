@@ -124,6 +124,7 @@ def betweenness_bottlenecks(
     radius=1,
     min_score=None,
     normalized=True,
+    backend=None,
 ):
     r"""Bottleneck states as local maxima of betweenness (Şimşek & Barto 2009).
 
@@ -154,6 +155,15 @@ def betweenness_bottlenecks(
     normalized : bool, default True
         Passed to ``nx.betweenness_centrality`` (scores divided by the number of
         ordered state pairs, :math:`(n - 1)(n - 2)`).
+    backend : str, optional
+        A NetworkX backend that computes the betweenness, through NetworkX's own
+        dispatching (``nx.betweenness_centrality(..., backend=backend)``): e.g.
+        ``"parallel"`` (package ``nx-parallel``, in the ``bench`` extra: the sources
+        split over the CPU cores) or ``"cugraph"`` (package ``nx-cugraph``, on an NVIDIA
+        GPU: ``pip install nx-cugraph-cu12 --extra-index-url=https://pypi.nvidia.com``).
+        ``None`` lets NetworkX choose (its configured backend priority; plain NetworkX by
+        default). The scores, and so the maxima, are those of NetworkX up to
+        floating-point rounding.
 
     Returns
     -------
@@ -168,6 +178,8 @@ def betweenness_bottlenecks(
     ValueError
         For an unknown ``weight`` option, a negative or non-numeric distance, or a bad
         ``k``, ``radius`` or ``min_score``.
+    ImportError
+        If ``backend`` names a NetworkX backend that is not installed.
 
     Notes
     -----
@@ -228,8 +240,38 @@ def betweenness_bottlenecks(
     H, attr = _distance_graph(G, weight)
     if len(G) == 0:
         return []
-    scores = nx.betweenness_centrality(H, k=k, normalized=normalized, weight=attr, seed=seed)
+    scores = nx.betweenness_centrality(H, k=k, normalized=normalized, weight=attr, seed=seed,
+                                       **_backend_option(backend))
     return local_maxima(G, scores, radius=radius, min_score=min_score)
+
+
+def _backend_option(backend):
+    """``{"backend": backend}`` for NetworkX's dispatcher, checked to be installed."""
+    if backend is None:
+        return {}
+    if not isinstance(backend, str):
+        raise TypeError(f"backend must be the name of a NetworkX backend, got {backend!r}")
+    from importlib.metadata import entry_points
+
+    found = {e.name: e for e in entry_points(group="networkx.backends") if e.name != "nx_loopback"}
+    installed = sorted(found)
+    if backend in found:
+        try:
+            found[backend].load()
+        except Exception as err:  # an installed backend built for another NetworkX
+            raise ImportError(
+                f"NetworkX backend {backend!r} is installed but fails to load "
+                f"({type(err).__name__}: {err}); its version may not support "
+                f"NetworkX {nx.__version__}"
+            ) from None
+    elif backend != "networkx":
+        hint = {"parallel": "pip install nx-parallel (in the 'bench' extra)",
+                "cugraph": "pip install nx-cugraph-cu12 --extra-index-url=https://pypi.nvidia.com"}
+        raise ImportError(
+            f"NetworkX backend {backend!r} is not installed (installed: {installed or 'none'}); "
+            + hint.get(backend, f"install the package that provides the {backend!r} backend")
+        )
+    return {"backend": backend}
 
 
 def local_maxima(G, scores, *, radius=1, min_score=None):

@@ -259,3 +259,29 @@ def test_compare_bad_arguments():
         compare_bottlenecks(G, [{0, 1}], HAND, k=3)
     with pytest.raises(TypeError, match="ground_truth"):
         compare_bottlenecks(G, [{0, 1}], HAND, ground_truth=3)
+
+
+def test_backend_is_passed_to_networkx_dispatch(two_rooms):
+    G = two_rooms
+    assert betweenness_bottlenecks(G, backend="networkx") == betweenness_bottlenecks(G)
+    with pytest.raises(ImportError, match="'no-such-backend' is not installed"):
+        betweenness_bottlenecks(G, backend="no-such-backend")
+    with pytest.raises(TypeError, match="backend must be the name"):
+        betweenness_bottlenecks(G, backend=3)
+
+
+def test_parallel_backend_finds_the_same_maxima(two_rooms):
+    from importlib.metadata import entry_points
+
+    backends = {e.name: e for e in entry_points(group="networkx.backends")}
+    if "parallel" not in backends:
+        pytest.skip("nx-parallel is not installed")
+    try:
+        backends["parallel"].load()
+    except ImportError as err:
+        with pytest.raises(ImportError, match="installed but fails to load"):
+            betweenness_bottlenecks(two_rooms, backend="parallel")
+        pytest.skip(f"this nx-parallel does not support this NetworkX: {err}")
+    G = two_rooms
+    assert [m.state for m in betweenness_bottlenecks(G, backend="parallel")] == \
+        [m.state for m in betweenness_bottlenecks(G)]
