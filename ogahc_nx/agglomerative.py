@@ -15,9 +15,11 @@ nodes are not comparable): each cluster is keyed by its first member in that ord
 among pairs of equal linkage the pair with the smaller ``(min key, max key)`` merges
 first. The result therefore does not depend on node insertion order.
 """
+import gc
 import heapq
 import math
 from collections import namedtuple
+from contextlib import contextmanager
 from numbers import Integral, Real
 
 import networkx as nx
@@ -96,7 +98,8 @@ class Agglomeration:
     def __init__(self, G, *, criterion="ncut", weights=None, constraints=None):
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
-        self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
+        with _gc_paused():
+            self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
     @classmethod
     def from_weighted_edges(cls, nodes, edges, *, criterion="ncut", constraints=None):
@@ -123,7 +126,8 @@ class Agglomeration:
         check_criterion(criterion)
         self = cls.__new__(cls)
         self.weights = None
-        self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
+        with _gc_paused():
+            self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):
@@ -140,16 +144,14 @@ class Agglomeration:
         # only the other one's edges move; `_sid` maps slots to the public SciPy-style
         # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
         # entries lazily.
-        tails, heads, masses = [], [], []
+        edges = edges if isinstance(edges, list) else list(edges)
+        tails, heads, masses = zip(*edges) if edges else ((), (), ())
+        rank = index.__getitem__
         try:
-            for u, v, wt in edges:
-                tails.append(index[u])
-                heads.append(index[v])
-                masses.append(wt)
+            I = np.fromiter(map(rank, tails), dtype=np.int64, count=len(tails))
+            J = np.fromiter(map(rank, heads), dtype=np.int64, count=len(heads))
         except KeyError as err:
             raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
-        I = np.array(tails, dtype=np.int64)
-        J = np.array(heads, dtype=np.int64)
         W = np.array(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
@@ -175,7 +177,14 @@ class Agglomeration:
         self._labels = [[c.labels.get(v) for v in self.leaves] for c in self._structured]
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
-        self.merges = []
+        self._merge_list = []
+
+    @property
+    def merges(self):
+        """The merges performed so far, as a list of :class:`Merge`."""
+        if self._engine == "numba" and len(self._merge_list) < self._kernel.n_merges:
+            self._materialise()
+        return self._merge_list
 
     def _start(self, engine):
         """Fix the engine on the first run/steps; build that engine's state."""
@@ -189,7 +198,8 @@ class Agglomeration:
                                   dtype=np.int64).reshape(-1, self.n)
                 self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
             else:
-                self._python_state()
+                with _gc_paused():
+                    self._python_state()
         elif engine != self._engine and self._engine == "numba" and engine == "python":
             self._python_state_from_kernel()
         return self._engine
@@ -214,6 +224,7 @@ class Agglomeration:
         entry computed from them, as the pair's valid entry was.
         """
         self._sync_from_kernel()
+        self.merges  # the Python engine appends to the full list of Merge tuples
         I, J, W = self._kernel.masses()
         succ = [{} if alive else None for alive in self._alive]
         pred = [{} if alive else None for alive in self._alive]
@@ -248,13 +259,16 @@ class Agglomeration:
         self._key, self._sid = key.tolist(), sid.tolist()
         self.n_clusters = k.n_clusters
         self._labels = [[None if x < 0 else x for x in row] for row in k.labels.tolist()]
-        ids, values, sizes = k.merges()
-        start = len(self.merges)
-        if start < len(ids):
-            rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
-                       values[start:].tolist(), sizes[start:].tolist())
-            for t, (first, second, value, size_) in enumerate(rows, start=self.n + start):
-                self.merges.append(Merge(first, second, t, value, size_))
+
+    def _materialise(self):
+        """The kernel's merges as :class:`Merge` tuples (built when first asked for)."""
+        ids, values, sizes = self._kernel.merges()
+        start = len(self._merge_list)
+        rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
+                   values[start:].tolist(), sizes[start:].tolist())
+        with _gc_paused():
+            for t, (first, second, value, size) in enumerate(rows, start=self.n + start):
+                self._merge_list.append(Merge(first, second, t, value, size))
                 self._children[t] = (first, second)
 
     def _initial_heap(self, I, J, W, volume):
@@ -340,7 +354,7 @@ class Agglomeration:
         volume[a] += volume[b]
         if key[b] < key[a]:
             key[a] = key[b]
-        t = len(self.merges)
+        t = len(self._merge_list)
         self._stamp[a] = t
         for labels in self._labels:
             if labels[a] is None:
@@ -352,7 +366,7 @@ class Agglomeration:
         sa, sb = sid[a], sid[b]
         self._children[new] = (sa, sb)
         merge = Merge(min(sa, sb), max(sa, sb), new, value, size[a])
-        self.merges.append(merge)
+        self._merge_list.append(merge)
         sid[a] = new
         # Only pairs touching the merged cluster get new linkage values.
         heap, push = self._heap, heapq.heappush
@@ -441,7 +455,7 @@ class Agglomeration:
     # -- results -----------------------------------------------------------------------
     def members(self, cluster):
         """The nodes of cluster id ``cluster`` (any id created so far), as a frozenset."""
-        if not (0 <= cluster < self.n + len(self.merges)):
+        if not (0 <= cluster < self.n + len(self.merges)):  # (builds the kernel's merges)
             raise ValueError(f"no cluster with id {cluster!r}")
         out, stack, children = [], [cluster], self._children
         while stack:
@@ -600,6 +614,19 @@ def agglomerative_clustering(
     psi, n_clusters = _check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+
+
+@contextmanager
+def _gc_paused():
+    """No garbage collection inside: bulk-building many long-lived containers at once
+    otherwise triggers full collections that rescan the whole (large) graph each time."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _m_value(size_a, size_b, cut):
