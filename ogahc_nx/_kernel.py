@@ -430,7 +430,7 @@ class Kernel:
             np.arange(n, dtype=np.int64), np.zeros((rows, 2), dtype=np.int64),
             np.zeros(rows), np.zeros(rows, dtype=np.int64),
         )
-        self.labels = np.ascontiguousarray(labels, dtype=np.int64).reshape(-1, n)
+        self.labels = np.ascontiguousarray(labels, dtype=np.int64)
         if self.ncut:
             self._logs = np.zeros(1)
         else:  # math.log, as the Python engine: numpy's log may round differently

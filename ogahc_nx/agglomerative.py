@@ -130,20 +130,47 @@ class Agglomeration:
             self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
         return self
 
-    def _setup(self, leaves, edges, criterion, constraints, check=False):
-        self.criterion = criterion
-        self.leaves = leaves
-        self.n = n = len(self.leaves)
-        index = {v: i for i, v in enumerate(self.leaves)}
-        self._structured, self._predicates = _split_constraints(constraints)
+    @classmethod
+    def from_transitions(cls, transitions, *, criterion="ncut", weights=None, constraints=None):
+        """Algorithm 1 on an integer transitions array, without building a graph.
 
-        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
-        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
-        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
-        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
-        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
-        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
-        # entries lazily.
+        The path for large logs (10**6 states and more): the counts go from the array
+        straight into the clustering as arrays, skipping the ``nx.DiGraph`` (whose
+        dicts of dicts cost most of the time and memory at that size). The result is
+        that of ``Agglomeration(transition_graph(transitions), ...)``, bit for bit.
+
+        Parameters
+        ----------
+        transitions : numpy array of int, shape (n, 3) or (n, 4)
+            Rows ``(s, a, s')`` (or ``(s, a, r, s')``) with integer states and actions.
+        criterion, weights, constraints :
+            As for :class:`Agglomeration`; ``weights`` is a scheme name or None.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import ogahc_nx as ox
+        >>> rooms = [(0, 1, 2), (3, 4, 5)]
+        >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+        >>> T = np.array(moves + [(2, 3, 3), (3, 2, 2)])
+        >>> ox.Agglomeration.from_transitions(T).run(psi=-0.6)
+        [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+        """
+        from ._edge_arrays import weighted_edge_arrays
+
+        check_criterion(criterion)
+        self = cls.__new__(cls)
+        self.weights = resolve_weights(criterion, weights)
+        if not isinstance(self.weights, str):
+            raise TypeError(f"from_transitions takes a weight scheme name, got {type(weights).__name__}")
+        states, I, J, W = weighted_edge_arrays(transitions, self.weights)
+        with _gc_paused():
+            self._setup_arrays(states, I, J, W, criterion, constraints)
+        return self
+
+    def _setup(self, leaves, edges, criterion, constraints, check=False):
+        index = {v: i for i, v in enumerate(leaves)}
+
         edges = edges if isinstance(edges, list) else list(edges)
         tails, heads, masses = zip(*edges) if edges else ((), (), ())
         rank = index.__getitem__
@@ -155,6 +182,13 @@ class Agglomeration:
         W = np.array(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
+        self._setup_arrays(leaves, I, J, W, criterion, constraints)
+
+    def _setup_arrays(self, leaves, I, J, W, criterion, constraints):
+        self.criterion = criterion
+        self.leaves = leaves
+        self.n = n = len(self.leaves)
+        self._structured, self._predicates = _split_constraints(constraints)
         # c(i, V), summed in sorted order of the values: floating-point sums then do not
         # depend on the order in which G's edges were inserted.
         order = np.lexsort((W, I))
@@ -195,7 +229,7 @@ class Agglomeration:
                 from ._kernel import Kernel
 
                 labels = np.array([[-1 if x is None else x for x in row] for row in self._labels],
-                                  dtype=np.int64).reshape(-1, self.n)
+                                  dtype=np.int64).reshape(len(self._labels), self.n)
                 self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
             else:
                 with _gc_paused():
@@ -205,6 +239,13 @@ class Agglomeration:
         return self._engine
 
     def _python_state(self):
+        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
+        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
+        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
+        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
+        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
+        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
+        # entries lazily.
         I, J, W, volume = self._edges
         succ = [{} for _ in range(self.n)]
         pred = [{} for _ in range(self.n)]
@@ -481,6 +522,8 @@ class Agglomeration:
         return [self.members(c) for c in self.clusters()]
 
     def _partition_from_kernel(self):
+        if self.n == 0:
+            return []
         leaf = self._kernel.leaf_clusters()
         order = np.argsort(leaf, kind="stable")
         ids = leaf[order]

@@ -153,6 +153,19 @@ def _count_iterable(transitions):
 
 def _count_array(arr):
     """Vectorised counting of an integer ``(n, 3)`` or ``(n, 4)`` array."""
+    counted = _count_triples(arr)
+    if not isinstance(counted, tuple):
+        return counted
+    triples, cnt = counted
+    return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
+
+
+def _count_triples(arr):
+    """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
+
+    A non-integer numeric array is an error; an object array is counted as tuples
+    (a ``Counter`` is returned instead of arrays).
+    """
     if arr.ndim != 2 or arr.shape[1] not in (3, 4):
         raise ValueError(
             f"a transitions array must have shape (n, 3) or (n, 4), got shape {arr.shape}"
@@ -165,7 +178,7 @@ def _count_array(arr):
             "pass a list of tuples for other state types"
         )
     if arr.shape[0] == 0:
-        return Counter()
+        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
     cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
     s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
     smin = min(int(s.min()), int(t.min()))
@@ -187,7 +200,7 @@ def _count_array(arr):
         t_u = uniq_key % n_s + smin
         rest = uniq_key // n_s
         triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
-    return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
+    return triples, cnt
 
 
 def _add_counts(G, counts):

@@ -159,3 +159,46 @@ def test_importing_the_package_does_not_import_numba():
             "print('numba' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@settings(max_examples=40, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.sampled_from(SCHEMES), st.integers(1, 6),
+       st.sampled_from([3, 4]))
+def test_array_path_equals_the_graph_path(seed, criterion, scheme, n_actions, width):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 40))
+    T = np.array(random_transitions(rng, n, n_actions=n_actions), dtype=np.int64) - 3  # negative ids too
+    if width == 4:  # (s, a, r, s')
+        T = np.column_stack([T[:, :2], rng.integers(-1, 2, len(T)), T[:, 2]])
+    old = ox.PartitionConstraint(old_partition(ox.transition_graph(T), seed, 3))
+    for stop in ({"psi": -0.4 if criterion == "ncut" else 1.5}, {"n_clusters": 2}):
+        for engine in ("python", "numba"):
+            graph = ox.Agglomeration(ox.transition_graph(T), criterion=criterion, weights=scheme,
+                                     constraints=old)
+            arrays = ox.Agglomeration.from_transitions(T, criterion=criterion, weights=scheme,
+                                                       constraints=old)
+            graph.run(engine=engine, **stop)
+            arrays.run(engine=engine, **stop)
+            assert arrays.leaves == graph.leaves
+            assert_same(graph, arrays)
+
+
+def test_array_path_errors():
+    with pytest.raises(TypeError, match="needs an integer"):
+        ox.Agglomeration.from_transitions(np.array([[0.5, 0, 1]]))
+    with pytest.raises(ValueError, match=r"shape \(n, 3\) or \(n, 4\)"):
+        ox.Agglomeration.from_transitions(np.zeros((3, 2), dtype=int))
+    with pytest.raises(ValueError, match="unknown weight scheme"):
+        ox.Agglomeration.from_transitions(np.zeros((3, 3), dtype=int), weights="offpolicy")
+    assert ox.Agglomeration.from_transitions(np.zeros((0, 3), dtype=int)).run(psi=0) == []
+
+
+@pytest.mark.parametrize("engine", ["python", "numba"])
+def test_empty_and_single_state_graphs(engine):
+    import networkx as nx
+
+    assert ox.agglomerative_clustering(nx.DiGraph(), psi=0, engine=engine) == []
+    G = ox.transition_graph([(0, 0, 0)])
+    agg = ox.Agglomeration(G)
+    assert agg.run(n_clusters=1, engine=engine) == [frozenset({0})]
+    assert agg.linkage_matrix().shape == (0, 4)

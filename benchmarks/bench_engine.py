@@ -1,0 +1,269 @@
+"""The compiled engine (``engine="numba"``) against the Python engine, igraph and greedy modularity.
+
+The scale targets of the compiled engine, each measured as a ratio against its peer in
+the same run, on the cluster grids of ``bench_clustering.py`` (about 57 states per
+region, every state-action pair tried once, ψ = -0.075, off-policy N̂cut):
+
+* ``graph``: ``agglomerative_clustering(G, psi=-0.075, engine=...)`` from the transition
+  graph, reading the weights out of the ``nx.DiGraph`` included, for both engines;
+* ``kernel``: the kernel alone, on the weights already as arrays
+  (``ogahc_nx._kernel.Kernel(...).run(psi)``);
+* ``arrays``: the array path for large logs, ``Agglomeration.from_transitions(array)``
+  + ``run`` (counts straight from the ``(n, 3)`` array into the kernel, no DiGraph);
+* ``igraph``: ``community_fastgreedy(weights=...)`` + ``as_clustering()`` on its prebuilt
+  undirected graph (weights w(u, v) + w(v, u)); ``greedy``: NetworkX's
+  ``greedy_modularity_communities`` on the same graph (with a time budget);
+* ``online``: one OGAHC update at 10^5 states against a previous partition, ρ = 0 and
+  ρ = 2 (SMOOTH's weights included), per engine;
+* ``compile``: the first call's cost in a fresh process — with an empty Numba cache
+  (compilation) and with the cache filled (loading).
+
+Each case runs in a fresh subprocess (its own peak memory, ``VmHWM``); times are medians
+of ``--repeats``. Run from the repository root::
+
+    python benchmarks/bench_engine.py                          # 10^4 and 10^5 states
+    python benchmarks/bench_engine.py --sizes 1000000 --repeats 1 --no-python --no-greedy
+    python benchmarks/bench_engine.py --quick
+
+Needs the ``bench`` extra (igraph, numba, psutil).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from _common import fmt_mib, fmt_ratio, fmt_seconds, markdown_table, median_time, memory, run_case  # noqa: E402
+from bench_clustering import PSI, load_instance, undirected_weighted, write_instance  # noqa: E402
+
+
+def case_graph(path, repeats, engine):
+    import ogahc_nx as ox
+
+    G, truth, _ = load_instance(path)
+    ox.agglomerative_clustering(ox.transition_graph([(0, 0, 1), (1, 0, 0)]), psi=0, engine=engine)
+    t, times, P = median_time(lambda: ox.agglomerative_clustering(G, psi=PSI, engine=engine), repeats)
+    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth),
+            "peak_bytes": memory()[1], "nodes": G.number_of_nodes(), "edges": G.number_of_edges()}
+
+
+def case_kernel(path, repeats):
+    import ogahc_nx as ox
+    from ogahc_nx._kernel import Kernel
+
+    G, truth, _ = load_instance(path)
+    agg = ox.Agglomeration(G)
+    n, edges = agg.n, agg._edges
+    labels = np.zeros((0, n), dtype=np.int64)
+    Kernel(2, np.array([0]), np.array([1]), np.array([1.0]), np.array([1.0, 0.0]), "ncut",
+           np.zeros((0, 2), dtype=np.int64)).run(PSI, None)
+
+    def run():
+        k = Kernel(n, *edges, "ncut", labels)
+        k.run(PSI, None)
+        return k
+
+    t, times, k = median_time(run, repeats)
+    return {"seconds": t, "times": times, "clusters": k.n_clusters, "peak_bytes": memory()[1]}
+
+
+def case_arrays(path, repeats):
+    import ogahc_nx as ox
+
+    data = np.load(path)
+    transitions = data["transitions"]
+    labels = data["labels"]
+    ox.Agglomeration.from_transitions(np.array([[0, 0, 1], [1, 0, 0]])).run(psi=0)
+
+    def run():
+        return ox.Agglomeration.from_transitions(transitions).run(psi=PSI)
+
+    t, times, P = median_time(run, repeats)
+    truth = [frozenset(np.flatnonzero(labels == c).tolist()) for c in range(int(data["regions"]))]
+    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth),
+            "peak_bytes": memory()[1]}
+
+
+def case_igraph(path, repeats):
+    import igraph
+
+    import ogahc_nx as ox
+
+    G, truth, _ = load_instance(path)
+    nodes = list(G)
+    index = {v: i for i, v in enumerate(nodes)}
+    pairs = undirected_weighted(G)
+    g = igraph.Graph(n=len(nodes), edges=[(index[u], index[v]) for u, v in pairs])
+    weights = list(pairs.values())
+    del G
+    t, times, C = median_time(lambda: g.community_fastgreedy(weights=weights).as_clustering(), repeats)
+    P = [frozenset(nodes[i] for i in c) for c in C]
+    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth),
+            "peak_bytes": memory()[1]}
+
+
+def case_greedy(path, repeats):
+    import networkx as nx
+
+    import ogahc_nx as ox
+
+    G, truth, _ = load_instance(path)
+    H = nx.Graph()
+    H.add_nodes_from(G)
+    H.add_weighted_edges_from((u, v, w) for (u, v), w in undirected_weighted(G).items())
+    del G
+    t, times, P = median_time(lambda: nx.community.greedy_modularity_communities(H, weight="weight"),
+                              repeats)
+    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth)}
+
+
+def case_online(path, repeats, engine):
+    import ogahc_nx as ox
+    from ogahc_nx.online import _node_counts
+    from ogahc_nx.smoothing import _smoothed_weighted_edges
+
+    G, _, _ = load_instance(path)
+    previous = ox.agglomerative_clustering(G, psi=PSI, engine=engine)
+    C = ox.PartitionConstraint(previous)
+    out = {}
+    for rho in (0, 2):  # every (s, a) was tried once: rho = 2 smooths all of them
+        def update():  # the steps of OGAHC.update
+            edges = _smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")
+            agg = ox.Agglomeration.from_weighted_edges(G, edges, constraints=C)
+            return agg.run(psi=PSI, engine=engine)
+
+        t, times, P = median_time(update, repeats)
+        t_smooth, _, _ = median_time(
+            lambda: list(_smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")), 1)
+        out[str(rho)] = {"seconds": t, "times": times, "clusters": len(P), "smooth_seconds": t_smooth}
+    return out
+
+
+def case_compile(path, repeats):
+    """First call in this (fresh) process: compile or load from the cache."""
+    start = time.perf_counter()
+    import ogahc_nx as ox
+
+    G = ox.transition_graph([(0, 0, 1), (1, 0, 2), (2, 0, 0)])
+    imported = time.perf_counter()
+    ox.agglomerative_clustering(G, psi=0, engine="numba")
+    first = time.perf_counter()
+    ox.agglomerative_clustering(G, psi=0, engine="numba")
+    second = time.perf_counter()
+    return {"import": imported - start, "first": first - imported, "second": second - first}
+
+
+CASES = {"kernel": case_kernel, "arrays": case_arrays, "igraph": case_igraph, "greedy": case_greedy,
+         "compile": case_compile}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10**4, 10**5])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--greedy-budget", type=float, default=300.0)
+    parser.add_argument("--no-python", action="store_true", help="skip the Python engine")
+    parser.add_argument("--no-greedy", action="store_true", help="skip greedy modularity")
+    parser.add_argument("--no-online", action="store_true", help="skip the OGAHC update")
+    parser.add_argument("--quick", action="store_true", help="400 and 10^4 states, 1 repeat")
+    parser.add_argument("--case", help=argparse.SUPPRESS)
+    parser.add_argument("--data", help=argparse.SUPPRESS)
+    parser.add_argument("--engine", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.case in ("graph", "online"):
+        fn = case_graph if args.case == "graph" else case_online
+        print(json.dumps(fn(args.data, args.repeats, args.engine)))
+        return
+    if args.case:
+        print(json.dumps(CASES[args.case](args.data, args.repeats)))
+        return
+    if args.quick:
+        args.sizes, args.repeats = [400, 10**4], 1
+    script = os.path.abspath(__file__)
+    try:
+        load = os.getloadavg()[0]
+    except OSError:
+        load = float("nan")
+    print(f"load average at start: {load:.1f} on {os.cpu_count()} CPUs; medians of {args.repeats}\n")
+
+    # -- compilation: an empty cache, then the filled one --
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cold = json.loads(subprocess.run([sys.executable, script, "--case", "compile", "--data", "-"],
+                                         env=env, capture_output=True, text=True, check=True
+                                         ).stdout.splitlines()[-1])
+        warm = json.loads(subprocess.run([sys.executable, script, "--case", "compile", "--data", "-"],
+                                         env=env, capture_output=True, text=True, check=True
+                                         ).stdout.splitlines()[-1])
+    print("### First call of the kernel in a fresh process\n")
+    print(markdown_table(["Numba cache", "import ogahc_nx s", "first call s", "second call s"], [
+        ["empty (compiles)", fmt_seconds(cold["import"]), fmt_seconds(cold["first"]), fmt_seconds(cold["second"])],
+        ["filled (loads)", fmt_seconds(warm["import"]), fmt_seconds(warm["first"]), fmt_seconds(warm["second"])],
+    ]))
+    print()
+
+    rows, online_rows = [], []
+    with tempfile.TemporaryDirectory() as folder:
+        for n in args.sizes:
+            path, side, regions, gen = write_instance(n, folder)
+            print(f"{side * side:,} states, {regions} regions: instance in {gen:.1f} s",
+                  file=sys.stderr, flush=True)
+            common = ["--data", path, "--repeats", args.repeats]
+            nb = run_case(script, ["--case", "graph", "--engine", "numba", *common])
+            py = None if args.no_python else run_case(script, ["--case", "graph", "--engine", "python", *common])
+            kern = run_case(script, ["--case", "kernel", *common])
+            arr = run_case(script, ["--case", "arrays", *common])
+            ig = run_case(script, ["--case", "igraph", *common])
+            gr = None if args.no_greedy else run_case(script, ["--case", "greedy", *common],
+                                                      timeout=args.greedy_budget)
+            t_nb, t_ig = nb["seconds"], ig["seconds"]
+            rows.append([
+                f"{side * side:,}", f"{nb['edges']:,}", fmt_seconds(t_nb),
+                "–" if py is None else fmt_seconds(py["seconds"]),
+                "–" if py is None else fmt_ratio(py["seconds"] / t_nb),
+                fmt_seconds(kern["seconds"]), fmt_seconds(arr["seconds"]), fmt_seconds(t_ig),
+                fmt_ratio(t_nb / t_ig), fmt_ratio(kern["seconds"] / t_ig), fmt_ratio(arr["seconds"] / t_ig),
+                "–" if args.no_greedy else (fmt_seconds(args.greedy_budget, lower_bound=True) if gr is None
+                                            else fmt_seconds(gr["seconds"])),
+                "–" if args.no_greedy else (fmt_ratio(args.greedy_budget / t_nb, lower_bound=True)
+                                            if gr is None else fmt_ratio(gr["seconds"] / t_nb)),
+                nb["clusters"], f"{nb['accordance']:.4f}", fmt_mib(nb["peak_bytes"]),
+                fmt_mib(arr["peak_bytes"]), fmt_mib(ig["peak_bytes"]),
+            ])
+            if not args.no_online and side * side <= 2 * 10**5:
+                on_nb = run_case(script, ["--case", "online", "--engine", "numba", *common])
+                on_py = None if args.no_python else run_case(
+                    script, ["--case", "online", "--engine", "python", *common])
+                for rho in ("0", "2"):
+                    a = on_nb[rho]
+                    b = None if on_py is None else on_py[rho]
+                    online_rows.append([f"{side * side:,}", rho, fmt_seconds(a["seconds"]),
+                                        fmt_seconds(a["smooth_seconds"]),
+                                        "–" if b is None else fmt_seconds(b["seconds"]),
+                                        "–" if b is None else fmt_ratio(b["seconds"] / a["seconds"]),
+                                        a["clusters"]])
+    print("### Algorithm 1, ψ = -0.075\n")
+    print(markdown_table(
+        ["states", "edges", "numba s", "python s", "python / numba", "kernel s", "arrays s",
+         "igraph s", "numba / igraph", "kernel / igraph", "arrays / igraph", "greedy s",
+         "greedy / numba", "clusters", "acc", "numba peak MiB", "arrays peak MiB", "igraph peak MiB"],
+        rows))
+    print("\nnumba / python: `agglomerative_clustering(G, psi=-0.075, engine=...)` from the "
+          "transition graph (weights read from the DiGraph); kernel: the kernel alone on the "
+          "weights as arrays; arrays: `Agglomeration.from_transitions(array).run(psi=-0.075)`; "
+          "igraph: fastgreedy on its prebuilt graph; greedy: NetworkX greedy modularity. "
+          "Peak MiB: VmHWM of the case's whole process.\n")
+    if online_rows:
+        print("### One OGAHC update (previous partition as constraint; SMOOTH's weights included)\n")
+        print(markdown_table(["states", "rho", "numba s", "of which SMOOTH s", "python s",
+                              "python / numba", "clusters"], online_rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,69 @@
+"""Edge weights as arrays, straight from an integer transitions array (the large-log path).
+
+:func:`weighted_edge_arrays` computes what :func:`ogahc_nx.weights.weighted_edges` yields
+for ``transition_graph(transitions)``, without building the ``nx.DiGraph``: the counts
+come from the same vectorised counting as :func:`ogahc_nx.transition_graph`, and each
+weight is formed by the same floating-point operations (an off-policy weight of an edge
+taken by at most two actions is ``n1 / N(s, a1) + n2 / N(s, a2)``, with more actions the
+exactly rounded :func:`math.fsum`), so the weights are bit for bit those of the graph
+path (``tests/test_kernel.py`` checks it).
+"""
+import math
+
+import numpy as np
+
+from .sample_graph import _count_triples
+from .weights import WEIGHT_SCHEMES
+
+__all__ = ["weighted_edge_arrays"]
+
+
+def weighted_edge_arrays(transitions, scheme="off_policy"):
+    """``(states, I, J, W)``: sorted states and the weighted edges between their indices.
+
+    Parameters
+    ----------
+    transitions : numpy array of int, shape (n, 3) or (n, 4)
+        Rows ``(s, a, s')`` (or ``(s, a, r, s')``) with integer states and actions.
+    scheme : {"uniform", "on_policy", "off_policy"}
+
+    Returns
+    -------
+    states : list of int
+        Every state (sorted: the canonical order).
+    I, J : ndarray of int64
+        Indices into ``states`` of each edge's ends.
+    W : ndarray of float64
+        The edge weights (self-loops included).
+    """
+    if scheme not in WEIGHT_SCHEMES:
+        raise ValueError(f"unknown weight scheme {scheme!r}; expected one of {WEIGHT_SCHEMES}")
+    arr = np.asarray(transitions)
+    if arr.dtype == object or not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError(
+            f"the array path needs an integer (n, 3) or (n, 4) array, got dtype {arr.dtype}; "
+            "build a graph with transition_graph for other states"
+        )
+    triples, cnt = _count_triples(arr)
+    s, a, t = triples[:, 0], triples[:, 1], triples[:, 2]
+    states = np.unique(np.concatenate([s, t]))
+    si, ti = np.searchsorted(states, s), np.searchsorted(states, t)
+    actions, ai = np.unique(a, return_inverse=True)
+    n_sa = np.bincount(si * len(actions) + ai.ravel(), weights=cnt,
+                       minlength=len(states) * len(actions))  # N(s, a), exact below 2**53
+    # Group the (s, a, s') rows by edge (s, s').
+    order = np.lexsort((ai.ravel(), ti, si))
+    edge = (si * len(states) + ti)[order]
+    starts = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]]) if len(edge) else np.zeros(0, np.int64)
+    I, J = si[order][starts], ti[order][starts]
+    if scheme == "uniform":
+        W = np.ones(len(starts))
+    elif scheme == "on_policy":
+        W = np.add.reduceat(cnt[order], starts).astype(np.float64) if len(starts) else np.zeros(0)
+    else:
+        terms = cnt[order] / n_sa[(si * len(actions) + ai.ravel())[order]]
+        W = np.add.reduceat(terms, starts) if len(starts) else np.zeros(0)
+        sizes = np.diff(np.r_[starts, len(edge)])
+        for k in np.flatnonzero(sizes > 2).tolist():  # as weighted_edges: exactly rounded
+            W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
+    return states.tolist(), I.astype(np.int64), J.astype(np.int64), W
