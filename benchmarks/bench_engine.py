@@ -40,7 +40,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from _common import fmt_mib, fmt_ratio, fmt_seconds, markdown_table, median_time, memory, run_case  # noqa: E402
-from bench_clustering import PSI, load_instance, undirected_weighted, write_instance  # noqa: E402
+from bench_clustering import PSI, case_greedy, case_igraph, load_instance, write_instance  # noqa: E402
 
 
 def case_graph(path, repeats, engine):
@@ -88,39 +88,6 @@ def case_arrays(path, repeats):
     truth = [frozenset(np.flatnonzero(labels == c).tolist()) for c in range(int(data["regions"]))]
     return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth),
             "peak_bytes": memory()[1]}
-
-
-def case_igraph(path, repeats):
-    import igraph
-
-    import ogahc_nx as ox
-
-    G, truth, _ = load_instance(path)
-    nodes = list(G)
-    index = {v: i for i, v in enumerate(nodes)}
-    pairs = undirected_weighted(G)
-    g = igraph.Graph(n=len(nodes), edges=[(index[u], index[v]) for u, v in pairs])
-    weights = list(pairs.values())
-    del G
-    t, times, C = median_time(lambda: g.community_fastgreedy(weights=weights).as_clustering(), repeats)
-    P = [frozenset(nodes[i] for i in c) for c in C]
-    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth),
-            "peak_bytes": memory()[1]}
-
-
-def case_greedy(path, repeats):
-    import networkx as nx
-
-    import ogahc_nx as ox
-
-    G, truth, _ = load_instance(path)
-    H = nx.Graph()
-    H.add_nodes_from(G)
-    H.add_weighted_edges_from((u, v, w) for (u, v), w in undirected_weighted(G).items())
-    del G
-    t, times, P = median_time(lambda: nx.community.greedy_modularity_communities(H, weight="weight"),
-                              repeats)
-    return {"seconds": t, "times": times, "clusters": len(P), "accordance": ox.accordance(P, truth)}
 
 
 def case_online(path, repeats, engine):
