@@ -60,6 +60,7 @@ class TransitionFileError(InputError, ValueError):
 
     def __init__(self, path, problem, *, location=None, column=None):
         self.path = os.fspath(path)
+        self.problem = problem
         self.location = location
         self.column = column
         where = [self.path]
@@ -68,6 +69,13 @@ class TransitionFileError(InputError, ValueError):
         if column is not None:
             where.append(f"column {column!r}")
         super().__init__(f"{', '.join(where)}: {problem}")
+
+    def __reduce__(self):  # picklable (raised on a Dask worker, re-raised on the client)
+        return _transition_file_error, (self.path, self.problem, self.location, self.column)
+
+
+def _transition_file_error(path, problem, location, column):
+    return TransitionFileError(path, problem, location=location, column=column)
 
 
 class StateFileError(InputError, ValueError):

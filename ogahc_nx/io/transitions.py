@@ -8,6 +8,7 @@ vectorised pass. Only the distinct triples, with their counts, become Python obj
 :func:`iter_transition_chunks` hands out the same chunks for code that streams
 transitions itself.
 """
+import os
 from collections.abc import Hashable
 
 import networkx as nx
@@ -35,6 +36,7 @@ def read_transitions(
     graph=None,
     actions=None,
     chunk_size=DEFAULT_CHUNK_SIZE,
+    scheduler=None,
 ):
     r"""Read a sample transition graph from a file of transitions.
 
@@ -73,6 +75,13 @@ def read_transitions(
     chunk_size : int, default 262144
         Rows read and counted at a time. Memory grows with ``chunk_size`` and with the
         number of distinct :math:`(s, a, s')`, not with the length of the file.
+    scheduler : str, optional
+        Count a partitioned Parquet data set (a directory of files, or a glob such as
+        ``"logs/*.parquet"``) on a Dask cluster: the address of its scheduler, or
+        ``"local"`` for a ``LocalCluster`` on this machine (the ``distributed`` extra).
+        Each file is read and counted on a worker by the same reader (same checks, same
+        errors); only the distinct triples and their counts travel back, and the graph
+        is built here. Not with ``episode`` (an episode may continue in the next file).
 
     Returns
     -------
@@ -145,6 +154,16 @@ def read_transitions(
         for a in actions:
             if not isinstance(a, Hashable):
                 raise TypeError(f"actions must be hashable, got {a!r}")
+    if scheduler is not None:
+        from .distributed import distributed_counts
+
+        if format not in (None, "parquet"):
+            raise ParameterError(f"scheduler= reads Parquet data sets, not format={format!r}")
+        counts = distributed_counts(path, scheduler, (state, action, next_state, reward, episode,
+                                                      chunk_size))
+        if not counts:
+            raise TransitionFileError(os.fspath(path), "no transitions in the file")
+        return _add_to_graph(G, counts, actions)
     reader = TransitionReader(
         path, format, state, action, next_state, reward, episode, chunk_size
     )
@@ -163,7 +182,11 @@ def read_transitions(
     s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
     n = len(triples)
     counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
-    # Nothing above touched G: it is updated only now, when the whole file is read.
+    return _add_to_graph(G, counts, actions)
+
+
+def _add_to_graph(G, counts, actions):
+    # Nothing before touched G: it is updated only now, when the whole file is read.
     G.graph.setdefault("actions", set())
     if actions is not None:
         G.graph["actions"].update(actions)
