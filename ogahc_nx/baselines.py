@@ -265,7 +265,7 @@ def _backend_option(backend):
                 f"NetworkX {nx.__version__}"
             ) from None
     elif backend != "networkx":
-        hint = {"parallel": "pip install nx-parallel (in the 'bench' extra)",
+        hint = {"parallel": "pip install nx-parallel (or pip install 'ogahc_nx[bench]')",
                 "cugraph": "pip install nx-cugraph-cu12 --extra-index-url=https://pypi.nvidia.com"}
         raise ImportError(
             f"NetworkX backend {backend!r} is not installed (installed: {installed or 'none'}); "

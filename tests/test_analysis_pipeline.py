@@ -6,6 +6,7 @@ import pytest
 import ogahc_nx as ox
 from ogahc_nx.analysis import analyse_transitions, check_parameters, pipeline, run_analysis
 from ogahc_nx.commands import analyse as analyse_command
+from ogahc_nx.errors import ParameterError
 
 from cli_helpers import run_cli
 
@@ -46,6 +47,7 @@ def test_defaults_are_filled_in():
     assert check_parameters() == {
         "criterion": "ncut", "weights": None, "psi": -0.075, "n_clusters": None, "rho": 0,
         "online_every": None, "betweenness_k": None, "seed": None, "tolerance": 1,
+        "engine": "auto", "nx_backend": None,
     }
     online = check_parameters(online_every=10, rho=0.5)
     assert (online["psi"], online["rho"]) == (-0.075, 0.5)
@@ -78,3 +80,14 @@ def test_the_command_checks_its_options_once_before_reading(tmp_path, capsys, mo
     code, _, err = run_cli(["analyse", str(tmp_path / "missing.csv"), "--psi", "-0.1",
                             "--n-clusters", "2", "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "exactly one of psi" in err and "missing.csv" not in err
+
+
+def test_engine_and_backend_are_checked_and_do_not_change_the_results():
+    with pytest.raises(ParameterError, match="unknown engine"):
+        check_parameters(engine="gpu")
+    with pytest.raises(ParameterError, match="nx_backend: NetworkX backend 'nope' is not installed"):
+        check_parameters(nx_backend="nope")
+    a = analyse_transitions(MOVES, n_clusters=2, engine="python")
+    b = analyse_transitions(MOVES, n_clusters=2, engine="auto", nx_backend="networkx")
+    assert a.partition == b.partition and a.parameters == b.parameters
+    assert a.betweenness == b.betweenness

@@ -90,3 +90,43 @@ def test_episode_rows_and_n_clusters(tmp_path, capsys):
     assert list(partition[0]) == ["state", "cluster"]
     assert summary["counts"] == {**summary["counts"], "states": 10, "clusters": 2,
                                  "transitions": 54, "bottleneck_pairs": 1}
+
+
+def test_engine_backend_and_scheduler_options(tmp_path, capsys):
+    base = ["analyse", demo_log_path(), "--state", "x", "y", "--next-state", "next_x", "next_y",
+            "--no-plot", "--betweenness-k", "50", "--seed", "1"]
+    outs = {}
+    for name, extra in (("python", ["--engine", "python"]),
+                        ("numba", ["--engine", "numba", "--nx-backend", "networkx"])):
+        code, _, err = run_cli(base + extra + ["--out", str(tmp_path / name)], capsys)
+        assert code == 0, err
+        outs[name] = tmp_path / name
+    for table in ("partition.csv", "bottlenecks.csv", "betweenness.csv"):
+        assert (outs["python"] / table).read_bytes() == (outs["numba"] / table).read_bytes()
+    code, _, err = run_cli(base + ["--nx-backend", "nope", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "'nope' is not installed" in err
+    code, _, err = run_cli(base + ["--engine", "fortran", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--engine" in err
+
+    # the same log as a partitioned Parquet data set, counted on a Dask cluster
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    distributed = pytest.importorskip("distributed")
+    import pyarrow.csv as pcsv
+
+    table = pcsv.read_csv(demo_log_path())
+    folder = tmp_path / "parts"
+    folder.mkdir()
+    for i, start in enumerate(range(0, table.num_rows, 6000)):
+        pq.write_table(table.slice(start, 6000), folder / f"part-{i}.parquet")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        args = ["analyse", str(folder), "--state", "x", "y", "--next-state", "next_x", "next_y",
+                "--no-plot", "--betweenness-k", "50", "--seed", "1",
+                "--scheduler", cluster.scheduler_address]
+        code, _, err = run_cli(args + ["--out", str(tmp_path / "dask")], capsys)
+        assert code == 0, err
+        code, _, err = run_cli(args + ["--online-every", "100", "--out", str(tmp_path / "y")], capsys)
+        assert code == 2 and "scheduler" in err
+    for table in ("partition.csv", "bottlenecks.csv"):
+        assert (tmp_path / "dask" / table).read_bytes() == (outs["python"] / table).read_bytes()

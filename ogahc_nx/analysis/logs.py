@@ -6,7 +6,7 @@ from pathlib import Path
 import networkx as nx
 import numpy as np
 
-from ..errors import TransitionFileError
+from ..errors import ParameterError, TransitionFileError
 from ..sample_graph import add_transitions
 from .progress import progress_bar
 
@@ -18,7 +18,7 @@ PROGRESS_BYTES = 16 << 20
 
 
 def read_log(path, *, format=None, state="state", action="action", next_state=None,
-             episode=None, ordered=False, progress=None):
+             episode=None, ordered=False, progress=None, scheduler=None):
     """Read a transition log for :func:`analyse_transitions`.
 
     Parameters
@@ -30,6 +30,9 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
         the sample transition graph.
     progress : bool, optional
         Show a progress bar; by default for files over 16 MiB (on a terminal).
+    scheduler : str, optional
+        Count a partitioned Parquet data set on a Dask cluster (see
+        :func:`ogahc_nx.io.read_transitions`); not with ``ordered``.
 
     Returns
     -------
@@ -57,6 +60,15 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
     from ..io import iter_transition_chunks, read_transitions
 
     p = Path(path)
+    if scheduler is not None:
+        if ordered:
+            raise ParameterError("scheduler cannot be used for online analysis: the transitions "
+                                 "are needed in order, on this machine")
+        source = {"path": os.fspath(path), "scheduler": scheduler}
+        options = dict(format=format, state=state, action=action, next_state=next_state,
+                       episode=episode)
+        source.update({k: v for k, v in options.items() if v is not None})
+        return read_transitions(path, **options, scheduler=scheduler), source
     if not p.exists():
         raise FileNotFoundError(f"{path}: no such file or directory")
     if progress is None:

@@ -24,6 +24,7 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
+from .._engine import resolve_engine
 from ..agglomerative import _check_stop, agglomerative_clustering
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
@@ -130,6 +131,8 @@ def analyse_transitions(
     ground_truth=None,
     tolerance=1,
     progress=False,
+    engine="auto",
+    nx_backend=None,
 ):
     r"""Cluster transitions, find bottlenecks and compare them with betweenness maxima.
 
@@ -168,6 +171,11 @@ def analyse_transitions(
         Hops within which a found state matches a true door.
     progress : bool, default False
         Show a progress bar over the online updates.
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who runs the clustering (see :func:`ogahc_nx.agglomerative_clustering`).
+    nx_backend : str, optional
+        The NetworkX backend of the betweenness baseline (see
+        :func:`ogahc_nx.baselines.betweenness_bottlenecks`), e.g. ``"parallel"``.
 
     Returns
     -------
@@ -200,6 +208,7 @@ def analyse_transitions(
     parameters = check_parameters(
         criterion=criterion, weights=weights, psi=psi, n_clusters=n_clusters, rho=rho,
         online_every=online_every, betweenness_k=betweenness_k, seed=seed, tolerance=tolerance,
+        engine=engine, nx_backend=nx_backend,
     )
     return run_analysis(transitions, parameters, actions=actions, ground_truth=ground_truth,
                         progress=progress)
@@ -244,7 +253,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         H = smooth(G, p["rho"], actions=p["actions"]) if p["rho"] > 0 else G
         partition = agglomerative_clustering(
             H, criterion=criterion, weights=p["weights"], psi=p["psi"],
-            n_clusters=p["n_clusters"],
+            n_clusters=p["n_clusters"], engine=p["engine"],
         )
     else:
         partition = history[-1].partition
@@ -256,7 +265,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
 
     notes = []
     t = time.perf_counter()
-    maxima, bt_mode = _betweenness(G, betweenness_k, seed, notes)
+    maxima, bt_mode = _betweenness(G, betweenness_k, seed, notes, p["nx_backend"])
     timings["betweenness"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -291,7 +300,8 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
 
 
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
-                     online_every=None, betweenness_k=None, seed=None, tolerance=1):
+                     online_every=None, betweenness_k=None, seed=None, tolerance=1,
+                     engine="auto", nx_backend=None):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -300,7 +310,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
 
     Parameters
     ----------
-    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance
+    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, engine, nx_backend
         As for :func:`analyse_transitions`.
 
     Returns
@@ -347,9 +357,17 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
         raise ParameterError(f"betweenness_k must be a non-negative int, got {betweenness_k!r}")
     if isinstance(tolerance, bool) or not isinstance(tolerance, Integral) or tolerance < 0:
         raise ParameterError(f"tolerance must be a non-negative int, got {tolerance!r}")
+    _as_parameter_error(resolve_engine, engine)
+    if nx_backend is not None:
+        from ..baselines import _backend_option
+
+        try:
+            _backend_option(nx_backend)
+        except (ImportError, TypeError) as err:
+            raise ParameterError(f"nx_backend: {err}") from None
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
             "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
-            "seed": seed, "tolerance": tolerance}
+            "seed": seed, "tolerance": tolerance, "engine": engine, "nx_backend": nx_backend}
 
 
 def _as_parameter_error(check, *args, **kwargs):
@@ -381,7 +399,7 @@ def _sample_graph(transitions, p, progress):
             n_transitions = add_transitions(G, transitions)
         else:
             clusterer = OGAHC(criterion=p["criterion"], weights=p["weights"], psi=p["psi"],
-                              rho=p["rho"], actions=actions)
+                              rho=p["rho"], actions=actions, engine=p["engine"])
             n_transitions = _run_online(clusterer, transitions, p["online_every"], progress)
             G = clusterer.graph
             history = clusterer.history
@@ -392,7 +410,7 @@ def _sample_graph(transitions, p, progress):
     return G, n_transitions, history
 
 
-def _betweenness(G, betweenness_k, seed, notes):
+def _betweenness(G, betweenness_k, seed, notes, backend=None):
     """The betweenness maxima (None if skipped) and how they were computed."""
     n = G.number_of_nodes()
     if betweenness_k == 0:
@@ -403,7 +421,7 @@ def _betweenness(G, betweenness_k, seed, notes):
         k = SAMPLED_BETWEENNESS_K
     if k is not None and k >= n:
         k = None
-    maxima = betweenness_bottlenecks(G, k=k, seed=seed)
+    maxima = betweenness_bottlenecks(G, k=k, seed=seed, backend=backend)
     bt_mode = "exact" if k is None else f"sampled from {k:,} of {n:,} source states"
     if k is not None and betweenness_k is None:
         notes.append(f"betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and "

@@ -85,6 +85,10 @@ def add_parser(subparsers):
                           "instead of reading a file (e.g. FrozenLake-v1)")
     src.add_argument("--steps", type=positive_int, metavar="N", default=None,
                      help="with --env: transitions to record (default 10000)")
+    src.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="count a partitioned Parquet data set (a directory or a glob) on the "
+                          "Dask cluster at ADDRESS, or 'local' for a LocalCluster (needs the "
+                          "'distributed' extra; not with --online-every)")
     add_clustering_options(p)
     out = p.add_argument_group("output")
     out.add_argument("--out", metavar="DIR", required=True, help="output directory")
@@ -108,11 +112,17 @@ def add_clustering_options(p):
                    help="smoothing rho (default: 0 offline, 1 with --online-every)")
     g.add_argument("--online-every", type=positive_int, metavar="M", default=None,
                    help="cluster online (OGAHC), re-clustering every M transitions")
+    g.add_argument("--engine", choices=("auto", "python", "numba"), default="auto",
+                   help="who runs the clustering: the compiled kernel (numba, the 'fast' extra) "
+                        "or the Python reference; same results (default: auto, numba if installed)")
     b = p.add_argument_group("betweenness baseline")
     b.add_argument("--betweenness-k", type=non_negative_int, metavar="K", default=None,
                    help=f"sample K source states (default: exact up to "
                         f"{EXACT_BETWEENNESS_LIMIT:,} states, {SAMPLED_BETWEENNESS_K} above; "
                         "0 skips the baseline)")
+    b.add_argument("--nx-backend", metavar="NAME", default=None,
+                   help="NetworkX backend computing the betweenness, e.g. parallel (nx-parallel) "
+                        "or cugraph (nx-cugraph, on a GPU)")
     b.add_argument("--seed", type=int, default=None,
                    help="seed of sampled betweenness (and of the --env run)")
 
@@ -125,7 +135,7 @@ def run(args):
         raise ParameterError("give a log file PATH or --env ID (one of them)")
     cells = actions = None
     if args.env is not None:
-        for name in ("format", "state", "action", "next_state", "episode"):
+        for name in ("format", "state", "action", "next_state", "episode", "scheduler"):
             if getattr(args, name) is not None:
                 raise ParameterError(f"--{name.replace('_', '-')} is for log files, not --env")
         steps = 10000 if args.steps is None else args.steps
@@ -141,6 +151,7 @@ def run(args):
             action=args.action or "action",
             next_state=_one(args.next_state) if args.next_state else None,
             episode=args.episode, ordered=args.online_every is not None,
+            scheduler=args.scheduler,
         )
         state_columns = args.state
         from pathlib import Path
@@ -172,6 +183,7 @@ def clustering_parameters(args):
         criterion=args.criterion, weights=args.weights, psi=args.psi,
         n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
         betweenness_k=args.betweenness_k, seed=args.seed,
+        engine=args.engine, nx_backend=args.nx_backend,
     )
 
 

@@ -22,13 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_path
+from ..errors import InputError
 
 __all__ = ["TaskStore", "ResumeError", "task_key"]
 
 _FORMAT = "ogahc_nx.TaskStore/1"
 
 
-class ResumeError(ValueError):
+class ResumeError(InputError, ValueError):
     """A task store that does not belong to this sweep, or is damaged."""
 
 
