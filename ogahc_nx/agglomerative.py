@@ -15,17 +15,16 @@ nodes are not comparable): each cluster is keyed by its first member in that ord
 among pairs of equal linkage the pair with the smaller ``(min key, max key)`` merges
 first. The result therefore does not depend on node insertion order.
 """
-import gc
 import heapq
 import math
 from collections import namedtuple
-from contextlib import contextmanager
 from numbers import Integral, Real
 
 import networkx as nx
 import numpy as np
 
 from ._engine import resolve_engine
+from ._gc import gc_paused
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, check_criterion, m_linkage_value, ncut_linkage_value
 from .partitions import canonical_order
@@ -98,7 +97,7 @@ class Agglomeration:
     def __init__(self, G, *, criterion="ncut", weights=None, constraints=None):
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
-        with _gc_paused():
+        with gc_paused():
             self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
     @classmethod
@@ -126,7 +125,7 @@ class Agglomeration:
         check_criterion(criterion)
         self = cls.__new__(cls)
         self.weights = None
-        with _gc_paused():
+        with gc_paused():
             self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
         return self
 
@@ -164,7 +163,7 @@ class Agglomeration:
         if not isinstance(self.weights, str):
             raise TypeError(f"from_transitions takes a weight scheme name, got {type(weights).__name__}")
         states, I, J, W = weighted_edge_arrays(transitions, self.weights)
-        with _gc_paused():
+        with gc_paused():
             self._setup_arrays(states, I, J, W, criterion, constraints)
         return self
 
@@ -232,7 +231,7 @@ class Agglomeration:
                                   dtype=np.int64).reshape(len(self._labels), self.n)
                 self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
             else:
-                with _gc_paused():
+                with gc_paused():
                     self._python_state()
         elif engine != self._engine and self._engine == "numba" and engine == "python":
             self._python_state_from_kernel()
@@ -307,7 +306,7 @@ class Agglomeration:
         start = len(self._merge_list)
         rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
                    values[start:].tolist(), sizes[start:].tolist())
-        with _gc_paused():
+        with gc_paused():
             for t, (first, second, value, size) in enumerate(rows, start=self.n + start):
                 self._merge_list.append(Merge(first, second, t, value, size))
                 self._children[t] = (first, second)
@@ -657,19 +656,6 @@ def agglomerative_clustering(
     psi, n_clusters = _check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
-
-
-@contextmanager
-def _gc_paused():
-    """No garbage collection inside: bulk-building many long-lived containers at once
-    otherwise triggers full collections that rescan the whole (large) graph each time."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def _m_value(size_a, size_b, cut):

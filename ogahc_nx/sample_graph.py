@@ -16,6 +16,8 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
+from ._gc import gc_paused
+
 __all__ = ["transition_graph", "add_transitions"]
 
 #: Integer key ranges up to this size are counted with ``np.bincount``; larger ones sort.
@@ -110,7 +112,8 @@ def add_transitions(G, transitions):
         counts = _count_array(transitions)
     else:
         counts = _count_iterable(transitions)
-    return _add_counts(G, counts)
+    with gc_paused():
+        return _add_counts(G, counts)
 
 
 def _check_actions(actions):

@@ -14,6 +14,7 @@ from collections.abc import Hashable
 import networkx as nx
 import numpy as np
 
+from .._gc import gc_paused
 from ..errors import ParameterError, TransitionFileError
 from ..sample_graph import _add_counts
 from .reader import TransitionReader
@@ -190,7 +191,8 @@ def _add_to_graph(G, counts, actions):
     G.graph.setdefault("actions", set())
     if actions is not None:
         G.graph["actions"].update(actions)
-    _add_counts(G, counts)
+    with gc_paused():
+        _add_counts(G, counts)
     return G
 
 
