@@ -33,8 +33,10 @@ _GOLDEN = -7046029254386353131  # 0x9E3779B97F4A7C15 as a signed 64-bit integer
 
 
 # -- the mass table ------------------------------------------------------------------------
-# Row i of T is (key, mass) with key = slot_u * n + slot_v as a float64 (exact below 2**53),
-# -1 for an empty cell: one memory access per probe.
+# One row per connected pair of slots lo < hi: (key, c(lo, hi), c(hi, lo), flags) with key =
+# lo * n + hi as a float64 (exact below 2**53), -1 for an empty row, and flags bit 0 / bit 1
+# set when the edge lo -> hi / hi -> lo exists (a mass of 0 still connects; an absent
+# direction keeps mass 0.0). One probe finds both directions of a pair.
 @njit(cache=True, inline="always")
 def _probe(T, key):
     """Row of ``key`` in ``T``, or of the empty row where it would go."""
@@ -49,18 +51,31 @@ def _probe(T, key):
         i = (i + 1) & mask
 
 
+@njit(cache=True, inline="always")
+def _row(T, n, u, v):
+    """Row of the pair {u, v} (inserted empty if missing) and whether it existed."""
+    key = min(u, v) * n + max(u, v)
+    r = _probe(T, key)
+    if T[r, 0] == _EMPTY:
+        T[r, 0] = key
+        T[r, 1] = 0.0
+        T[r, 2] = 0.0
+        T[r, 3] = 0.0
+        return r, False
+    return r, True
+
+
 @njit(cache=True)
 def _rebuilt_table(T, alive, n, capacity):
-    """The table with only the masses between live slots, in ``capacity`` rows."""
-    new = np.full((capacity, 2), _EMPTY, dtype=np.float64)
+    """The table with only the pairs of live slots, in ``capacity`` rows."""
+    new = np.full((capacity, 4), _EMPTY, dtype=np.float64)
     used = 0
     for i in range(len(T)):
         if T[i, 0] != _EMPTY:
             k = int(T[i, 0])
             if alive[k // n] and alive[k % n]:
                 j = _probe(new, k)
-                new[j, 0] = T[i, 0]
-                new[j, 1] = T[i, 1]
+                new[j, :] = T[i, :]
                 used += 1
     return new, used
 
@@ -150,17 +165,17 @@ def _initial_state(n, I, J, W, volume, ncut):
     linkage sums all of them, as the Python engine's vectorised first pass does).
     """
     m = len(I)
-    T = np.full((_capacity(2 * m), 2), _EMPTY, dtype=np.float64)
+    T = np.full((_capacity(m), 4), _EMPTY, dtype=np.float64)
     used = 0
     pair = np.empty(m, dtype=np.int64)
     for e in range(m):
         i, j = I[e], J[e]
         pair[e] = min(i, j) * n + max(i, j)
-        c = _probe(T, i * n + j)
-        if T[c, 0] == _EMPTY:
-            T[c, 0] = i * n + j
-            used += 1
-        T[c, 1] = W[e]
+        r, found = _row(T, n, i, j)
+        used += not found
+        side = 0 if i < j else 1
+        T[r, 1 + side] = W[e]
+        T[r, 3] = float(int(T[r, 3]) | (1 << side))
     # Undirected pairs in order of (lo, hi), with their masses summed per direction.
     order = np.argsort(pair, kind="mergesort")
     n_pairs = 0
@@ -272,41 +287,35 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
         if length[a] < length[b]:
             a, b = b, a  # the slot with the longer list absorbs the other
         # Keep the mass table at most half full (moving b's masses adds at most
-        # 2 * length[b] keys).
-        if 2 * (meta[_USED] + 2 * length[b]) > len(T):
+        # length[b] pairs).
+        if 2 * (meta[_USED] + length[b]) > len(T):
             live = 0
             for i in range(len(T)):
                 if T[i, 0] != _EMPTY:
                     k = int(T[i, 0])
                     if alive[k // n] and alive[k % n]:
                         live += 1
-            T, used = _rebuilt_table(T, alive, n, _capacity(2 * (live + 2 * length[b])))
+            T, used = _rebuilt_table(T, alive, n, _capacity(2 * (live + length[b])))
             meta[_USED] = used
         alive[b] = False
         for q in range(start[b], start[b] + length[b]):
             y = pool[q]
             if y == a or not alive[y]:
                 continue
-            i_ay = _probe(T, a * n + y)
-            i_ya = _probe(T, y * n + a)
-            adjacent = T[i_ay, 0] != _EMPTY or T[i_ya, 0] != _EMPTY
-            i_by = _probe(T, b * n + y)
-            if T[i_by, 0] != _EMPTY:  # c(a, y) = c(b, y) + c(a, y)
-                if T[i_ay, 0] == _EMPTY:
-                    T[i_ay, 0] = a * n + y
-                    T[i_ay, 1] = T[i_by, 1] + 0.0
-                    meta[_USED] += 1
-                else:
-                    T[i_ay, 1] = T[i_by, 1] + T[i_ay, 1]
-            i_yb = _probe(T, y * n + b)
-            if T[i_yb, 0] != _EMPTY:  # c(y, a) = c(y, b) + c(y, a)
-                i_ya = _probe(T, y * n + a)  # the insertion above may have taken the cell
-                if T[i_ya, 0] == _EMPTY:
-                    T[i_ya, 0] = y * n + a
-                    T[i_ya, 1] = T[i_yb, 1] + 0.0
-                    meta[_USED] += 1
-                else:
-                    T[i_ya, 1] = T[i_yb, 1] + T[i_ya, 1]
+            r_b, _ = _row(T, n, b, y)
+            by, yb = (1, 2) if b < y else (2, 1)  # columns of c(b, y) and c(y, b)
+            f_b = int(T[r_b, 3])
+            r_a, adjacent = _row(T, n, a, y)
+            meta[_USED] += not adjacent
+            ay, ya = (1, 2) if a < y else (2, 1)
+            f_a = int(T[r_a, 3])
+            if f_b & (1 << (by - 1)):  # c(a, y) = c(b, y) + c(a, y) (0.0 if absent)
+                T[r_a, ay] = T[r_b, by] + T[r_a, ay]
+                f_a |= 1 << (ay - 1)
+            if f_b & (1 << (yb - 1)):  # c(y, a) = c(y, b) + c(y, a)
+                T[r_a, ya] = T[r_b, yb] + T[r_a, ya]
+                f_a |= 1 << (ya - 1)
+            T[r_a, 3] = float(f_a)
             if not adjacent:
                 pool = _append(pool, start, length, cap, meta, a, y)
                 pool = _append(pool, start, length, cap, meta, y, a)
@@ -336,11 +345,11 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                 continue
             pool[w] = y
             w += 1
-            i_ay = _probe(T, a * n + y)
-            i_ya = _probe(T, y * n + a)
-            has_ay = T[i_ay, 0] != _EMPTY
-            c_ay = T[i_ay, 1] if has_ay else 0.0
-            c_ya = T[i_ya, 1] if T[i_ya, 0] != _EMPTY else 0.0
+            r, _ = _row(T, n, a, y)
+            ay, ya = (1, 2) if a < y else (2, 1)
+            has_ay = int(T[r, 3]) & (1 << (ay - 1)) != 0
+            c_ay = T[r, ay]
+            c_ya = T[r, ya]
             cut = c_ay + c_ya if has_ay else c_ya
             if ncut:
                 if cut > 0:
@@ -485,8 +494,11 @@ class Kernel:
         """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots."""
         T = self._state[0]
         alive = self._clusters[0]
-        used = T[:, 0] != _EMPTY
-        k, v = T[used, 0].astype(np.int64), T[used, 1]
-        i, j = k // self.n, k % self.n
-        live = alive[i] & alive[j]
-        return i[live], j[live], v[live]
+        rows = T[T[:, 0] != _EMPTY]
+        k = rows[:, 0].astype(np.int64)
+        lo, hi = k // self.n, k % self.n
+        rows, lo, hi = rows[alive[lo] & alive[hi]], lo[alive[lo] & alive[hi]], hi[alive[lo] & alive[hi]]
+        flags = rows[:, 3].astype(np.int64)
+        fwd, back = (flags & 1) != 0, (flags & 2) != 0
+        return (np.concatenate([lo[fwd], hi[back]]), np.concatenate([hi[fwd], lo[back]]),
+                np.concatenate([rows[fwd, 1], rows[back, 2]]))
