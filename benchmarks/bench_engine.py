@@ -16,7 +16,11 @@ region, every state-action pair tried once, ψ = -0.075, off-policy N̂cut):
 * ``online``: one OGAHC update at 10^5 states against a previous partition, ρ = 0 and
   ρ = 2 (SMOOTH's weights included), per engine;
 * ``compile``: the first call's cost in a fresh process — with an empty Numba cache
-  (compilation) and with the cache filled (loading).
+  (compilation) and with the cache filled (loading);
+* ``--analyse N``: ``ogahc-nx analyse`` end to end on a ``.npz`` log of N transitions
+  spread uniformly over the states of a grid with ``--analyse-states`` states (every
+  state-action pair about N / (4 · states) times), wall time and peak memory of the
+  command's process, next to the same command with ``--engine python``.
 
 Each case runs in a fresh subprocess (its own peak memory, ``VmHWM``); times are medians
 of ``--repeats``. Run from the repository root::
@@ -24,6 +28,7 @@ of ``--repeats``. Run from the repository root::
     python benchmarks/bench_engine.py                          # 10^4 and 10^5 states
     python benchmarks/bench_engine.py --sizes 1000000 --repeats 1 --no-python --no-greedy
     python benchmarks/bench_engine.py --quick
+    python benchmarks/bench_engine.py --analyse 10000000 --analyse-states 1000000
 
 Needs the ``bench`` extra (igraph, numba, psutil).
 """
@@ -130,6 +135,91 @@ CASES = {"kernel": case_kernel, "arrays": case_arrays, "igraph": case_igraph, "g
          "compile": case_compile}
 
 
+def write_large_instance(n_states, folder, seed=0):
+    """A cluster grid built in NumPy (for 10**6 states and more, where the reference
+    generator of ``bench_clustering.py`` takes many minutes): the same construction —
+    cells join their nearest of ``regions`` random centres, 4-neighbours in one region
+    are connected, one door per pair of adjacent regions (the first such pair of cells in
+    row-major order, not a random one) — and every state-action pair tried once."""
+    from scipy.spatial import cKDTree
+
+    from bench_clustering import grid_shape
+
+    start = time.perf_counter()
+    side, regions = grid_shape(n_states)
+    rng = np.random.default_rng(seed)
+    centres = rng.choice(side * side, regions, replace=False)
+    cells = np.indices((side, side)).reshape(2, -1).T
+    _, label = cKDTree(cells[centres]).query(cells)
+    s = np.arange(side * side)
+    x, y = s // side, s % side
+    rows = []
+    for a, (dx, dy) in enumerate(((-1, 0), (1, 0), (0, -1), (0, 1))):
+        x2, y2 = x + dx, y + dy
+        inside = (x2 >= 0) & (x2 < side) & (y2 >= 0) & (y2 < side)
+        t = np.where(inside, np.clip(x2, 0, side - 1) * side + np.clip(y2, 0, side - 1), s)
+        rows.append((s, a, t, inside & (label[s] == label[t])))
+    # doors: the first boundary pair (u < v) of every pair of adjacent regions
+    us = np.concatenate([r[0][~r[3] & (r[0] != r[2])] for r in rows])
+    vs = np.concatenate([r[2][~r[3] & (r[0] != r[2])] for r in rows])
+    keep = us < vs
+    us, vs = us[keep], vs[keep]
+    lu, lv = label[us], label[vs]
+    pair = np.minimum(lu, lv) * regions + np.maximum(lu, lv)
+    order = np.lexsort((vs, us, pair))
+    first = order[np.r_[True, pair[order][1:] != pair[order][:-1]]]
+    door = set(zip(us[first].tolist(), vs[first].tolist()))
+    out = []
+    for s_, a, t, ok in rows:
+        pairs_lo, pairs_hi = np.minimum(s_, t), np.maximum(s_, t)
+        is_door = np.fromiter(((u, v) in door for u, v in zip(pairs_lo.tolist(), pairs_hi.tolist())),
+                              dtype=bool, count=len(s_))
+        out.append(np.column_stack([s_, np.full(len(s_), a), np.where(ok | is_door, t, s_)]))
+    transitions = np.concatenate(out)
+    path = os.path.join(folder, f"large_{side}.npz")
+    np.savez(path, transitions=transitions, labels=label, regions=regions)
+    return path, side, regions, time.perf_counter() - start
+
+
+def uniform_grid_log(n_transitions, n_states, seed=0):
+    """``(n, 3)`` int64 transitions: uniform states of a square grid, 4 moves, walls stop."""
+    side = int(round(n_states ** 0.5))
+    rng = np.random.default_rng(seed)
+    s = rng.integers(0, side * side, n_transitions)
+    a = rng.integers(0, 4, n_transitions)
+    x, y = s // side, s % side
+    x2 = np.clip(x + np.array([-1, 1, 0, 0])[a], 0, side - 1)
+    y2 = np.clip(y + np.array([0, 0, -1, 1])[a], 0, side - 1)
+    return np.column_stack([s, a, x2 * side + y2])
+
+
+def analyse_benchmark(n_transitions, n_states, with_python):
+    import resource
+
+    with tempfile.TemporaryDirectory() as folder:
+        log = os.path.join(folder, "log.npz")
+        T = uniform_grid_log(n_transitions, n_states)
+        np.savez(log, state=T[:, 0], action=T[:, 1], next_state=T[:, 2])
+        del T
+        rows = []
+        for engine in ["numba"] + (["python"] if with_python else []):
+            cmd = [sys.executable, "-m", "ogahc_nx.cli", "analyse", log, "--out",
+                   os.path.join(folder, engine), "--no-plot", "--betweenness-k", "0",
+                   "--engine", engine]
+            start = time.perf_counter()
+            out = subprocess.run(cmd, capture_output=True, text=True)
+            wall = time.perf_counter() - start
+            if out.returncode:
+                print(out.stderr, file=sys.stderr)
+                raise SystemExit(out.returncode)
+            peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+            rows.append([engine, f"{n_transitions:,}", fmt_seconds(wall), fmt_mib(peak),
+                         out.stdout.strip().splitlines()[1] if len(out.stdout.splitlines()) > 1 else ""])
+        print(markdown_table(["engine", "transitions", "wall s", "peak MiB (max over runs so far)",
+                              "summary line"], rows, align="lrrrl"))
+        print(f"\n`ogahc-nx analyse log.npz --no-plot --betweenness-k 0` on {n_states:,} grid states")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[10**4, 10**5])
@@ -139,6 +229,11 @@ def main(argv=None):
     parser.add_argument("--no-greedy", action="store_true", help="skip greedy modularity")
     parser.add_argument("--no-online", action="store_true", help="skip the OGAHC update")
     parser.add_argument("--quick", action="store_true", help="400 and 10^4 states, 1 repeat")
+    parser.add_argument("--analyse", type=int, metavar="N", default=0,
+                        help="only time `ogahc-nx analyse` on a log of N transitions")
+    parser.add_argument("--analyse-states", type=int, default=10**6)
+    parser.add_argument("--analyse-python", action="store_true",
+                        help="with --analyse: also run it with --engine python")
     parser.add_argument("--case", help=argparse.SUPPRESS)
     parser.add_argument("--data", help=argparse.SUPPRESS)
     parser.add_argument("--engine", help=argparse.SUPPRESS)
@@ -149,6 +244,9 @@ def main(argv=None):
         return
     if args.case:
         print(json.dumps(CASES[args.case](args.data, args.repeats)))
+        return
+    if args.analyse:
+        analyse_benchmark(args.analyse, args.analyse_states, args.analyse_python)
         return
     if args.quick:
         args.sizes, args.repeats = [400, 10**4], 1
@@ -178,7 +276,8 @@ def main(argv=None):
     rows, online_rows = [], []
     with tempfile.TemporaryDirectory() as folder:
         for n in args.sizes:
-            path, side, regions, gen = write_instance(n, folder)
+            make = write_instance if n <= 2 * 10**5 else write_large_instance
+            path, side, regions, gen = make(n, folder)
             print(f"{side * side:,} states, {regions} regions: instance in {gen:.1f} s",
                   file=sys.stderr, flush=True)
             common = ["--data", path, "--repeats", args.repeats]
