@@ -120,7 +120,7 @@ def test_engine_backend_and_scheduler_options(tmp_path, capsys):
     for i, start in enumerate(range(0, table.num_rows, 6000)):
         pq.write_table(table.slice(start, 6000), folder / f"part-{i}.parquet")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         args = ["analyse", str(folder), "--state", "x", "y", "--next-state", "next_x", "next_y",
                 "--no-plot", "--betweenness-k", "50", "--seed", "1",
                 "--scheduler", cluster.scheduler_address]

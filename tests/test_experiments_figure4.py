@@ -65,7 +65,8 @@ def test_quick_run_skills_appear(quick):
 def test_quick_run_writes_every_output(quick):
     out, summary = quick
     names = {"multitask_runs.csv", "multitask_episodes.csv", "multitask.json", "figure4.png", "figure4_curves.png"}
-    assert {p.name for p in out.iterdir()} == names  # no temporary files left behind
+    # no temporary files left behind; .tasks keeps the finished runs for --resume
+    assert {p.name for p in out.iterdir()} - {".tasks"} == names
     assert sorted(p.rsplit("/", 1)[-1] for p in summary["outputs"]) == sorted(names)
     assert (out / "figure4.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     p = summary["parameters"]

@@ -167,7 +167,7 @@ def test_quick_run_writes_csv_json_and_figure(quick_runs, name, figure):
     import ogahc_nx
 
     d = quick_runs[name]
-    outputs = [p.name for p in d.iterdir() if not p.name.startswith(".")]
+    outputs = [p.name for p in d.iterdir() if p.name != ".tasks"]
     assert sorted(outputs) == sorted([f"{name}.csv", f"{name}.json", figure])
     assert (d / ".tasks" / name / "sweep.json").exists()  # the finished tasks, for --resume
     assert (d / figure).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -106,7 +106,7 @@ def distributed_counts(path, scheduler, options, *, progress=False):
     cluster = None
     try:
         if scheduler == "local":
-            cluster = LocalCluster(processes=True, threads_per_worker=1, dashboard_address=None)
+            cluster = LocalCluster(processes=True, threads_per_worker=1, dashboard_address=":0")
             client = Client(cluster)
         else:
             try:
