@@ -98,7 +98,7 @@ def case_arrays(path, repeats):
 def case_online(path, repeats, engine):
     import ogahc_nx as ox
     from ogahc_nx.online import _node_counts
-    from ogahc_nx.smoothing import _smoothed_weighted_edges
+    from ogahc_nx.smoothing import smoothed_weighted_edges
 
     G, _, _ = load_instance(path)
     previous = ox.agglomerative_clustering(G, psi=PSI, engine=engine)
@@ -106,13 +106,13 @@ def case_online(path, repeats, engine):
     out = {}
     for rho in (0, 2):  # every (s, a) was tried once: rho = 2 smooths all of them
         def update():  # the steps of OGAHC.update
-            edges = _smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")
+            edges = smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", neighbors="hops")
             agg = ox.Agglomeration.from_weighted_edges(G, edges, constraints=C)
             return agg.run(psi=PSI, engine=engine)
 
         t, times, P = median_time(update, repeats)
         t_smooth, _, _ = median_time(
-            lambda: list(_smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", "hops")), 1)
+            lambda: list(smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", neighbors="hops")), 1)
         out[str(rho)] = {"seconds": t, "times": times, "clusters": len(P), "smooth_seconds": t_smooth}
     return out
 
