@@ -46,7 +46,11 @@ def weighted_edge_arrays(transitions, scheme="off_policy"):
             f"the array path needs an integer (n, 3) or (n, 4) array, got dtype {arr.dtype}; "
             "build a graph with transition_graph for other states"
         )
-    triples, cnt = _count_triples(arr)
+    counted = _count_triples(arr)
+    if not isinstance(counted, tuple):  # unsigned values beyond int64
+        raise TypeError("the array path needs states and actions that fit in int64; "
+                        "build a graph with transition_graph for larger ones")
+    triples, cnt = counted
     s, a, t = triples[:, 0], triples[:, 1], triples[:, 2]
     states = np.unique(np.concatenate([s, t]))
     si, ti = np.searchsorted(states, s), np.searchsorted(states, t)

@@ -166,8 +166,8 @@ def _count_array(arr):
 def _count_triples(arr):
     """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
 
-    A non-integer numeric array is an error; an object array is counted as tuples
-    (a ``Counter`` is returned instead of arrays).
+    A non-integer numeric array is an error; an object array, or unsigned values beyond
+    int64, are counted as tuples (a ``Counter`` is returned instead of arrays).
     """
     if arr.ndim != 2 or arr.shape[1] not in (3, 4):
         raise ValueError(
@@ -182,6 +182,8 @@ def _count_triples(arr):
         )
     if arr.shape[0] == 0:
         return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.int64).max:
+        return _count_iterable(arr.tolist())  # beyond int64: exact Python ints
     cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
     s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
     smin = min(int(s.min()), int(t.min()))
