@@ -65,7 +65,7 @@ def test_run_tasks_rejects_bad_workers(workers):
 def test_dask_path_on_a_local_cluster():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         got = run_tasks(math.sqrt, [4.0, 1.0, 9.0], scheduler=cluster.scheduler_address, progress=False)
     assert got == [2.0, 1.0, 3.0]
 
@@ -249,7 +249,7 @@ def test_fewer_mdps_are_a_prefix_of_more(quick_runs, tmp_path):
 def test_dask_run_gives_the_same_numbers(quick_runs, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         assert _cli("linkage", "--quick", "--scheduler", cluster.scheduler_address, "--out", str(tmp_path)) == 0
     assert (tmp_path / "linkage.csv").read_bytes() == (quick_runs["linkage"] / "linkage.csv").read_bytes()
 
