@@ -28,6 +28,8 @@ import networkx as nx
 import numpy as np
 from networkx.utils import not_implemented_for
 
+from ._engine import resolve_engine
+from ._gc import gc_paused
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
@@ -120,7 +122,8 @@ class Agglomeration:
         check_transition_graph(G)
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
-        self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
+        with gc_paused():
+            self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
     @classmethod
     def from_weighted_edges(cls, nodes, edges, *, criterion="ncut", constraints=None):
@@ -147,38 +150,69 @@ class Agglomeration:
         check_criterion(criterion)
         self = cls.__new__(cls)
         self.weights = None
-        self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
+        with gc_paused():
+            self._setup(canonical_order(set(nodes)), edges, criterion, constraints, check=True)
+        return self
+
+    @classmethod
+    def from_transitions(cls, transitions, *, criterion="ncut", weights=None, constraints=None):
+        """Algorithm 1 on an integer transitions array, without building a graph.
+
+        The path for large logs (10**6 states and more): the counts go from the array
+        straight into the clustering as arrays, skipping the ``nx.DiGraph`` (whose
+        dicts of dicts cost most of the time and memory at that size). The result is
+        that of ``Agglomeration(transition_graph(transitions), ...)``, bit for bit.
+
+        Parameters
+        ----------
+        transitions : numpy array of int, shape (n, 3) or (n, 4)
+            Rows ``(s, a, s')`` (or ``(s, a, r, s')``) with integer states and actions.
+        criterion, weights, constraints :
+            As for :class:`Agglomeration`; ``weights`` is a scheme name or None.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import ogahc_nx as ox
+        >>> rooms = [(0, 1, 2), (3, 4, 5)]
+        >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+        >>> T = np.array(moves + [(2, 3, 3), (3, 2, 2)])
+        >>> ox.Agglomeration.from_transitions(T).run(psi=-0.6)
+        [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+        """
+        from ._edge_arrays import weighted_edge_arrays
+
+        check_criterion(criterion)
+        self = cls.__new__(cls)
+        self.weights = resolve_weights(criterion, weights)
+        if not isinstance(self.weights, str):
+            raise TypeError(f"from_transitions takes a weight scheme name, got {type(weights).__name__}")
+        states, I, J, W = weighted_edge_arrays(transitions, self.weights)
+        with gc_paused():
+            self._setup_arrays(states, I, J, W, criterion, constraints)
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):
-        self.criterion = criterion
-        self.leaves = leaves
-        self.n = n = len(self.leaves)
-        index = {v: i for i, v in enumerate(self.leaves)}
-        self._structured, self._predicates = _split_constraints(constraints)
+        index = {v: i for i, v in enumerate(leaves)}
 
-        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
-        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
-        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
-        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
-        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
-        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
-        # entries lazily.
-        succ = [{} for _ in range(n)]
-        pred = [{} for _ in range(n)]
-        tails, heads, masses = [], [], []
+        edges = edges if isinstance(edges, list) else list(edges)
+        tails, heads, masses = zip(*edges) if edges else ((), (), ())
+        rank = index.__getitem__
         try:
-            for u, v, wt in edges:
-                tails.append(index[u])
-                heads.append(index[v])
-                masses.append(wt)
+            I = np.fromiter(map(rank, tails), dtype=np.int64, count=len(tails))
+            J = np.fromiter(map(rank, heads), dtype=np.int64, count=len(heads))
         except KeyError as err:
             raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
-        I = np.array(tails, dtype=np.int64)
-        J = np.array(heads, dtype=np.int64)
         W = np.array(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
+        self._setup_arrays(leaves, I, J, W, criterion, constraints)
+
+    def _setup_arrays(self, leaves, I, J, W, criterion, constraints):
+        self.criterion = criterion
+        self.leaves = leaves
+        self.n = n = len(self.leaves)
+        self._structured, self._predicates = _split_constraints(constraints)
         # c(i, V) exactly rounded (math.fsum), as ogahc_nx.connectivity_mass sums it: the
         # same value whatever the order of G's edges, and exact ties between linkages
         # stay ties (a rounded running sum broke one the wrong way).
@@ -191,11 +225,9 @@ class Agglomeration:
             fsum = math.fsum
             volume[Is[starts]] = [fsum(Ws[a:b]) for a, b in zip(bounds, bounds[1:])]
         cross = I != J
-        I, J, W = I[cross], J[cross], W[cross]
-        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
-            succ[i][j] = wt
-            pred[j][i] = wt
-        self._succ, self._pred = succ, pred
+        self._edges = (I[cross], J[cross], W[cross], volume)
+        self._engine = None  # "python" or "numba", fixed by the first run or steps
+        self._kernel = None
         self._alive = [True] * n
         self.n_clusters_ = n
         self._volume = volume.tolist()
@@ -206,11 +238,106 @@ class Agglomeration:
         self._labels = [[c.labels.get(v) for v in self.leaves] for c in self._structured]
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
-        self.merges = []
+        self._merge_list = []
+
+    @property
+    def merges(self):
+        """The merges performed so far, as a list of :class:`Merge`."""
+        if self._engine == "numba" and len(self._merge_list) < self._kernel.n_merges:
+            self._materialise()
+        return self._merge_list
+
+    def _start(self, engine):
+        """Fix the engine on the first run/steps; build that engine's state."""
+        engine = resolve_engine(engine, predicates=bool(self._predicates), n_states=self.n)
+        if self._engine is None:
+            self._engine = engine
+            if engine == "numba":
+                from ._kernel import Kernel
+
+                labels = np.array([[-1 if x is None else x for x in row] for row in self._labels],
+                                  dtype=np.int64).reshape(len(self._labels), self.n)
+                self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
+            else:
+                with gc_paused():
+                    self._python_state()
+        elif engine != self._engine and self._engine == "numba" and engine == "python":
+            self._python_state_from_kernel()
+        return self._engine
+
+    def _python_state(self):
+        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
+        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
+        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
+        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
+        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
+        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
+        # entries lazily.
+        I, J, W, volume = self._edges
+        succ = [{} for _ in range(self.n)]
+        pred = [{} for _ in range(self.n)]
+        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ[i][j] = wt
+            pred[j][i] = wt
+        self._succ, self._pred = succ, pred
         self._heap = self._initial_heap(I, J, W, volume)
         # Entries with linkage above the running psi can never merge in this run; they
         # wait here instead of in the heap (dense smoothed graphs push many of them).
         self._parked, self._park_above = [], math.inf
+
+    def _python_state_from_kernel(self):
+        """Continue a kernel run with the Python engine: its cluster graph and heap.
+
+        The masses are the kernel's (the same numbers); every current pair gets a heap
+        entry computed from them, as the pair's valid entry was.
+        """
+        self._sync_from_kernel()
+        self.merges  # the Python engine appends to the full list of Merge tuples
+        I, J, W = self._kernel.masses()
+        succ = [{} if alive else None for alive in self._alive]
+        pred = [{} if alive else None for alive in self._alive]
+        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ[i][j] = wt
+            pred[j][i] = wt
+        self._succ, self._pred = succ, pred
+        self._stamp = self._kernel.stamps().tolist()
+        size, volume, key, stamp = self._size, self._volume, self._key, self._stamp
+        heap = []
+        for a, out in enumerate(succ):
+            if out is None:
+                continue
+            inn = pred[a]
+            for y in set(out) | set(inn):
+                if key[a] < key[y]:
+                    c_ay, c_ya = out.get(y, 0.0), inn.get(y, 0.0)
+                    if self.criterion == "ncut":
+                        v = ncut_linkage_value(c_ay, c_ya, volume[a], volume[y])
+                    else:
+                        v = m_linkage_value(size[a], size[y], c_ay, c_ya)
+                    heap.append((v, key[a], key[y], a, y, max(stamp[a], stamp[y])))
+        heapq.heapify(heap)
+        self._heap, self._parked, self._park_above = heap, [], math.inf
+        self._engine, self._kernel = "python", None
+
+    def _sync_from_kernel(self):
+        """Copy the kernel's clusters and new merges into the Python-side attributes."""
+        k = self._kernel
+        alive, size, volume, key, sid = k.slots()
+        self._alive, self._size, self._volume = alive.tolist(), size.tolist(), volume.tolist()
+        self._key, self._sid = key.tolist(), sid.tolist()
+        self.n_clusters_ = k.n_clusters
+        self._labels = [[None if x < 0 else x for x in row] for row in k.labels.tolist()]
+
+    def _materialise(self):
+        """The kernel's merges as :class:`Merge` tuples (built when first asked for)."""
+        ids, values, sizes = self._kernel.merges()
+        start = len(self._merge_list)
+        rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
+                   values[start:].tolist(), sizes[start:].tolist())
+        with gc_paused():
+            for t, (first, second, value, size) in enumerate(rows, start=self.n + start):
+                self._merge_list.append(Merge(first, second, t, value, size))
+                self._children[t] = (first, second)
 
     def _initial_heap(self, I, J, W, volume):
         """Heap entries of all connected pairs of singletons, linkages vectorised."""
@@ -299,7 +426,7 @@ class Agglomeration:
         volume[a] += volume[b]
         if key[b] < key[a]:
             key[a] = key[b]
-        t = len(self.merges)
+        t = len(self._merge_list)
         self._stamp[a] = t
         for labels in self._labels:
             if labels[a] is None:
@@ -311,7 +438,7 @@ class Agglomeration:
         sa, sb = sid[a], sid[b]
         self._children[new] = (sa, sb)
         merge = Merge(min(sa, sb), max(sa, sb), new, value, size[a])
-        self.merges.append(merge)
+        self._merge_list.append(merge)
         sid[a] = new
         # Only pairs touching the merged cluster get new linkage values.
         heap, push = self._heap, heapq.heappush
@@ -363,6 +490,7 @@ class Agglomeration:
         Merge
         """
         psi, n_clusters = check_stop(psi, n_clusters, required=False)
+        self._start("python")
         self._set_threshold(psi)
         while True:
             entry = self._next_pair(psi, n_clusters)
@@ -370,9 +498,25 @@ class Agglomeration:
                 return
             yield self._merge(entry)
 
-    def run(self, *, psi=None, n_clusters=None):
-        """Merge until the stopping rule of :meth:`steps` holds; return the partition."""
+    def run(self, *, psi=None, n_clusters=None, engine="auto"):
+        """Merge until the stopping rule of :meth:`steps` holds; return the partition.
+
+        ``engine``: ``"python"`` (this class's loop, the reference), ``"numba"`` (the
+        compiled kernel of the ``fast`` extra; structured constraints only, no
+        predicates) or ``"auto"`` (Numba when installed, no predicate is given and the graph
+        has at least ``ogahc_nx._engine.AUTO_KERNEL_MIN_STATES`` = 20,000 states, below which
+        loading the compiled kernel costs more than it saves; once an agglomeration has
+        started with one engine, ``"auto"`` keeps it). Both engines
+        give the same merges, bit for bit. :meth:`steps` is Python only; it continues a
+        run of the kernel where it stopped.
+        """
         psi, n_clusters = check_stop(psi, n_clusters, required=False)
+        if self._engine is not None and engine == "auto":
+            engine = self._engine
+        if self._start(engine) == "numba":
+            self._kernel.run(psi, n_clusters)
+            self._sync_from_kernel()
+            return self.partition()
         self._set_threshold(psi)
         next_pair, merge = self._next_pair, self._merge
         entry = next_pair(psi, n_clusters)
@@ -384,7 +528,7 @@ class Agglomeration:
     # -- results -----------------------------------------------------------------------
     def members(self, cluster):
         """The nodes of cluster id ``cluster`` (any id created so far), as a frozenset."""
-        if not (0 <= cluster < self.n + len(self.merges)):
+        if not (0 <= cluster < self.n + len(self.merges)):  # (builds the kernel's merges)
             raise ValueError(f"no cluster with id {cluster!r}")
         out, stack, children = [], [cluster], self._children
         while stack:
@@ -405,7 +549,21 @@ class Agglomeration:
 
     def partition(self):
         """The current partition: a list of frozensets, ordered by first canonical node."""
+        if self._engine == "numba":
+            return self._partition_from_kernel()
         return [self.members(c) for c in self.clusters()]
+
+    def _partition_from_kernel(self):
+        if self.n == 0:
+            return []
+        leaf = self._kernel.leaf_clusters()
+        order = np.argsort(leaf, kind="stable")
+        ids = leaf[order]
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [self.n]
+        leaves = self.leaves
+        groups = [order[i:j].tolist() for i, j in zip(starts[:-1], starts[1:])]
+        groups.sort(key=lambda g: g[0])  # by first node in canonical order
+        return [frozenset([leaves[i] for i in g]) for g in groups]
 
     @property
     def cluster_graph(self):
@@ -415,7 +573,16 @@ class Agglomeration:
         ``volume`` (:math:`c(A, V)`); an edge ``(A, B)`` carries ``mass`` =
         :math:`c(A, B)`. A snapshot: later merges do not change it.
         """
-        sid, succ = self._sid, self._succ
+        if self._engine is None:
+            self._start("python")
+        if self._engine == "numba":
+            I, J, W = self._kernel.masses()
+            succ = [{} for _ in range(self.n)]
+            for i, j, m in zip(I.tolist(), J.tolist(), W.tolist()):
+                succ[i][j] = m
+        else:
+            succ = self._succ
+        sid = self._sid
         H = nx.DiGraph()
         H.add_nodes_from(
             (sid[c], {"size": self._size[c], "volume": self._volume[c]}) for c in self._slots()
@@ -454,7 +621,8 @@ class Agglomeration:
 @not_implemented_for("undirected")
 @not_implemented_for("multigraph")
 def agglomerative_clustering(
-    G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None
+    G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None,
+    engine="auto",
 ):
     r"""Constrained agglomerative clustering of a sample transition graph (Algorithm 1).
 
@@ -478,6 +646,11 @@ def agglomerative_clustering(
         ``ogahc-nx``), while M, whose scale differs, requires one of them.
     constraints : callable, PartitionConstraint or list of them, optional
         Extra admissibility rules (see :class:`Agglomeration`).
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who runs the contraction loop (see :meth:`Agglomeration.run`): the compiled
+        kernel (``pip install 'ogahc_nx[fast]'``) or the Python reference; the results
+        are the same, bit for bit. ``"auto"``: Numba when installed, no predicate
+        constraint is given and ``G`` has at least 20,000 states.
 
     Returns
     -------
@@ -489,8 +662,11 @@ def agglomerative_clustering(
     Raises
     ------
     ValueError
-        Unknown criterion or weights, bad counts in G, both or neither of
-        ``psi``/``n_clusters``, ``psi`` NaN, ``n_clusters`` < 1.
+        Unknown criterion, weights or engine, bad counts in G, both or neither of
+        ``psi``/``n_clusters``, ``psi`` NaN, ``n_clusters`` < 1, ``engine="numba"``
+        with a predicate constraint.
+    ImportError
+        ``engine="numba"`` without Numba installed.
 
     See Also
     --------
@@ -518,7 +694,7 @@ def agglomerative_clustering(
         psi = PAPER_PSI  # the command line's default; M's scale differs, it needs psi or k
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
-    return agg.run(psi=psi, n_clusters=n_clusters)
+    return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
 
 
 def _split_constraints(constraints):

@@ -19,6 +19,7 @@ from itertools import islice
 
 import networkx as nx
 
+from ._engine import resolve_engine
 from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
 from .history import StateIndex, UpdateRecord, check_history, check_history_limit
@@ -74,6 +75,9 @@ class OGAHC:
         ``n``, 0 none. A record costs one small integer per known state (its partition
         is built when read), so even unbounded histories stay small; bound it for very
         long runs.
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who re-clusters (see :meth:`ogahc_nx.Agglomeration.run`); SMOOTH's weights go to
+        the compiled kernel as arrays. Same partitions either way.
 
     Attributes
     ----------
@@ -111,9 +115,10 @@ class OGAHC:
     """
 
     def __init__(self, *, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1, neighbors="auto",
-                 actions=None, every=None, history=None):
+                 actions=None, every=None, history=None, engine="auto"):
         check_criterion(criterion)
         check_scheme(weights)
+        resolve_engine(engine)
         if psi is None:
             raise ValueError("psi must be a real number, not None")
         self.psi = check_psi(psi)
@@ -121,6 +126,7 @@ class OGAHC:
         check_neighbors(neighbors)
         check_positive_int(every, "every", allow_none=True)
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
+        self.engine = engine
         self.actions = None if actions is None else list(actions)
         self.every = None if every is None else int(every)
         self.history_limit = check_history_limit(history)
@@ -190,7 +196,7 @@ class OGAHC:
             constraints = PartitionConstraint(self.partition) if self.partition else None
             agg = Agglomeration.from_weighted_edges(
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
-            self.partition = agg.run(psi=self.psi)
+            self.partition = agg.run(psi=self.psi, engine=self.engine)
 
     def _record(self, seconds):
         self.n_updates += 1

@@ -16,6 +16,8 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
+from ._gc import gc_paused
+
 __all__ = ["transition_graph", "add_transitions"]
 
 #: Integer key ranges up to this size are counted with ``np.bincount``; larger ones sort.
@@ -106,7 +108,9 @@ def add_transitions(G, transitions):
     if not isinstance(G, nx.DiGraph):
         raise TypeError(f"G must be a networkx.DiGraph, got {type(G).__name__}")
     G.graph.setdefault("actions", set())
-    return _add_counts(G, count_transitions(transitions))
+    counts = count_transitions(transitions)
+    with gc_paused():
+        return _add_counts(G, counts)
 
 
 def count_transitions(transitions):
@@ -166,6 +170,19 @@ def _count_iterable(transitions):
 
 def _count_array(arr):
     """Vectorised counting of an integer ``(n, 3)`` or ``(n, 4)`` array."""
+    counted = _count_triples(arr)
+    if not isinstance(counted, tuple):
+        return counted
+    triples, cnt = counted
+    return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
+
+
+def _count_triples(arr):
+    """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
+
+    A non-integer numeric array is an error; an object array, or unsigned values beyond
+    int64, are counted as tuples (a ``Counter`` is returned instead of arrays).
+    """
     if arr.ndim != 2 or arr.shape[1] not in (3, 4):
         raise ValueError(
             f"a transitions array must have shape (n, 3) or (n, 4), got shape {arr.shape}"
@@ -178,7 +195,7 @@ def _count_array(arr):
             "pass a list of tuples for other state types"
         )
     if arr.shape[0] == 0:
-        return Counter()
+        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
     if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.int64).max:
         return _count_iterable(arr.tolist())  # beyond int64: exact Python ints
     cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
@@ -202,7 +219,7 @@ def _count_array(arr):
         t_u = uniq_key % n_s + smin
         rest = uniq_key // n_s
         triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
-    return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
+    return triples, cnt
 
 
 def _add_counts(G, counts):

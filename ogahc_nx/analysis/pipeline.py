@@ -25,6 +25,7 @@ from numbers import Integral
 import networkx as nx
 import numpy as np
 
+from .._engine import resolve_engine
 from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states, movement_graph
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
@@ -146,6 +147,8 @@ def analyse_transitions(
     progress=False,
     terminal_states=None,
     terminal="attach",
+    engine="auto",
+    nx_backend=None,
 ):
     r"""Cluster transitions, find bottlenecks and compare them with betweenness maxima.
 
@@ -198,6 +201,11 @@ def analyse_transitions(
         state shared by several regions does not glue them together. Boundaries are then
         taken over the moves between non-terminal states: entering a terminal state is
         not crossing a door. Online analysis clusters them as usual.
+    engine : {"auto", "python", "numba"}, default "auto"
+        Who runs the clustering (see :func:`ogahc_nx.agglomerative_clustering`).
+    nx_backend : str, optional
+        The NetworkX backend of the betweenness baseline (see
+        :func:`ogahc_nx.baselines.betweenness_bottlenecks`), e.g. ``"parallel"``.
 
     Returns
     -------
@@ -230,7 +238,7 @@ def analyse_transitions(
     parameters = check_parameters(
         criterion=criterion, weights=weights, psi=psi, n_clusters=n_clusters, rho=rho,
         online_every=online_every, betweenness_k=betweenness_k, seed=seed, tolerance=tolerance,
-        terminal=terminal,
+        terminal=terminal, engine=engine, nx_backend=nx_backend,
     )
     return run_analysis(transitions, parameters, actions=actions, ground_truth=ground_truth,
                         progress=progress, terminal_states=terminal_states)
@@ -281,7 +289,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         H = smooth(G, p["rho"], actions=p["actions"]) if p["rho"] > 0 else G
         partition = cluster_with_terminal_states(
             H, terminal, terminal=handling, criterion=criterion, weights=p["weights"],
-            psi=p["psi"], n_clusters=p["n_clusters"],
+            psi=p["psi"], n_clusters=p["n_clusters"], engine=p["engine"],
         )
     else:
         partition = history[-1].partition
@@ -296,7 +304,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     timings["bottlenecks"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    maxima, bt_mode, bt_k, bt_seed = _betweenness(G, betweenness_k, seed, notes)
+    maxima, bt_mode, bt_k, bt_seed = _betweenness(G, betweenness_k, seed, notes, p["nx_backend"])
     timings["betweenness"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -334,7 +342,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
 
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
                      online_every=None, betweenness_k=None, seed=None, tolerance=1,
-                     terminal="attach"):
+                     terminal="attach", engine="auto", nx_backend=None):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -343,7 +351,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
 
     Parameters
     ----------
-    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal
+    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal, engine, nx_backend
         As for :func:`analyse_transitions`.
 
     Returns
@@ -392,9 +400,18 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
         raise ParameterError(f"tolerance must be a non-negative int, got {tolerance!r}")
     if terminal not in TERMINAL_HANDLING:
         raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
+    _as_parameter_error(resolve_engine, engine)
+    if nx_backend is not None:
+        from ..baselines import _backend_option
+
+        try:
+            _backend_option(nx_backend)
+        except (ImportError, TypeError) as err:
+            raise ParameterError(f"nx_backend: {err}") from None
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
             "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
-            "seed": seed, "tolerance": tolerance, "terminal": terminal}
+            "seed": seed, "tolerance": tolerance, "terminal": terminal, "engine": engine,
+            "nx_backend": nx_backend}
 
 
 def _as_parameter_error(check, *args, **kwargs):
@@ -432,7 +449,7 @@ def _sample_graph(transitions, p, progress):
             n_transitions = add_transitions(G, transitions)
         else:
             clusterer = OGAHC(criterion=p["criterion"], weights=p["weights"], psi=p["psi"],
-                              rho=p["rho"], actions=actions)
+                              rho=p["rho"], actions=actions, engine=p["engine"])
             n_transitions = _run_online(clusterer, transitions, p["online_every"], progress)
             G = clusterer.graph
             history = clusterer.history
@@ -458,7 +475,7 @@ def _finite_state(s):
     return True
 
 
-def _betweenness(G, betweenness_k, seed, notes):
+def _betweenness(G, betweenness_k, seed, notes, backend=None):
     """The betweenness maxima (None if skipped) and how they were computed."""
     n = G.number_of_nodes()
     if betweenness_k == 0:
@@ -470,10 +487,10 @@ def _betweenness(G, betweenness_k, seed, notes):
     if k is not None and k >= n:
         k = None
     if k is None:
-        return betweenness_bottlenecks(G, k=None, seed=seed), "exact", betweenness_k, seed
+        return betweenness_bottlenecks(G, k=None, seed=seed, backend=backend), "exact", betweenness_k, seed
     if seed is None:
         seed = DEFAULT_BETWEENNESS_SEED
-    maxima = betweenness_bottlenecks(G, k=k, seed=seed)
+    maxima = betweenness_bottlenecks(G, k=k, seed=seed, backend=backend)
     bt_mode = f"sampled from {k:,} of {n:,} source states (seed {seed})"
     notes.append(f"betweenness sampled from {k:,} of {n:,} source states with seed {seed}"
                  + (f" (exact up to {EXACT_BETWEENNESS_LIMIT:,} states; --betweenness-k K "

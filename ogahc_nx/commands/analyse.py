@@ -105,6 +105,10 @@ def add_parser(subparsers):
                           "instead of reading a file (e.g. FrozenLake-v1)")
     src.add_argument("--steps", type=positive_int, metavar="N", default=None,
                      help="with --env: transitions to record (default 10000)")
+    src.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="count a partitioned Parquet data set (a directory or a glob) on the "
+                          "Dask cluster at ADDRESS, or 'local' for a LocalCluster (needs the "
+                          "'distributed' extra; not with --online-every)")
     src.add_argument("--minari", metavar="ID", default=None,
                      help="read this Minari data set from the local store "
                           "(MINARI_DATASETS_PATH; get it first with `minari download ID`)")
@@ -175,11 +179,17 @@ def add_clustering_options(p):
                    help="smoothing rho (default: 0 offline, 1 with --online-every)")
     g.add_argument("--online-every", type=positive_int, metavar="M", default=None,
                    help="cluster online (OGAHC), re-clustering every M transitions")
+    g.add_argument("--engine", choices=("auto", "python", "numba"), default="auto",
+                   help="who runs the clustering: the compiled kernel (numba, the 'fast' extra) "
+                        "or the Python reference; same results (default: auto, numba if installed)")
     b = p.add_argument_group("betweenness baseline")
     b.add_argument("--betweenness-k", type=non_negative_int, metavar="K", default=None,
                    help=f"sample K source states (default: exact up to "
                         f"{EXACT_BETWEENNESS_LIMIT:,} states, {SAMPLED_BETWEENNESS_K} above; "
                         "0 skips the baseline)")
+    b.add_argument("--nx-backend", metavar="NAME", default=None,
+                   help="NetworkX backend computing the betweenness, e.g. parallel (nx-parallel) "
+                        "or cugraph (nx-cugraph, on a GPU)")
     b.add_argument("--seed", type=int, default=None,
                    help="seed of sampled betweenness (and of the --env run)")
 
@@ -202,7 +212,8 @@ def run(args):
             if getattr(args, name) is not None:
                 raise ParameterError(f"--{name.replace('_', '-')} is for --env")
     if args.env is not None or args.minari is not None:
-        for name in ("format", "state", "action", "next_state", "episode", "terminal_states"):
+        for name in ("format", "state", "action", "next_state", "episode", "terminal_states",
+                     "scheduler"):
             if getattr(args, name) is not None:
                 raise ParameterError(f"--{name.replace('_', '-')} is for log files, not "
                                      f"{'--env' if args.env else '--minari'}")
@@ -244,6 +255,7 @@ def run(args):
             ordered=args.online_every is not None or abstraction is not None
             or args.self_loops is not None or args.action_abstraction != "auto"
             or args.terminal_states == ["last"],
+            scheduler=args.scheduler,
         )
         if args.terminal_states == ["last"]:
             terminal = _episode_ends(data)
@@ -395,6 +407,7 @@ def clustering_parameters(args):
         n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
         betweenness_k=args.betweenness_k, seed=args.seed,
         terminal=getattr(args, "terminal", "attach"),
+        engine=args.engine, nx_backend=args.nx_backend,
     )
 
 

@@ -8,11 +8,13 @@ vectorised pass. Only the distinct triples, with their counts, become Python obj
 :func:`iter_transition_chunks` hands out the same chunks for code that streams
 transitions itself.
 """
+import os
 from collections.abc import Hashable
 
 import networkx as nx
 import numpy as np
 
+from .._gc import gc_paused
 from ..errors import ParameterError, TransitionFileError
 from ..sample_graph import _add_counts
 from .reader import TransitionReader
@@ -38,6 +40,7 @@ def read_transitions(
     abstraction=None,
     action_abstraction="auto",
     self_loops=None,
+    scheduler=None,
 ):
     r"""Read a sample transition graph from a file of transitions.
 
@@ -89,6 +92,13 @@ def read_transitions(
     self_loops : {"keep", "drop"}, optional
         Drop the transitions that stay in their (abstract) state; default ``"drop"`` with
         an ``abstraction``, else ``"keep"``.
+    scheduler : str, optional
+        Count a partitioned Parquet data set (a directory of files, or a glob such as
+        ``"logs/*.parquet"``) on a Dask cluster: the address of its scheduler, or
+        ``"local"`` for a ``LocalCluster`` on this machine (the ``distributed`` extra).
+        Each file is read and counted on a worker by the same reader (same checks, same
+        errors); only the distinct triples and their counts travel back, and the graph
+        is built here. Not with ``episode`` (an episode may continue in the next file).
 
     Returns
     -------
@@ -172,6 +182,17 @@ def read_transitions(
         for a in actions:
             if not isinstance(a, Hashable):
                 raise TypeError(f"actions must be hashable, got {a!r}")
+    if scheduler is not None:
+        from .distributed import distributed_counts
+
+        if format not in (None, "parquet"):
+            raise ParameterError(f"scheduler= reads Parquet data sets, not format={format!r}")
+        counts = distributed_counts(path, scheduler, (state, action, next_state, reward, episode,
+                                                      chunk_size))
+        if not counts:
+            raise TransitionFileError(os.fspath(path), "no transitions in the file")
+        counts = _abstracted(counts, os.fspath(path), abstraction, action_abstraction, self_loops)
+        return _add_to_graph(G, counts, actions)
     reader = TransitionReader(
         path, format, state, action, next_state, reward, episode, chunk_size
     )
@@ -196,19 +217,31 @@ def read_transitions(
     s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
     n = len(triples)
     counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
-    if abstraction is not None or self_loops is not None or action_abstraction != "auto":
-        from ..abstractions import abstract_counts
+    counts = _abstracted(counts, reader.path, abstraction, action_abstraction, self_loops)
+    return _add_to_graph(G, counts, actions)
 
-        counts = abstract_counts(counts, abstraction=abstraction, actions=action_abstraction,
-                                 self_loops=self_loops)
-        if not counts:
-            raise TransitionFileError(reader.path, "no transitions left: every transition "
-                                      "stays in its (abstract) state")
-    # Nothing above touched G: it is updated only now, when the whole file is read.
+
+def _abstracted(counts, path, abstraction, action_abstraction, self_loops):
+    """The counts over abstract states and action labels (the counts unchanged without)."""
+    if abstraction is None and self_loops is None and action_abstraction == "auto":
+        return counts
+    from ..abstractions import abstract_counts
+
+    counts = abstract_counts(counts, abstraction=abstraction, actions=action_abstraction,
+                             self_loops=self_loops)
+    if not counts:
+        raise TransitionFileError(path, "no transitions left: every transition "
+                                  "stays in its (abstract) state")
+    return counts
+
+
+def _add_to_graph(G, counts, actions):
+    # Nothing before touched G: it is updated only now, when the whole file is read.
     G.graph.setdefault("actions", set())
     if actions is not None:
         G.graph["actions"].update(actions)
-    _add_counts(G, counts)
+    with gc_paused():
+        _add_counts(G, counts)
     return G
 
 
