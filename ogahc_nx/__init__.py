@@ -30,7 +30,7 @@ from .boundaries import boundary, bottlenecks
 from .skills import SkillPrototype, skill_prototypes
 from .constraints import PartitionConstraint
 from .agglomerative import Agglomeration, Merge, agglomerative_clustering
-from .metrics import accordance
+from .metrics import accordance, adjusted_rand_index
 from .smoothing import smooth
 from .online import OGAHC, UpdateRecord, offline_clustering
 from .persistence import StateFileError
@@ -70,6 +70,7 @@ __all__ = [
     "SkillPrototype",
     # evaluation and baselines
     "accordance",
+    "adjusted_rand_index",
     "betweenness_bottlenecks",
     "compare_bottlenecks",
     "LocalGraphPartitioning",

@@ -705,3 +705,234 @@ def _field(record, name, i, default=...):
     if default is ...:
         raise TypeError(f"history[{i}] has no {name!r} (attribute or key)")
     return default
+
+
+# -- teaching helpers (cluster graphs, accordance curves, interactive exploration) -------------
+__all__ += ["draw_cluster_graph", "draw_accordance_curves", "explore"]
+
+
+def draw_cluster_graph(H, members, *, coords="xy", ax=None, node_scale=40.0, title=None):
+    r"""Draw a cluster graph of Algorithm 1: one disc per cluster, edges labelled by mass.
+
+    Each cluster is placed at the mean grid position of its states; its disc's area is
+    proportional to its size and labelled with it, and the edge between two clusters is
+    labelled with :math:`c(A, B) + c(B, A)` (width grows with it).
+
+    Parameters
+    ----------
+    H : networkx.DiGraph
+        A cluster graph such as :attr:`ogahc_nx.Agglomeration.cluster_graph`: nodes with
+        a ``"size"``, edges with a ``"mass"`` :math:`c(A, B)`.
+    members : mapping or callable
+        The states of each cluster: ``members[c]`` or ``members(c)`` (e.g.
+        :meth:`ogahc_nx.Agglomeration.members`). The states must be grid coordinates.
+    coords : {"xy", "rowcol"}, default "xy"
+        How the states are read (see :func:`grid_positions`).
+    ax : matplotlib.axes.Axes, optional
+    node_scale : float, default 40
+        Marker area (points²) per state of a cluster.
+    title : str, optional
+        By default the number of clusters; ``""`` for none.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.draw import draw_cluster_graph
+    >>> G = ox.transition_graph([((0, 0), "r", (1, 0)), ((1, 0), "l", (0, 0)),
+    ...                          ((1, 0), "r", (2, 0)), ((2, 0), "l", (1, 0))])
+    >>> agg = ox.Agglomeration(G)
+    >>> _ = next(agg.steps())
+    >>> ax = draw_cluster_graph(agg.cluster_graph, agg.members)
+    >>> ax.get_title()
+    '2 clusters'
+    """
+    import matplotlib.pyplot as plt
+
+    _check_coords(coords)
+    get = members if callable(members) else members.__getitem__
+    U = nx.Graph()
+    U.add_nodes_from(H)
+    for c, d, m in H.edges(data="mass"):
+        if c != d:
+            U.add_edge(c, d, mass=U.edges[c, d]["mass"] + m if U.has_edge(c, d) else m)
+    pos = {}
+    for c in U:
+        grid = grid_positions(get(c), coords)
+        if grid is None:
+            raise ValueError(f"members of cluster {c!r} are not grid coordinates; "
+                             "draw_cluster_graph places clusters at their states' mean position")
+        pos[c] = tuple(np.mean(list(grid.values()), axis=0))
+    if ax is None:
+        _, ax = plt.subplots()
+    masses = [U.edges[e]["mass"] for e in U.edges]
+    nx.draw_networkx_edges(U, pos, ax=ax, width=[0.5 + m / 2 for m in masses], edge_color="0.5")
+    nx.draw_networkx_nodes(U, pos, ax=ax, node_size=[node_scale * H.nodes[c].get("size", 1) for c in U],
+                           node_color="#9ecae1", edgecolors="k")
+    nx.draw_networkx_labels(U, pos, labels={c: H.nodes[c].get("size", "") for c in U}, ax=ax, font_size=8)
+    nx.draw_networkx_edge_labels(U, pos, edge_labels={e: f"{U.edges[e]['mass']:g}" for e in U.edges},
+                                 ax=ax, font_size=7)
+    if coords == "rowcol":
+        ax.invert_yaxis()
+    ax.set_title(_count(U.number_of_nodes(), "cluster") if title is None else title)
+    ax.set_axis_off()
+    return ax
+
+
+def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, title=None):
+    r"""Accordance over time and averaged over time, per setting, as in Figure 2.
+
+    Upper panel: the mean over runs at each time, with a band of ± one standard error
+    of the mean, for the settings in ``shown``. Lower panels, one per method: the
+    average over time of each setting (mean ± SEM over runs).
+
+    Parameters
+    ----------
+    times : sequence of int, length T
+        The measurement times (x axis of the upper panel).
+    curves : mapping
+        ``{(method, value): array of shape (n_runs, T)}``, e.g.
+        ``{("OGAHC", 1): ..., ("offline", 4000): ...}``; settings of one method share a
+        lower panel, in the mapping's order.
+    shown : collection of keys, optional
+        The settings drawn in the upper panel (default: all).
+    colors : mapping, optional
+        ``{method: colour}`` of the lower panels; the upper panel uses ``viridis`` for
+        the first method and shades of red for the others.
+    fig : matplotlib.figure.Figure, optional
+        An empty figure to draw on; by default a new one.
+    title : str, optional
+        Title of the upper panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.draw import draw_accordance_curves
+    >>> curves = {("OGAHC", 0): np.array([[0.5, 0.9], [0.6, 0.8]]),
+    ...           ("offline", 1): np.array([[0.2, 0.7], [0.2, 0.9]])}
+    >>> fig = draw_accordance_curves([1, 2], curves)
+    >>> len(fig.axes)
+    3
+    """
+    import matplotlib.pyplot as plt
+
+    times = np.asarray(times)
+    data = {k: np.atleast_2d(np.asarray(v, dtype=float)) for k, v in curves.items()}
+    for key, v in data.items():
+        if v.shape[1] != len(times):
+            raise ValueError(f"curves[{key!r}] has {v.shape[1]} columns for {len(times)} times")
+    methods = list(dict.fromkeys(method for method, _ in data))
+    shown = list(data) if shown is None else [k for k in data if k in set(shown)]
+    colors = dict(colors or {})
+    if fig is None:
+        fig = plt.figure(figsize=(12, 7.5), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1.15, 1])
+    ax = top.subplots()
+    first = [k for k in shown if k[0] == methods[0]]
+    others = [k for k in shown if k[0] != methods[0]]
+    palette = dict(zip(first, plt.cm.viridis(np.linspace(0, 0.9, max(len(first), 1)))))
+    palette |= dict(zip(others, plt.cm.autumn(np.linspace(0, 0.6, max(len(others), 1)))))
+    styles = ["--", ":", "-.", (0, (5, 1))]
+    for key in shown:
+        v = data[key]
+        mean = v.mean(axis=0)
+        ls = "-" if key[0] == methods[0] else styles[others.index(key) % len(styles)]
+        ax.plot(times, mean, color=palette[key], ls=ls, label=f"{key[0]}, {key[1]}")
+        if len(v) > 1:
+            sem = v.std(axis=0, ddof=1) / np.sqrt(len(v))
+            ax.fill_between(times, mean - sem, mean + sem, color=palette[key], alpha=0.15)
+    ax.set_xlabel("transitions observed")
+    ax.set_ylabel("accordance")
+    n_runs = max(len(v) for v in data.values())
+    ax.set_title(title or f"Accordance over time (mean ± s.e.m. over {n_runs} runs)")
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
+    lows = np.atleast_1d(bottom.subplots(1, len(methods), sharey=True))
+    for axis, method in zip(lows, methods):
+        keys = [k for k in data if k[0] == method]
+        per_run = [data[k].mean(axis=1) for k in keys]
+        sems = [r.std(ddof=1) / np.sqrt(len(r)) if len(r) > 1 else 0.0 for r in per_run]
+        axis.errorbar(range(len(keys)), [r.mean() for r in per_run], yerr=sems, marker="o", capsize=3,
+                      color=colors.get(method, "tab:blue" if method == methods[0] else "crimson"))
+        axis.set_xticks(range(len(keys)), [str(k[1]) for k in keys])
+        axis.set_xlabel(method)
+        axis.grid(axis="y", alpha=0.3)
+    lows[0].set_ylabel("average accordance over time")
+    bottom.suptitle("Average over the whole run")
+    return fig
+
+
+def explore(func, /, defaults=None, **params):
+    r"""Sliders for ``func``'s parameters where widgets can be shown, one static call elsewhere.
+
+    In a Jupyter kernel with ipywidgets installed (the ``notebooks`` extra), each
+    parameter gets a selection slider over its values and ``func`` is re-run whenever a
+    slider moves (``ipywidgets.interactive``, which also calls it once with the
+    defaults, so a headless run such as the test suite's executes it). Elsewhere — no
+    ipywidgets, or plain Python — ``func`` runs once with the defaults and its output
+    is ordinary, static output.
+
+    Parameters
+    ----------
+    func : callable
+        Called with one keyword argument per parameter; it draws or prints.
+    defaults : mapping, optional
+        Start value per parameter (default: the first of its values).
+    **params : sequence
+        The values each parameter may take (a slider's stops, in order).
+
+    Returns
+    -------
+    object
+        The ipywidgets interactive widget, or ``func``'s return value.
+
+    Examples
+    --------
+    >>> from ogahc_nx.draw import explore
+    >>> _ = explore(lambda rho: print("rho =", rho), rho=[0, 1, 10], defaults={"rho": 1})
+    rho = 1
+    """
+    defaults = dict(defaults or {})
+    unknown = set(defaults) - set(params)
+    if unknown:
+        raise ValueError(f"defaults for unknown parameters {sorted(unknown)!r}")
+    values = {}
+    for name, options in params.items():
+        options = list(options)
+        if not options:
+            raise ValueError(f"parameter {name!r} needs at least one value")
+        start = defaults.get(name, options[0])
+        if start not in options:
+            raise ValueError(f"default {start!r} of {name!r} is not one of its values {options!r}")
+        values[name] = (options, start)
+    if not _in_kernel():
+        return func(**{name: start for name, (_, start) in values.items()})
+    try:
+        import ipywidgets
+    except ImportError:
+        return func(**{name: start for name, (_, start) in values.items()})
+    from IPython.display import display
+
+    sliders = {name: ipywidgets.SelectionSlider(options=[(f"{v:g}" if _is_real(v) else str(v), v)
+                                                          for v in options],
+                                                 value=start, description=name, continuous_update=False)
+               for name, (options, start) in values.items()}
+    widget = ipywidgets.interactive(func, **sliders)
+    display(widget)
+    return widget
+
+
+def _in_kernel():
+    """Whether we run in a Jupyter kernel (where widgets can be displayed)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    shell = get_ipython()
+    return shell is not None and hasattr(shell, "kernel")

@@ -120,6 +120,30 @@ def test_online_task_scores_stay_in_range_and_clusterings_only_refine(seqs):
     assert math.isclose(late[0]["accordance"], score([frozenset(mdp.states)], mdp.ground_truth, mdp.states))
 
 
+def test_adjusted_rand_index_columns_come_last_and_agree_with_the_metric(seqs):
+    from ogahc_nx.experiments.figure1 import linkage_task, summarize_linkage
+    from ogahc_nx.experiments.figure2 import summarize_online
+
+    params = {"n_transitions": 1500, "every": 500, "psi": -0.075, "rhos": [0], "ms": [1000]}
+    rows = online_task({"index": 0, "seq": seqs[0], "params": params})["rows"]
+    assert all(list(r)[-1] == "adjusted_rand_index" for r in rows)
+    assert list(rows[0])[:-1] == ["mdp", "method", "rho", "m", "t", "accordance", "n_clusters"]
+    assert [r["adjusted_rand_index"] for r in rows if r["method"] == "offline" and r["t"] < 1000] == [0.0]
+    summary = summarize_online(rows, params)
+    ogahc = [r["adjusted_rand_index"] for r in rows if r["method"] == "ogahc"]
+    assert summary["average_adjusted_rand_index"]["ogahc"]["0"]["mean"] == pytest.approx(np.mean(ogahc))
+
+    lparams = {"n_transitions": 800, "n_clusters": 7, "epsilon_decays": [0.0], "chis": [0.0],
+               "criteria": ["m_uniform", "ncut_on_policy", "ncut_off_policy"]}
+    lrows = linkage_task({"index": 0, "seq": seqs[0], "params": lparams})["rows"]
+    assert all(list(r)[-1] == "adjusted_rand_index" and -1 <= r["adjusted_rand_index"] <= 1 for r in lrows)
+    assert list(lrows[0])[:-1] == ["mdp", "panel", "criterion", "epsilon_decay", "chi", "accordance",
+                                   "accordance_visited", "n_clusters", "n_visited"]
+    entry = summarize_linkage(lrows, lparams)["panels"]["chi"][0]
+    assert entry["adjusted_rand_index"]["m_uniform"]["mean"] == pytest.approx(
+        np.mean([r["adjusted_rand_index"] for r in lrows if r["panel"] == "chi" and r["criterion"] == "m_uniform"]))
+
+
 def test_sample_trajectory_is_reproducible_for_an_int_seed(seqs):
     mdp = cluster_grid_mdp(seqs[0])
     s = derive_seed(seqs[0], "x")

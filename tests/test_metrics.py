@@ -1,4 +1,5 @@
 import random
+from collections import Counter
 
 import pytest
 from hypothesis import given, settings
@@ -62,3 +63,88 @@ def test_large_is_fast_enough_to_be_linear():
     P2 = [set(range(0, n, 2)), set(range(1, n, 2))]
     acc = ox.accordance([c for c in P1 if c], P2)
     assert 0 < acc < 1
+
+
+# -- the adjusted Rand index ---------------------------------------------------------------
+def brute_pair_counts(P1, P2, S):
+    """Unordered pairs of distinct states: (together in both, only in P1, only in P2, in neither)."""
+    lab1 = {v: i for i, c in enumerate(P1) for v in c}
+    lab2 = {v: i for i, c in enumerate(P2) for v in c}
+    S = list(S)
+    kinds = Counter()
+    for i, s in enumerate(S):
+        for t in S[i + 1:]:
+            kinds[lab1[s] == lab1[t], lab2[s] == lab2[t]] += 1
+    return kinds[True, True], kinds[True, False], kinds[False, True], kinds[False, False]
+
+
+def brute_ari(P1, P2, S):
+    # the pair-count form of Hubert & Arabie's index (no contingency table involved)
+    n11, n10, n01, n00 = brute_pair_counts(P1, P2, S)
+    den = (n00 + n01) * (n01 + n11) + (n00 + n10) * (n10 + n11)
+    return 1.0 if den == 0 else 2 * (n00 * n11 - n01 * n10) / den
+
+
+@settings(max_examples=80, deadline=None)
+@given(labelings, st.randoms())
+def test_adjusted_rand_index_matches_brute_pair_count(labels, rnd):
+    n = len(labels)
+    other = [rnd.randrange(4) for _ in range(n)]
+    P1 = [{i for i in range(n) if labels[i] == k} for k in set(labels)]
+    P2 = [{i for i in range(n) if other[i] == k} for k in set(other)]
+    ari = ox.adjusted_rand_index(P1, P2)
+    assert ari == pytest.approx(brute_ari(P1, P2, range(n)))
+    assert ari == pytest.approx(ox.adjusted_rand_index(P2, P1))
+    assert ox.adjusted_rand_index(P1, P1) == 1.0
+    assert -1.0 <= ari <= 1.0
+
+
+def test_adjusted_rand_index_known_values():
+    # Hubert & Arabie's standard small cases (the values scikit-learn documents too)
+    assert ox.adjusted_rand_index([{0, 1}, {2, 3}], [{0, 1}, {2}, {3}]) == pytest.approx(4 / 7)
+    assert ox.adjusted_rand_index([{0, 1}, {2, 3}], [{0, 2}, {1, 3}]) == -0.5
+    assert ox.adjusted_rand_index([{0, 1, 2, 3}], [{0}, {1}, {2}, {3}]) == 0.0
+    # undefined (both trivial and equal): identical partitions score 1
+    assert ox.adjusted_rand_index([{0}, {1}, {2}], [{0}, {1}, {2}]) == 1.0
+    assert ox.adjusted_rand_index([{0, 1, 2}], [{0, 1, 2}]) == 1.0
+    assert ox.adjusted_rand_index([{0}], [{0}]) == 1.0
+
+
+def test_adjusted_rand_index_is_zero_on_average_over_relabellings():
+    # "adjusted for chance": the mean over all permutations of P2's states is exactly 0
+    from itertools import permutations
+
+    P1 = [{0, 1, 2}, {3, 4}, {5}]
+    sizes = [2, 2, 2]
+    total, count = 0.0, 0
+    for perm in permutations(range(6)):
+        it = iter(perm)
+        P2 = [{next(it) for _ in range(k)} for k in sizes]
+        total += ox.adjusted_rand_index(P1, P2)
+        count += 1
+    assert total / count == pytest.approx(0.0, abs=1e-12)
+
+
+def test_adjusted_rand_index_missing_nodes_and_errors():
+    S = [0, 1, 2, 3]
+    assert ox.adjusted_rand_index([{0, 1}], [{0, 1}, {2}], S, missing="cluster") == pytest.approx(
+        brute_ari([{0, 1}, {2, 3}], [{0, 1}, {2}, {3}], S))
+    with pytest.raises(ValueError, match=r"P2 does not contain nodes \[2, 3\]"):
+        ox.adjusted_rand_index([{0, 1}, {2, 3}], [{0, 1}], S, missing="error")
+    with pytest.raises(ValueError, match="adjusted_rand_index needs at least one node"):
+        ox.adjusted_rand_index([], [])
+    with pytest.raises(ValueError, match="not a partition"):
+        ox.adjusted_rand_index([{0, 1}, {1}], [{0, 1}])
+
+
+def test_baselines_on_the_grid_of_section_4():
+    # the trivial partitions score high on the unadjusted ratio, 0 on the adjusted index
+    from ogahc_nx.envs import ClusterGridMDP
+
+    mdp = ClusterGridMDP(20, 7, seed=0)
+    singletons = [{s} for s in mdp.states]
+    one = [set(mdp.states)]
+    assert ox.accordance(singletons, mdp.ground_truth) > 0.8
+    assert ox.accordance(one, mdp.ground_truth) < 0.3
+    assert ox.adjusted_rand_index(singletons, mdp.ground_truth) == 0.0
+    assert ox.adjusted_rand_index(one, mdp.ground_truth) == 0.0

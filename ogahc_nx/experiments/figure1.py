@@ -17,14 +17,17 @@ trajectory.
 Conventions the paper leaves open (shared with :mod:`ogahc_nx.experiments.figure2`):
 accordance is measured over all :math:`|S| = 400` states, and states the trajectory never
 visited count as one extra cluster. As a diagnostic the CSV also holds
-``accordance_visited``, the accordance over the visited states only. MDP ``i`` of a seed is the same MDP here and in the
+``accordance_visited``, the accordance over the visited states only, and ``adjusted_rand_index``, the chance-corrected agreement over all
+states with the same conventions (the accordance ratio is unadjusted: every state alone
+scores about 0.85 on these grids, one cluster about 0.15; both score 0 on the adjusted
+index). MDP ``i`` of a seed is the same MDP here and in the
 online experiment (the structure :math:`G_c` does not depend on χ).
 """
 import time
 
 import numpy as np
 
-from ..metrics import accordance
+from ..metrics import accordance, adjusted_rand_index
 from ..agglomerative import agglomerative_clustering
 from ..envs import ClusterGridMDP, sample_trajectory
 from ..sample_graph import transition_graph
@@ -82,6 +85,11 @@ def score(partition, truth, states):
     return accordance(partition, truth, nodes=states, missing="cluster")
 
 
+def score_adjusted(partition, truth, states):
+    """:func:`score`'s conventions for the adjusted Rand index (0 = chance, 1 = the truth)."""
+    return adjusted_rand_index(partition, truth, nodes=states, missing="cluster")
+
+
 # -- the task ----------------------------------------------------------------------------------
 def _conditions(epsilon_decays, chis):
     """(panel, epsilon_decay, chi) of every setting, upper panel first."""
@@ -115,6 +123,7 @@ def linkage_task(task):
                 "accordance_visited": accordance(P, truth, nodes=G.nodes, missing="error"),
                 "n_clusters": len(P),
                 "n_visited": G.number_of_nodes(),
+                "adjusted_rand_index": score_adjusted(P, truth, states),
             })
     return {"rows": rows, "seconds": time.perf_counter() - start,
             "self_accordance": score(truth, truth, states)}
@@ -186,16 +195,9 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
 
 def summarize_linkage(rows, params):
     """Means ± SEM per panel, x value and criterion; p-values of the paper's comparisons."""
-    by = {}
-    for r in rows:
-        by.setdefault((r["panel"], r["epsilon_decay"] if r["panel"] == "epsilon_decay" else r["chi"],
-                       r["criterion"]), []).append((r["mdp"], r["accordance"]))
-    values = {k: [a for _, a in sorted(v)] for k, v in by.items()}
-    visited = {}
-    for r in rows:
-        visited.setdefault((r["panel"], r["epsilon_decay"] if r["panel"] == "epsilon_decay" else r["chi"],
-                            r["criterion"]), []).append((r["mdp"], r["accordance_visited"]))
-    visited = {k: [a for _, a in sorted(v)] for k, v in visited.items()}
+    values = _by_setting(rows, "accordance")
+    visited = _by_setting(rows, "accordance_visited")
+    adjusted = _by_setting(rows, "adjusted_rand_index")
     panels = {}
     for panel, xs in (("epsilon_decay", params["epsilon_decays"]), ("chi", params["chis"])):
         entries = []
@@ -204,6 +206,8 @@ def summarize_linkage(rows, params):
             vis = {name: visited[(panel, x, name)] for name, *_ in CRITERIA}
             entry = {"x": x, "accordance": {name: mean_sem(v) for name, v in acc.items()},
                      "accordance_visited": {name: mean_sem(v) for name, v in vis.items()},
+                     "adjusted_rand_index": {name: mean_sem(adjusted[(panel, x, name)])
+                                             for name, *_ in CRITERIA},
                      "p_values_visited": {
                          "ncut_on_policy_vs_ncut_off_policy": ttest_pvalue(vis["ncut_on_policy"], vis["ncut_off_policy"]),
                          "m_uniform_vs_ncut_off_policy": ttest_pvalue(vis["m_uniform"], vis["ncut_off_policy"]),
@@ -222,6 +226,15 @@ def summarize_linkage(rows, params):
         panels[panel] = entries
     return {"experiment": "linkage", "figure": 1, "parameters": params, "panels": panels,
             "claims": _check_claims(panels), "paper": PAPER}
+
+
+def _by_setting(rows, column):
+    """``{(panel, x, criterion): [value of column per MDP, in MDP order]}``."""
+    by = {}
+    for r in rows:
+        x = r["epsilon_decay"] if r["panel"] == "epsilon_decay" else r["chi"]
+        by.setdefault((r["panel"], x, r["criterion"]), []).append((r["mdp"], r[column]))
+    return {k: [a for _, a in sorted(v)] for k, v in by.items()}
 
 
 def _check_claims(panels):

@@ -15,7 +15,9 @@ accordance with the ground truth is measured over all :math:`|S| = 400` states e
 steps, at t = 500, 1000, …, 30,000, right after the clustering of that step; before any
 clustering exists (offline, t < m) the state space counts as one cluster; states not yet
 visited when a clustering is made form one extra cluster. The *average accordance* of a
-setting is the mean over those 60 measurements. States are grid coordinates, so SMOOTH's
+setting is the mean over those 60 measurements. The CSV also holds the adjusted Rand index
+of every measurement (same conventions; one cluster scores 0), and the summary its
+average per setting (``average_adjusted_rand_index``). States are grid coordinates, so SMOOTH's
 "k nearest neighbours" are Euclidean neighbours on the grid (ties by state order).
 """
 import time
@@ -25,7 +27,7 @@ import numpy as np
 from ..agglomerative import agglomerative_clustering
 from ..online import OGAHC
 from ..sample_graph import add_transitions, transition_graph
-from .figure1 import cluster_grid_mdp, score, trajectory
+from .figure1 import cluster_grid_mdp, score, score_adjusted, trajectory
 from .runner import (
     add_runner_arguments,
     mean_sem,
@@ -70,6 +72,7 @@ def online_task(task):
     every, n = p["every"], p["n_transitions"]
     times = list(range(every, n + 1, every))
     one_cluster = score([frozenset(states)], truth, states)
+    one_cluster_adjusted = score_adjusted([frozenset(states)], truth, states)
     seconds = {"sampling": time.perf_counter() - t0}
     rows = []
     for rho in p["rhos"]:
@@ -78,7 +81,8 @@ def online_task(task):
         for t in times:
             P = clusterer.update(D[t - every:t])
             rows.append({"mdp": index, "method": "ogahc", "rho": rho, "m": None, "t": t,
-                         "accordance": score(P, truth, states), "n_clusters": len(P)})
+                         "accordance": score(P, truth, states), "n_clusters": len(P),
+                         "adjusted_rand_index": score_adjusted(P, truth, states)})
         seconds[f"ogahc_rho_{rho:g}"] = time.perf_counter() - start
     start = time.perf_counter()
     # offline_clustering(D, m) for every m, with one graph grown from m to m' instead of
@@ -91,11 +95,12 @@ def online_task(task):
             add_transitions(G, D[seen:m])
         seen = m
         P = agglomerative_clustering(G, psi=p["psi"], criterion="ncut")
-        acc, k = score(P, truth, states), len(P)
+        acc, k, ari = score(P, truth, states), len(P), score_adjusted(P, truth, states)
         for t in times:
             before = t < m
             rows.append({"mdp": index, "method": "offline", "rho": None, "m": m, "t": t,
-                         "accordance": one_cluster if before else acc, "n_clusters": 1 if before else k})
+                         "accordance": one_cluster if before else acc, "n_clusters": 1 if before else k,
+                         "adjusted_rand_index": one_cluster_adjusted if before else ari})
     seconds["offline"] = time.perf_counter() - start
     return {"rows": rows, "seconds": seconds, "self_accordance": score(truth, truth, states)}
 
@@ -171,6 +176,17 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     return summary
 
 
+def _averages(rows, column):
+    """Per setting, mean ± SEM over the MDPs of each MDP's average of ``column`` over time."""
+    per = {}
+    for r in rows:
+        per.setdefault(_setting(r), {}).setdefault(r["mdp"], []).append(r[column])
+    out = {"ogahc": {}, "offline": {}}
+    for (method, value), by_mdp in per.items():
+        out[method][f"{value:g}"] = mean_sem([np.mean(by_mdp[i]) for i in sorted(by_mdp)])
+    return out
+
+
 def _setting(row):
     return ("ogahc", row["rho"]) if row["method"] == "ogahc" else ("offline", row["m"])
 
@@ -213,6 +229,7 @@ def summarize_online(rows, params):
         "experiment": "online", "figure": 2, "parameters": params, "times": times,
         "average_accordance": averages, "curves": curves,
         "best_offline_m": best_m, "best_rho": best_rho, "comparisons": comparisons,
+        "average_adjusted_rand_index": _averages(rows, "adjusted_rand_index"),
         "claims": {f"ogahc_significantly_better_than_offline_m{REFERENCE_M}_for_rho_le_6": claim},
         "paper": PAPER,
     }

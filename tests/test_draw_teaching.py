@@ -1,0 +1,118 @@
+"""The teaching helpers of ogahc_nx.draw: cluster graphs, accordance curves, sliders."""
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import ogahc_nx as ox  # noqa: E402
+from ogahc_nx import draw  # noqa: E402
+from ogahc_nx.draw import draw_accordance_curves, draw_cluster_graph, explore  # noqa: E402
+from reference import grid_world  # noqa: E402
+
+ROOM_A = frozenset((r, c) for r in range(3) for c in range(3))
+ROOM_B = frozenset((r, c) for r in range(3) for c in range(4, 7))
+DOOR = (1, 3)
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+@pytest.fixture
+def agg_after_merges():
+    G = grid_world(ROOM_A | ROOM_B | {DOOR})
+    agg = ox.Agglomeration(G)
+    steps = agg.steps()
+    for _ in range(len(G) - 3):
+        next(steps)
+    return G, agg
+
+
+def test_cluster_graph_places_clusters_at_the_mean_of_their_states(agg_after_merges):
+    G, agg = agg_after_merges
+    H = agg.cluster_graph
+    ax = draw_cluster_graph(H, agg.members)
+    (discs,) = [c for c in ax.collections if len(c.get_offsets()) == H.number_of_nodes()]
+    expected = sorted(tuple(np.mean([(x, y) for x, y in agg.members(c)], axis=0)) for c in H)
+    assert np.allclose(sorted(map(tuple, discs.get_offsets())), expected)
+    assert ax.get_title() == "3 clusters"
+
+
+def test_cluster_graph_edge_labels_are_the_masses_both_ways(agg_after_merges):
+    G, agg = agg_after_merges
+    H = agg.cluster_graph
+    ax = draw_cluster_graph(H, {c: agg.members(c) for c in H}, title="")
+    expected = []
+    for c, d in {tuple(sorted(e)) for e in H.to_undirected().edges if e[0] != e[1]}:
+        a, b = agg.members(c), agg.members(d)
+        expected.append(ox.connectivity_mass(G, a, b) + ox.connectivity_mass(G, b, a))
+    node_texts, edge_texts = ax.texts[:H.number_of_nodes()], ax.texts[H.number_of_nodes():]
+    assert sorted(int(t.get_text()) for t in node_texts) == sorted(H.nodes[c]["size"] for c in H)
+    assert sorted(float(t.get_text()) for t in edge_texts) == pytest.approx(sorted(expected))
+    assert ax.get_title() == ""
+
+
+def test_cluster_graph_needs_grid_states():
+    G = ox.transition_graph([("a", 0, "b"), ("b", 0, "a")])
+    agg = ox.Agglomeration(G)
+    with pytest.raises(ValueError, match="not grid coordinates"):
+        draw_cluster_graph(agg.cluster_graph, agg.members)
+    with pytest.raises(ValueError, match="coords must be"):
+        draw_cluster_graph(agg.cluster_graph, agg.members, coords="ij")
+
+
+def test_accordance_curves_plot_the_means_and_the_averages():
+    rng = np.random.default_rng(0)
+    times = [10, 20, 30, 40]
+    curves = {("OGAHC", 0): rng.random((3, 4)), ("OGAHC", 5): rng.random((3, 4)),
+              ("offline", 100): rng.random((3, 4))}
+    fig = draw_accordance_curves(times, curves, shown=[("OGAHC", 5), ("offline", 100)])
+    upper, low1, low2 = fig.axes
+    lines = {line.get_label(): line for line in upper.get_lines()}
+    assert set(lines) == {"OGAHC, 5", "offline, 100"}
+    assert lines["OGAHC, 5"].get_ydata() == pytest.approx(curves["OGAHC", 5].mean(axis=0))
+    means = [np.mean([curves["OGAHC", 0][i].mean() for i in range(3)]),
+             np.mean([curves["OGAHC", 5][i].mean() for i in range(3)])]
+    assert low1.get_lines()[0].get_ydata() == pytest.approx(means)
+    assert [t.get_text() for t in low2.get_xticklabels()] == ["100"]
+
+
+def test_accordance_curves_reject_a_wrong_length():
+    with pytest.raises(ValueError, match=r"3 columns for 2 times"):
+        draw_accordance_curves([1, 2], {("OGAHC", 0): np.zeros((2, 3))})
+
+
+def test_explore_outside_a_kernel_calls_once_with_the_defaults():
+    calls = []
+    assert explore(lambda rho, psi: calls.append((rho, psi)) or "drawn", rho=[0, 1, 10],
+                   psi=[-0.1, -0.05], defaults={"rho": 10}) == "drawn"
+    assert calls == [(10, -0.1)]
+
+
+def test_explore_in_a_kernel_shows_sliders(monkeypatch):
+    pytest.importorskip("ipywidgets")
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(draw, "_in_kernel", lambda: True)
+    monkeypatch.setattr(IPython.display, "display", shown.append)
+    calls = []
+    widget = explore(lambda step: calls.append(step), step=range(5), defaults={"step": 3})
+    assert shown == [widget]
+    assert calls == [3]  # the initial call, as ipywidgets.interactive makes it
+    (slider,) = [w for w in widget.children if hasattr(w, "options")]
+    assert slider.value == 3 and len(slider.options) == 5
+
+
+def test_explore_checks_its_arguments():
+    with pytest.raises(ValueError, match="unknown parameters"):
+        explore(print, rho=[0], defaults={"psi": 0})
+    with pytest.raises(ValueError, match="is not one of its values"):
+        explore(print, rho=[0, 1], defaults={"rho": 2})
+    with pytest.raises(ValueError, match="at least one value"):
+        explore(print, rho=[])
