@@ -869,14 +869,13 @@ def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, 
 
 
 def explore(func, /, defaults=None, **params):
-    r"""Sliders for ``func``'s parameters where widgets can be shown, one static call elsewhere.
+    r"""Draw once with the defaults, and add sliders for the parameters where widgets can be shown.
 
-    In a Jupyter kernel with ipywidgets installed (the ``notebooks`` extra), each
-    parameter gets a selection slider over its values and ``func`` is re-run whenever a
-    slider moves (``ipywidgets.interactive``, which also calls it once with the
-    defaults, so a headless run such as the test suite's executes it). Elsewhere — no
-    ipywidgets, or plain Python — ``func`` runs once with the defaults and its output
-    is ordinary, static output.
+    ``func`` is first called with the default values as ordinary cell output, so the
+    result is visible in every rendering of an executed notebook (a headless run such
+    as the test suite's, a static page). In a Jupyter kernel with ipywidgets installed
+    (the ``notebooks`` extra), a selection slider per parameter follows; moving one
+    calls ``func`` again and shows its new output under the sliders.
 
     Parameters
     ----------
@@ -890,7 +889,8 @@ def explore(func, /, defaults=None, **params):
     Returns
     -------
     object
-        The ipywidgets interactive widget, or ``func``'s return value.
+        The widget box (sliders and output area), or, without widgets, ``func``'s
+        return value.
 
     Examples
     --------
@@ -911,21 +911,31 @@ def explore(func, /, defaults=None, **params):
         if start not in options:
             raise ValueError(f"default {start!r} of {name!r} is not one of its values {options!r}")
         values[name] = (options, start)
+    result = func(**{name: start for name, (_, start) in values.items()})
     if not _in_kernel():
-        return func(**{name: start for name, (_, start) in values.items()})
+        return result
     try:
         import ipywidgets
     except ImportError:
-        return func(**{name: start for name, (_, start) in values.items()})
+        return result
     from IPython.display import display
 
     sliders = {name: ipywidgets.SelectionSlider(options=[(f"{v:g}" if _is_real(v) else str(v), v)
                                                           for v in options],
                                                  value=start, description=name, continuous_update=False)
                for name, (options, start) in values.items()}
-    widget = ipywidgets.interactive(func, **sliders)
-    display(widget)
-    return widget
+    out = ipywidgets.Output()
+
+    def redraw(_change):
+        with out:
+            out.clear_output(wait=True)
+            func(**{name: slider.value for name, slider in sliders.items()})
+
+    for slider in sliders.values():
+        slider.observe(redraw, names="value")
+    box = ipywidgets.VBox([*sliders.values(), out])
+    display(box)
+    return box
 
 
 def _in_kernel():

@@ -94,7 +94,7 @@ def test_explore_outside_a_kernel_calls_once_with_the_defaults():
     assert calls == [(10, -0.1)]
 
 
-def test_explore_in_a_kernel_shows_sliders(monkeypatch):
+def test_explore_in_a_kernel_draws_once_then_redraws_on_slider_moves(monkeypatch):
     pytest.importorskip("ipywidgets")
     import IPython.display
 
@@ -102,11 +102,15 @@ def test_explore_in_a_kernel_shows_sliders(monkeypatch):
     monkeypatch.setattr(draw, "_in_kernel", lambda: True)
     monkeypatch.setattr(IPython.display, "display", shown.append)
     calls = []
-    widget = explore(lambda step: calls.append(step), step=range(5), defaults={"step": 3})
-    assert shown == [widget]
-    assert calls == [3]  # the initial call, as ipywidgets.interactive makes it
-    (slider,) = [w for w in widget.children if hasattr(w, "options")]
-    assert slider.value == 3 and len(slider.options) == 5
+    box = explore(lambda step, psi: calls.append((step, psi)), step=range(5), psi=[-0.1, -0.05],
+                  defaults={"step": 3})
+    assert shown == [box]
+    assert calls == [(3, -0.1)]  # the static first draw
+    step, psi, _ = box.children
+    assert step.value == 3 and len(step.options) == 5
+    step.value = 1
+    psi.value = -0.05
+    assert calls == [(3, -0.1), (1, -0.1), (1, -0.05)]
 
 
 def test_explore_checks_its_arguments():
