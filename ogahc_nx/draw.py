@@ -782,7 +782,7 @@ def draw_cluster_graph(H, members, *, coords="xy", ax=None, node_scale=40.0, tit
     return ax
 
 
-def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, title=None):
+def draw_accordance_curves(times, curves, *, shown=None, parameters=None, colors=None, fig=None, title=None):
     r"""Accordance over time and averaged over time, per setting, as in Figure 2.
 
     Upper panel: the mean over runs at each time, with a band of ± one standard error
@@ -799,6 +799,9 @@ def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, 
         lower panel, in the mapping's order.
     shown : collection of keys, optional
         The settings drawn in the upper panel (default: all).
+    parameters : mapping, optional
+        ``{method: parameter name}`` for the labels, e.g. ``{"OGAHC": "rho"}`` gives
+        "OGAHC, rho = 1" and the lower axis label "OGAHC: rho".
     colors : mapping, optional
         ``{method: colour}`` of the lower panels; the upper panel uses ``viridis`` for
         the first method and shades of red for the others.
@@ -831,6 +834,12 @@ def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, 
     methods = list(dict.fromkeys(method for method, _ in data))
     shown = list(data) if shown is None else [k for k in data if k in set(shown)]
     colors = dict(colors or {})
+    parameters = dict(parameters or {})
+
+    def label(key):
+        method, value = key
+        return f"{method}, {parameters[method]} = {value}" if method in parameters else f"{method}, {value}"
+
     if fig is None:
         fig = plt.figure(figsize=(12, 7.5), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=[1.15, 1])
@@ -844,7 +853,7 @@ def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, 
         v = data[key]
         mean = v.mean(axis=0)
         ls = "-" if key[0] == methods[0] else styles[others.index(key) % len(styles)]
-        ax.plot(times, mean, color=palette[key], ls=ls, label=f"{key[0]}, {key[1]}")
+        ax.plot(times, mean, color=palette[key], ls=ls, label=label(key))
         if len(v) > 1:
             sem = v.std(axis=0, ddof=1) / np.sqrt(len(v))
             ax.fill_between(times, mean - sem, mean + sem, color=palette[key], alpha=0.15)
@@ -861,7 +870,7 @@ def draw_accordance_curves(times, curves, *, shown=None, colors=None, fig=None, 
         axis.errorbar(range(len(keys)), [r.mean() for r in per_run], yerr=sems, marker="o", capsize=3,
                       color=colors.get(method, "tab:blue" if method == methods[0] else "crimson"))
         axis.set_xticks(range(len(keys)), [str(k[1]) for k in keys])
-        axis.set_xlabel(method)
+        axis.set_xlabel(f"{method}: {parameters[method]}" if method in parameters else method)
         axis.grid(axis="y", alpha=0.3)
     lows[0].set_ylabel("average accordance over time")
     bottom.suptitle("Average over the whole run")

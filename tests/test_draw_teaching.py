@@ -82,6 +82,14 @@ def test_accordance_curves_plot_the_means_and_the_averages():
     assert [t.get_text() for t in low2.get_xticklabels()] == ["100"]
 
 
+def test_accordance_curves_name_the_parameters():
+    curves = {("OGAHC", 1): np.ones((2, 3)), ("offline", 500): np.zeros((2, 3))}
+    fig = draw_accordance_curves([1, 2, 3], curves, parameters={"OGAHC": "rho"})
+    upper, low1, low2 = fig.axes
+    assert [line.get_label() for line in upper.get_lines()] == ["OGAHC, rho = 1", "offline, 500"]
+    assert (low1.get_xlabel(), low2.get_xlabel()) == ("OGAHC: rho", "offline")
+
+
 def test_accordance_curves_reject_a_wrong_length():
     with pytest.raises(ValueError, match=r"3 columns for 2 times"):
         draw_accordance_curves([1, 2], {("OGAHC", 0): np.zeros((2, 3))})
