@@ -6,9 +6,16 @@ r"""Agreement between two partitions: the accordance ratio of Section 4, and its
 the fraction of ordered state pairs (self-pairs included) on which two partitions agree
 about "same cluster" vs "different clusters" (the Rand index over ordered pairs). Being
 unadjusted, it is high for trivial partitions: on the 20 × 20 grids of Section 4 (seven
-regions), every state in a cluster of its own scores about 0.85. The adjusted Rand index
-(Hubert & Arabie 1985) corrects for that: 0 is what a random partition with the same
+regions), every state in a cluster of its own scores about 0.82 on average (0.70–0.86).
+The adjusted Rand index [2]_ corrects for that: 0 is what a random partition with the same
 cluster sizes gets on average, 1 is identity. Both are computed from one contingency table.
+
+References
+----------
+.. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
+   Section 4 (the accordance ratio).
+.. [2] L. Hubert and P. Arabie, "Comparing partitions", Journal of Classification 2,
+   193–218 (1985).
 """
 import numpy as np
 from scipy.sparse import coo_matrix

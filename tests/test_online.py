@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx.envs import ClusterGridMDP, sample_trajectory
-from reference import grid_rooms
+from reference import grid_rooms, literal_algorithm_2, random_transitions
 
 
 def room_walk(n, seed, width=5, n_rooms=2):
@@ -162,7 +162,7 @@ def test_neighbors_callable_returning_unknown_states():
 def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, metric):
     """OGAHC's shortcut gives exactly the weights of smooth() + edge_weights()."""
     from ogahc_nx.online import _node_counts
-    from ogahc_nx.smoothing import _smoothed_weighted_edges
+    from ogahc_nx.smoothing import smoothed_weighted_edges
 
     rng = np.random.default_rng(seed)
     moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
@@ -173,7 +173,7 @@ def test_fused_smoothed_weights_equal_smooth_then_weights(seed, rho, scheme, met
         T.append((s, a, (s[0] + a[0], s[1] + a[1]) if rng.random() < 0.8 else s))
     G = ox.transition_graph(T, actions=moves)
     expected = ox.edge_weights(ox.smooth(G, rho, neighbors=metric), scheme)
-    fused = {(u, v): w for u, v, w in _smoothed_weighted_edges(G, rho, _node_counts(G), scheme, metric)}
+    fused = {(u, v): w for u, v, w in smoothed_weighted_edges(G, rho, _node_counts(G), scheme, neighbors=metric)}
     assert fused == expected  # exact float equality, not approximate
     previous = ox.agglomerative_clustering(G, psi=-0.3)
     c = ox.OGAHC(rho=rho, psi=-0.2, neighbors=metric, actions=moves,
@@ -198,3 +198,38 @@ def test_updates_equal_smooth_then_cluster_each_time(metric):
             constraints=ox.PartitionConstraint(previous) if previous else None)
         assert P == expected
         previous = P
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 60), st.sampled_from([0, 1, 3]))
+def test_ogahc_partitions_yields_each_update(seed, every, rho):
+    rng = np.random.default_rng(seed)
+    T = random_transitions(rng, int(rng.integers(4, 15)), n_transitions=int(rng.integers(1, 150)))
+    c = ox.OGAHC(rho=rho, psi=-0.3)
+    expected = [c.update(T[i:i + every]) for i in range(0, len(T), every)]
+    assert list(ox.ogahc_partitions(T, every=every, rho=rho, psi=-0.3)) == expected
+    # A generator of transitions is consumed chunk by chunk, with the same result.
+    assert list(ox.ogahc_partitions(iter(T), every=every, rho=rho, psi=-0.3)) == expected
+
+
+def test_ogahc_partitions_checks_arguments_before_reading():
+    def never():
+        raise AssertionError("read")
+        yield
+    with pytest.raises(ValueError, match="every must be a positive int"):
+        ox.ogahc_partitions(never(), every=0)
+    with pytest.raises(ValueError, match="rho must be"):
+        ox.ogahc_partitions(never(), every=5, rho=-1)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([0, 1, 3]), st.integers(5, 25),
+       st.sampled_from([-0.6, -0.3, -0.075]))
+def test_ogahc_equals_the_literal_algorithm_2(seed, rho, every, psi):
+    rng = np.random.default_rng(seed)
+    T = random_transitions(rng, int(rng.integers(4, 10)), n_actions=2,
+                           n_transitions=int(rng.integers(5, 60)))
+    chunks = [T[i:i + every] for i in range(0, len(T), every)]
+    c = ox.OGAHC(rho=rho, psi=psi, neighbors="hops", actions=[0, 1])
+    assert [c.update(chunk) for chunk in chunks] == literal_algorithm_2(
+        chunks, psi=psi, rho=rho, metric="hops", actions=[0, 1])
