@@ -707,16 +707,18 @@ def _field(record, name, i, default=...):
     return default
 
 
-# -- teaching helpers (cluster graphs, accordance curves, interactive exploration) -------------
-__all__ += ["draw_cluster_graph", "draw_accordance_curves", "explore"]
+# -- teaching helpers (contracted cluster graphs, accordance curves, sliders) ------------------
+__all__ += ["draw_contraction", "draw_accordance_curves", "explore"]
 
 
-def draw_cluster_graph(H, members, *, coords="xy", ax=None, node_scale=40.0, title=None):
-    r"""Draw a cluster graph of Algorithm 1: one disc per cluster, edges labelled by mass.
+def draw_contraction(H, members, *, coords="xy", ax=None, node_scale=40.0, title=None):
+    r"""Draw the contracted cluster graph of Algorithm 1 after some merges: one disc per cluster.
 
-    Each cluster is placed at the mean grid position of its states; its disc's area is
-    proportional to its size and labelled with it, and the edge between two clusters is
-    labelled with :math:`c(A, B) + c(B, A)` (width grows with it).
+    This is the graph Algorithm 1 works on (:attr:`ogahc_nx.Agglomeration.cluster_graph`,
+    sizes and masses as stored there). Each cluster is placed at the mean grid position of
+    its states; its disc's area is proportional to its size and labelled with it, and the
+    edge between two clusters is labelled with :math:`c(A, B) + c(B, A)` (width grows with
+    it).
 
     Parameters
     ----------
@@ -741,12 +743,12 @@ def draw_cluster_graph(H, members, *, coords="xy", ax=None, node_scale=40.0, tit
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> from ogahc_nx.draw import draw_cluster_graph
+    >>> from ogahc_nx.draw import draw_contraction
     >>> G = ox.transition_graph([((0, 0), "r", (1, 0)), ((1, 0), "l", (0, 0)),
     ...                          ((1, 0), "r", (2, 0)), ((2, 0), "l", (1, 0))])
     >>> agg = ox.Agglomeration(G)
     >>> _ = next(agg.steps())
-    >>> ax = draw_cluster_graph(agg.cluster_graph, agg.members)
+    >>> ax = draw_contraction(agg.cluster_graph, agg.members)
     >>> ax.get_title()
     '2 clusters'
     """
@@ -764,7 +766,7 @@ def draw_cluster_graph(H, members, *, coords="xy", ax=None, node_scale=40.0, tit
         grid = grid_positions(get(c), coords)
         if grid is None:
             raise ValueError(f"members of cluster {c!r} are not grid coordinates; "
-                             "draw_cluster_graph places clusters at their states' mean position")
+                             "draw_contraction places clusters at their states' mean position")
         pos[c] = tuple(np.mean(list(grid.values()), axis=0))
     if ax is None:
         _, ax = plt.subplots()

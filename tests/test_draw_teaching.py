@@ -9,7 +9,7 @@ import pytest  # noqa: E402
 
 import ogahc_nx as ox  # noqa: E402
 from ogahc_nx import draw  # noqa: E402
-from ogahc_nx.draw import draw_accordance_curves, draw_cluster_graph, explore  # noqa: E402
+from ogahc_nx.draw import draw_accordance_curves, draw_contraction, explore  # noqa: E402
 from reference import grid_world  # noqa: E402
 
 ROOM_A = frozenset((r, c) for r in range(3) for c in range(3))
@@ -36,7 +36,7 @@ def agg_after_merges():
 def test_cluster_graph_places_clusters_at_the_mean_of_their_states(agg_after_merges):
     G, agg = agg_after_merges
     H = agg.cluster_graph
-    ax = draw_cluster_graph(H, agg.members)
+    ax = draw_contraction(H, agg.members)
     (discs,) = [c for c in ax.collections if len(c.get_offsets()) == H.number_of_nodes()]
     expected = sorted(tuple(np.mean([(x, y) for x, y in agg.members(c)], axis=0)) for c in H)
     assert np.allclose(sorted(map(tuple, discs.get_offsets())), expected)
@@ -46,7 +46,7 @@ def test_cluster_graph_places_clusters_at_the_mean_of_their_states(agg_after_mer
 def test_cluster_graph_edge_labels_are_the_masses_both_ways(agg_after_merges):
     G, agg = agg_after_merges
     H = agg.cluster_graph
-    ax = draw_cluster_graph(H, {c: agg.members(c) for c in H}, title="")
+    ax = draw_contraction(H, {c: agg.members(c) for c in H}, title="")
     expected = []
     for c, d in {tuple(sorted(e)) for e in H.to_undirected().edges if e[0] != e[1]}:
         a, b = agg.members(c), agg.members(d)
@@ -61,9 +61,9 @@ def test_cluster_graph_needs_grid_states():
     G = ox.transition_graph([("a", 0, "b"), ("b", 0, "a")])
     agg = ox.Agglomeration(G)
     with pytest.raises(ValueError, match="not grid coordinates"):
-        draw_cluster_graph(agg.cluster_graph, agg.members)
+        draw_contraction(agg.cluster_graph, agg.members)
     with pytest.raises(ValueError, match="coords must be"):
-        draw_cluster_graph(agg.cluster_graph, agg.members, coords="ij")
+        draw_contraction(agg.cluster_graph, agg.members, coords="ij")
 
 
 def test_accordance_curves_plot_the_means_and_the_averages():
