@@ -147,3 +147,46 @@ def test_registered_and_bad_arguments(tmp_path, capsys):
         main(["experiment", "multitask", "--out", str(tmp_path), "--rho", "1,x"])
     assert "comma-separated number list" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_slip_is_a_parameter_of_the_sweep(tmp_path, capsys):
+    out = tmp_path / "slip"
+    rc = main(["experiment", "multitask", "--runs", "2", "--episodes", "5", "--rho", "", "--t-o", "", "--m", "",
+               "--slip", "0.25", "--out", str(out), "--workers", "1", "--no-progress"])
+    assert rc == 0
+    with open(out / "multitask.json", encoding="utf-8") as f:
+        slippery = json.load(f)
+    assert slippery["parameters"]["slip"] == 0.25
+    plain = multitask_experiment(runs=2, episodes=5, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    assert plain["parameters"]["slip"] == 0.0
+    # the same agent seeds, a different maze: different runs
+    assert _entry(slippery, "none")["reward"]["mean"] != _entry(plain, "none")["reward"]["mean"]
+    assert len(_read(out / "multitask_runs.csv")) == 4
+    assert main(["experiment", "multitask", "--out", str(tmp_path / "bad"), "--slip", "1.5"]) == 2
+    assert "slip must be a probability" in capsys.readouterr().err
+
+
+def test_slip_sensitivity_plot(quick):
+    from ogahc_nx.experiments.figure4 import plot_slip_sensitivity
+
+    _, summary = quick
+    other = json.loads(json.dumps(summary))
+    other["parameters"]["slip"] = 0.2
+    fig = plot_slip_sensitivity([summary, other])
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    ours = {label: h for h, label in zip(handles, labels) if label.endswith("(ours)")}
+    assert set(ours) == {"none (ours)", "predefined (ours)", "ogahc rho=10 (ours)"}
+    assert all(list(h.lines[0].get_xdata()) == [0.0, 0.2] for h in ours.values())
+    assert {"none (paper)", "predefined (paper)", "ogahc rho=10 (paper)"} <= set(labels)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def test_titles_count_the_runs_of_a_merged_sweep():
+    from ogahc_nx.experiments.figure4 import _runs
+
+    summary = {"parameters": {"runs": 15}, "settings": [{"reward": {"n": 15}}, {"reward": {"n": 3}}]}
+    assert _runs(summary) == "3–15"
+    summary["settings"][1]["reward"]["n"] = 15
+    assert _runs(summary) == "15"
