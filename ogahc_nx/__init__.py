@@ -36,7 +36,9 @@ from .online import OGAHC, UpdateRecord, offline_clustering, ogahc_partitions
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
-from .io import from_episodes, read_transitions
+from .io import from_episodes, read_minari, read_transitions
+from .abstractions import GridAbstraction, KMeansAbstraction
+from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
 
 __all__ = [
@@ -49,6 +51,12 @@ __all__ = [
     "from_episodes",
     "TransitionRecorder",
     "TransitionFileError",
+    "read_minari",
+    # continuous observations and terminal states
+    "GridAbstraction",
+    "KMeansAbstraction",
+    "cluster_with_terminal_states",
+    "attach_states",
     # linkage criteria (Section 3.2)
     "connectivity_mass",
     "linkage",

@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import ogahc_nx as ox  # noqa: E402
-from ogahc_nx import draw  # noqa: E402
+from ogahc_nx.draw import teaching  # noqa: E402
 from ogahc_nx.draw import draw_accordance_curves, draw_contraction, explore  # noqa: E402
 from reference import grid_world  # noqa: E402
 
@@ -107,7 +107,7 @@ def test_explore_in_a_kernel_draws_once_then_redraws_on_slider_moves(monkeypatch
     import IPython.display
 
     shown = []
-    monkeypatch.setattr(draw, "_in_kernel", lambda: True)
+    monkeypatch.setattr(teaching, "_in_kernel", lambda: True)
     monkeypatch.setattr(IPython.display, "display", shown.append)
     calls = []
     box = explore(lambda step, psi: calls.append((step, psi)), step=range(5), psi=[-0.1, -0.05],

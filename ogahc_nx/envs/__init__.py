@@ -14,17 +14,20 @@ import Gymnasium: the ids are registered by ``import ogahc_nx.envs.gym_envs``, b
 from .cluster_grid import *  # noqa: F401,F403
 from .four_room import *  # noqa: F401,F403
 from .trajectories import *  # noqa: F401,F403
+from .continuous_rooms import ContinuousRooms
 from . import cluster_grid as _cluster_grid, four_room as _four_room, trajectories as _trajectories
 
-__all__ = _cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__ + ["register_envs"]
+__all__ = (_cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__
+           + ["ContinuousRooms", "register_envs"])
 
 #: Gymnasium ids and entry points of the environments.
 GYMNASIUM_ENVS = {
     "ogahc_nx/ClusterGrid-v0": "ogahc_nx.envs.gym_envs:ClusterGridEnv",
     "ogahc_nx/FourRoomMaze-v0": "ogahc_nx.envs.gym_envs:FourRoomMazeEnv",
+    "ogahc_nx/ContinuousRooms-v0": "ogahc_nx.envs.gym_envs:ContinuousRoomsEnv",
 }
 
-_GYM_CLASSES = ("ClusterGridEnv", "FourRoomMazeEnv")
+_GYM_CLASSES = ("ClusterGridEnv", "FourRoomMazeEnv", "ContinuousRoomsEnv")
 
 
 def __getattr__(name):
@@ -43,12 +46,34 @@ def __getattr__(name):
 def register_envs():
     """Register the Gymnasium ids (idempotent); needs the ``gym`` extra.
 
-    Called on ``import ogahc_nx.envs.gym_envs``.
+    Registers every id of :data:`GYMNASIUM_ENVS` that is not registered yet, with an
+    entry point that imports :mod:`ogahc_nx.envs.gym_envs` only when
+    :func:`gymnasium.make` is called. Called on ``import ogahc_nx.envs.gym_envs``.
+
+    Returns
+    -------
+    None
 
     Raises
     ------
     ImportError
         If Gymnasium is not installed.
+
+    Examples
+    --------
+    >>> import gymnasium
+    >>> from ogahc_nx.envs import register_envs
+    >>> register_envs()
+    >>> register_envs()  # a second call changes nothing
+    >>> "ogahc_nx/FourRoomMaze-v0" in gymnasium.registry
+    True
+    >>> env = gymnasium.make("ogahc_nx/FourRoomMaze-v0")
+    >>> env.action_space
+    Discrete(4)
+    >>> obs, info = env.reset(seed=0)
+    >>> sorted(info)
+    ['state', 'task']
+    >>> env.close()
     """
     try:
         from gymnasium.envs.registration import register, registry
