@@ -415,6 +415,8 @@ def _add_counts_undoable(G, batches):
     new_action = was_empty
     for counts in [] if was_empty else batches:
         for s, a, t in counts:
+            if not new_action and a not in actions:
+                new_action = True
             if t not in node:
                 new_nodes[t] = None
             if s not in node:
@@ -431,8 +433,6 @@ def _add_counts_undoable(G, batches):
                 d = edge.get("action_counts")
                 dicts.append(edge if d is None else d)
                 sizes.append(-1 if d is None else len(d))
-            if not new_action and a not in actions:
-                new_action = True
     if new_action:  # the old set stays untouched for the undo
         G.graph["actions"] = set(actions)
     total = sum(_add_counts(G, counts) for counts in batches if counts)

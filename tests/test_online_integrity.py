@@ -92,6 +92,18 @@ def test_a_failure_inside_the_clustering_is_rolled_back(tmp_path):
     assert c._pending == [(2, 1, 1), (1, 0, 0)]
 
 
+def test_a_new_action_seen_only_at_a_new_state_is_rolled_back(tmp_path):
+    # The action set is copied before it changes; a new action whose source state is new
+    # too was once missed, so the failed update left it in the graph's actions.
+    c = ox.OGAHC(rho=1, neighbors=near)
+    c.update([(0, 0, 0), (0, 0, 1)])
+    before = snapshot(c, tmp_path, "before")
+    with pytest.raises(RuntimeError, match="poisoned"):
+        c.update([(5, 9, POISON)])
+    assert snapshot(c, tmp_path, "after") == before
+    assert c.graph.graph["actions"] == {0}
+
+
 good_transition = st.tuples(st.integers(0, 7), st.integers(0, 2), st.integers(0, 7))
 bad_transition = st.sampled_from([(0, [1], 2), ({0: 1}, 0, 1), (0, 1), (0, 1, 2, 3, 4), 7, None])
 
