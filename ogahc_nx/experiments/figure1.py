@@ -35,6 +35,7 @@ from .runner import (
     add_runner_arguments,
     derive_seed,
     mean_sem,
+    new_figure,
     run_tasks,
     task_seeds,
     task_store,
@@ -322,14 +323,8 @@ def plot_linkage(summary):
     [3, 3]
     >>> plt.close(fig)
     """
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     n = summary["parameters"]["n_mdps"]
-    fig, (up, low) = plt.subplots(2, 1, figsize=(6.0, 7.0))
+    fig, (up, low) = new_figure(2, 1, figsize=(6.0, 7.0))
     for ax, panel in ((up, "epsilon_decay"), (low, "chi")):
         entries = summary["panels"][panel]
         xs = [e["x"] for e in entries]

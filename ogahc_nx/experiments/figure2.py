@@ -32,6 +32,7 @@ from .figure1 import cluster_grid_mdp, score, score_adjusted, trajectory
 from .runner import (
     add_runner_arguments,
     mean_sem,
+    new_figure,
     run_tasks,
     task_seeds,
     task_store,
@@ -324,15 +325,11 @@ def plot_online(summary, *, rhos=(0, 1, 6, 30), ms=(1000, 4500, 15000)):
     """
     import matplotlib
 
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     p = summary["parameters"]
     times = np.asarray(summary["times"])
-    fig, (up, low) = plt.subplots(2, 1, figsize=(6.5, 8.0))
+    fig, (up, low) = new_figure(2, 1, figsize=(6.5, 8.0))
     up.set_yscale("function", functions=(_transform, _inverse))
-    cmap = plt.get_cmap("viridis")
+    cmap = matplotlib.colormaps["viridis"]
     shown_rhos = _pick(p["rhos"], rhos)
     for j, r in enumerate(shown_rhos):
         c = summary["curves"]["ogahc"][f"{r:g}"]
@@ -342,7 +339,7 @@ def plot_online(summary, *, rhos=(0, 1, 6, 30), ms=(1000, 4500, 15000)):
     shown_ms = _pick(p["ms"], ms)
     for j, m in enumerate(shown_ms):
         c = summary["curves"]["offline"][f"{m:g}"]
-        color = plt.get_cmap("autumn")(j / max(1, len(shown_ms) - 1) * 0.7)
+        color = matplotlib.colormaps["autumn"](j / max(1, len(shown_ms) - 1) * 0.7)
         up.errorbar(times, c["mean"], yerr=[s or 0.0 for s in c["sem"]], color=color, linestyle="--",
                     linewidth=1.2, elinewidth=0.6, capsize=0, drawstyle="steps-post", label=f"offline m = {m:,}")
     up.set_yticks([0.2, 0.5, 0.8, 0.9, 0.95, 0.98, 0.99])

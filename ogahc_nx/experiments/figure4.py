@@ -56,6 +56,7 @@ from .runner import (
     add_runner_arguments,
     derive_seed,
     mean_sem,
+    new_figure,
     run_tasks,
     task_seeds,
     task_store,
@@ -646,16 +647,6 @@ _STYLE = {"ogahc": dict(color="C2", marker="o", label="OGAHC ($\\rho$)"),
           "predefined": dict(color="C1", label="predefined skills")}
 
 
-def _pyplot():
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _runs(summary):
     """The number of runs per setting, as text ("15", or "3–15" for a sweep merged from parts)."""
     ns = {e["reward"]["n"] for e in summary["settings"]} or {summary["parameters"]["runs"]}
@@ -689,9 +680,8 @@ def plot_figure4(summary):
     mean $\\pm$ SEM over 2 runs of 3 episodes
     >>> plt.close(fig)
     """
-    plt = _pyplot()
     p = summary["parameters"]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = new_figure(figsize=(6.4, 4.4))
     top = None
     handles = []
     for s in ("none", "predefined"):
@@ -765,7 +755,6 @@ def plot_learning_curves(summary, *, labels=None):
     ['episode', 'episode', 'episode']
     >>> plt.close(fig)
     """
-    plt = _pyplot()
     curves = summary["curves"]
     if labels is None:
         labels = ["none", "predefined"]
@@ -779,7 +768,7 @@ def plot_learning_curves(summary, *, labels=None):
     labels = [k for k in labels if k in curves]
     from matplotlib.ticker import FuncFormatter
 
-    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13.0, 4.0))
+    fig, (left, middle, right) = new_figure(1, 3, figsize=(13.0, 4.0))
     window = None
     for k in labels:
         c = curves[k]
@@ -846,8 +835,7 @@ def plot_slip_sensitivity(summaries, *, labels=("none", "predefined", "ogahc rho
     ['none (ours)', 'none (paper)']
     >>> plt.close(fig)
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    fig, ax = new_figure(figsize=(6.0, 4.2))
     paper = {"none": PAPER["none"]["mean"], "predefined": PAPER["predefined"]["mean"],
              "ogahc rho=10": PAPER["ogahc"]["mean"]}
     for label in labels:

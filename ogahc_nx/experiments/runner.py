@@ -470,6 +470,26 @@ def write_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=No
     return summary
 
 
+def new_figure(nrows=1, ncols=1, **kwargs):
+    """A figure and its axes, made without pyplot: no backend is chosen or changed.
+
+    The experiments draw their figures with this, so that plotting from a notebook or a
+    GUI session leaves its backend (and ``plt.show()``) alone, and a headless run needs no
+    display. Keyword arguments go to :class:`matplotlib.figure.Figure` (e.g. ``figsize``).
+
+    Examples
+    --------
+    >>> from ogahc_nx.experiments.runner import new_figure
+    >>> fig, (a, b) = new_figure(2, 1, figsize=(4, 5))
+    >>> len(fig.axes), fig.get_size_inches().tolist()
+    (2, [4.0, 5.0])
+    """
+    from matplotlib.figure import Figure
+
+    fig = Figure(**kwargs)
+    return fig, fig.subplots(nrows, ncols)
+
+
 def save_figure(fig, path, *, dpi=150):
     """Save a matplotlib figure atomically (format from the suffix) and close it.
 
