@@ -54,6 +54,7 @@ import scipy.sparse.linalg
 
 from .linkages import ncut_linkage_values
 from .partitions import canonical_order
+from .validation import PAPER_PSI
 
 __all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning"]
 
@@ -282,7 +283,7 @@ class LocalGraphPartitioning:
        reinforcement learning by local graph partitioning", ICML 2005.
     """
 
-    def __init__(self, *, t_o=10, t_p=0.2, psi=0.075, l_o=20, h=1000, update_frequency=250):
+    def __init__(self, *, t_o=10, t_p=0.2, psi=-PAPER_PSI, l_o=20, h=1000, update_frequency=250):
         self.t_o = _check_int("t_o", t_o, 1)
         self.t_p = _check_real("t_p", t_p, 0.0, 1.0)
         psi = _check_real("psi", psi, -np.inf, np.inf)

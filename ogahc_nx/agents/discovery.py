@@ -34,6 +34,7 @@ from ..lgp import LocalGraphPartitioning
 from ..online import OGAHC
 from ..skills import SkillPrototype, skill_prototypes
 from ..sample_graph import transition_graph
+from ..validation import PAPER_PSI
 
 __all__ = [
     "SkillDiscovery",
@@ -356,7 +357,7 @@ class OGAHCDiscovery(_GraphStrategy):
         self,
         *,
         rho=1,
-        psi=-0.075,
+        psi=PAPER_PSI,
         criterion="ncut",
         weights=None,
         every=500,
@@ -527,7 +528,7 @@ class OfflineClustering(_GraphStrategy):
         if criterion not in ("m", "ncut"):
             raise ValueError(f"criterion must be 'm' or 'ncut', got {criterion!r}")
         if psi is None and n_clusters is None:
-            psi = OFFLINE_M_PSI if criterion == "m" else -0.075
+            psi = OFFLINE_M_PSI if criterion == "m" else PAPER_PSI
         if psi is not None and n_clusters is not None:
             raise ValueError("give psi or n_clusters, not both")
         self.criterion = criterion
@@ -612,7 +613,7 @@ class LGPDiscovery(SkillDiscovery):
 
     name = "lgp"
 
-    def __init__(self, *, t_o=10, t_p=0.2, psi=0.075, l_o=20, h=1000, update_frequency=250, r_p=-100.0):
+    def __init__(self, *, t_o=10, t_p=0.2, psi=-PAPER_PSI, l_o=20, h=1000, update_frequency=250, r_p=-100.0):
         super().__init__()
         self.r_p = _check_real("r_p", r_p)
         self.lgp = LocalGraphPartitioning(t_o=t_o, t_p=t_p, psi=psi, l_o=l_o, h=h, update_frequency=update_frequency)
