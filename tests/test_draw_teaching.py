@@ -128,3 +128,37 @@ def test_explore_checks_its_arguments():
         explore(print, rho=[0, 1], defaults={"rho": 2})
     with pytest.raises(ValueError, match="at least one value"):
         explore(print, rho=[])
+
+
+def test_skill_prototype_panels_show_roles_termination_and_pseudo_reward():
+    cells = [(r, c) for r in range(3) for c in range(7) if c != 3 or r == 1]
+    G = grid_world(frozenset(cells))
+    (skill,) = ox.skill_prototypes(G, [ROOM_A | {DOOR}, ROOM_B])
+    axes = ox.draw.draw_skill_prototype(skill, cells, reward=-1.0)
+    roles, beta, reward = (ax.get_images()[0].get_array() for ax in axes)
+    assert roles.shape == (3, 7) and np.ma.is_masked(roles[0, 3])  # a wall cell stays blank
+    for cell in cells:
+        expected_role = 2 if cell in skill.target else 1 if cell in skill.initiation_set else 0
+        assert roles[cell] == expected_role
+        assert beta[cell] == skill.termination(cell)
+        assert reward[cell] == skill.pseudo_reward(None, None, -1.0, cell)
+    assert "draw_skill_prototype" in ox.draw.__all__ and "draw_skill_prototype" in teaching.__all__
+
+
+def test_skill_prototype_colourbars_carry_no_label_next_to_a_panel():
+    cells = sorted(ROOM_A | ROOM_B | {DOOR})
+    (skill,) = ox.skill_prototypes(grid_world(frozenset(cells)), [ROOM_A | {DOOR}, ROOM_B])
+    axes = ox.draw.draw_skill_prototype(skill, cells)
+    fig = axes[0].figure
+    bars = [ax for ax in fig.axes if ax not in axes]
+    assert len(bars) == 2 and bars[0].get_ylabel() == ""  # the β bar sits next to panel 3
+    assert [ax.get_ylabel() for ax in axes] == ["row", "", ""]
+
+
+def test_skill_prototype_rejects_bad_arguments():
+    (skill,) = ox.skill_prototypes(grid_world(ROOM_A | ROOM_B | {DOOR}), [ROOM_A | {DOOR}, ROOM_B])
+    with pytest.raises(ValueError, match="cells is empty"):
+        ox.draw.draw_skill_prototype(skill, [])
+    _, axes = plt.subplots(1, 2)
+    with pytest.raises(ValueError, match="three Axes"):
+        ox.draw.draw_skill_prototype(skill, sorted(ROOM_A), axes=axes)

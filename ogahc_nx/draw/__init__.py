@@ -7,7 +7,8 @@ r"""Drawing partitions, bottlenecks and dendrograms of transition graphs.
 * :func:`draw_online`: small multiples of an OGAHC run (Algorithm 2) over time.
 * :func:`draw_dendrogram`: the merge tree of Algorithm 1 from a SciPy linkage matrix.
 * teaching pictures (module ``teaching``): :func:`draw_contraction` (Algorithm 1's own
-  cluster graph after some merges), :func:`draw_accordance_curves`, and :func:`explore`
+  cluster graph after some merges), :func:`draw_accordance_curves`, :func:`draw_skill_prototype`
+  (initiation set, termination and pseudo reward of a skill on a grid) and :func:`explore`
   (sliders that degrade to one static draw).
 
 Matplotlib is imported when a function is called, never at import time, and nothing here
@@ -23,8 +24,9 @@ from .layout import KAMADA_KAWAI_LIMIT, grid_positions
 from .online import draw_online
 from .partition import draw_partition
 from .styles import GLYPHS, KELLY_COLORS, LEGEND_LIMIT, cluster_styles
-from .teaching import draw_accordance_curves, draw_contraction, explore
+from .teaching import draw_accordance_curves, draw_contraction, draw_skill_prototype, explore
 
 __all__ = ["draw_partition", "draw_cluster_graph", "draw_online", "draw_dendrogram",
            "grid_positions", "cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT",
-           "KAMADA_KAWAI_LIMIT", "draw_contraction", "draw_accordance_curves", "explore"]
+           "KAMADA_KAWAI_LIMIT", "draw_contraction", "draw_accordance_curves", "draw_skill_prototype",
+           "explore"]

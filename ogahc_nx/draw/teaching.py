@@ -4,6 +4,8 @@ r"""Teaching pictures: Algorithm 1's contracted cluster graph, accordance curves
   (:attr:`ogahc_nx.Agglomeration.cluster_graph`), clusters at their states' mean position.
 * :func:`draw_accordance_curves`: accordance over time and averaged over time per setting,
   as in Figure 2.
+* :func:`draw_skill_prototype`: a skill prototype (Section 3.5) on a grid: initiation set
+  and target, termination probability, pseudo reward.
 * :func:`explore`: one static draw, plus sliders for the parameters where widgets can be
   shown (the notebooks' interactive cells).
 """
@@ -13,7 +15,7 @@ import numpy as np
 from .layout import _check_coords, _is_real, grid_positions
 from .styles import _count
 
-__all__ = ["draw_contraction", "draw_accordance_curves", "explore"]
+__all__ = ["draw_contraction", "draw_accordance_curves", "draw_skill_prototype", "explore"]
 
 
 def draw_contraction(H, members, *, coords="xy", ax=None, node_scale=40.0, title=None):
@@ -182,6 +184,91 @@ def draw_accordance_curves(times, curves, *, shown=None, parameters=None, colors
     lows[0].set_ylabel("average accordance over time")
     bottom.suptitle("Average over the whole run")
     return fig
+
+
+def draw_skill_prototype(prototype, cells, *, shape=None, reward=-1.0, axes=None, title=None):
+    r"""Draw a skill prototype on a grid: its initiation set and target, :math:`\beta`, and :math:`R`.
+
+    Three panels, one value per cell (cells not in ``cells``, e.g. walls, stay white):
+    the role of each cell (initiation set :math:`I`, target, elsewhere), the termination
+    probability :math:`\beta(s)` and the pseudo reward :math:`R(s, a, r, s')` for
+    *entering* :math:`s'` with external reward ``reward`` (the prototypes' rewards depend
+    on :math:`s'` only).
+
+    Parameters
+    ----------
+    prototype : ogahc_nx.SkillPrototype
+        E.g. one of :func:`ogahc_nx.skill_prototypes`; its states must be ``(row, column)``
+        cells.
+    cells : iterable of (int, int)
+        The cells to colour (e.g. the floor cells of a maze).
+    shape : (int, int), optional
+        Rows and columns of the grid; by default just large enough for ``cells``.
+    reward : float, default -1
+        The external reward :math:`r` of the pseudo-reward panel.
+    axes : sequence of three matplotlib.axes.Axes, optional
+        By default a new figure with one row of three panels.
+    title : str, optional
+        Prefix of the panel titles; by default the skill's kind and clusters.
+
+    Returns
+    -------
+    list of matplotlib.axes.Axes
+        The three panels.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.draw import draw_skill_prototype
+    >>> cells = [(0, c) for c in range(5)]
+    >>> G = ox.transition_graph([(s, d, t) for s in cells for d, t in
+    ...                          [("l", (0, s[1] - 1)), ("r", (0, s[1] + 1))] if t in cells])
+    >>> (skill,) = ox.skill_prototypes(G, [{(0, 0), (0, 1)}, {(0, 2), (0, 3), (0, 4)}])
+    >>> axes = draw_skill_prototype(skill, cells)
+    >>> [ax.get_title().split(": ")[1] for ax in axes]
+    ['initiation set and target', 'termination β(s)', 'pseudo reward for entering s′']
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    cells = list(cells)
+    if not cells:
+        raise ValueError("cells is empty: nothing to draw")
+    if shape is None:
+        shape = tuple(int(max(cell[i] for cell in cells)) + 1 for i in (0, 1))
+
+    def on_grid(value):
+        grid = np.full(shape, np.nan)
+        for cell in cells:
+            grid[cell] = value(cell)
+        return grid
+
+    if axes is None:
+        _, axes = plt.subplots(1, 3, figsize=(14, 4.8), layout="constrained")
+    axes = list(axes)
+    if len(axes) != 3:
+        raise ValueError(f"axes must be three Axes, got {len(axes)}")
+    role = on_grid(lambda c: 2 if c in prototype.target else 1 if c in prototype.initiation_set else 0)
+    axes[0].imshow(role, cmap=ListedColormap(["#e0e0e0", "#6baed6", "#d62728"]), vmin=0, vmax=2)
+    axes[0].legend(handles=[Patch(color="#6baed6", label="initiation set I"),
+                            Patch(color="#d62728", label="target"),
+                            Patch(color="#e0e0e0", label="elsewhere")],
+                   loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small", frameon=False)
+    im = axes[1].imshow(on_grid(prototype.termination), cmap=ListedColormap(["#9ecae1", "#252525"]),
+                        vmin=0, vmax=1)
+    # the meaning of a colour is in the title and the tick labels: a colourbar label here
+    # would sit next to the third panel and read as its axis label
+    bar = plt.colorbar(im, ax=axes[1], shrink=0.8)
+    bar.set_ticks([0.25, 0.75], labels=["0\n(keep going)", "1\n(stop)"])
+    im = axes[2].imshow(on_grid(lambda c: prototype.pseudo_reward(None, None, reward, c)), cmap="RdYlGn")
+    plt.colorbar(im, ax=axes[2], shrink=0.8, label=f"$R(s, a, {reward:g}, s')$")
+    prefix = f"{prototype.kind} skill {prototype.clusters}" if title is None else title
+    for ax, what in zip(axes, ["initiation set and target", "termination β(s)", "pseudo reward for entering s′"]):
+        ax.set_title(f"{prefix}: {what}", fontsize=10)
+        ax.set_xlabel("column")
+    axes[0].set_ylabel("row")
+    return axes
 
 
 def explore(func, /, defaults=None, **params):
