@@ -185,7 +185,7 @@ def test_slip_sensitivity_plot(quick):
 
 
 def test_titles_count_the_runs_of_a_merged_sweep():
-    from ogahc_nx.experiments.figure4 import _runs
+    from ogahc_nx.experiments.figure4_plots import _runs
 
     summary = {"parameters": {"runs": 15}, "settings": [{"reward": {"n": 15}}, {"reward": {"n": 3}}]}
     assert _runs(summary) == "3–15"
