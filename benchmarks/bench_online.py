@@ -81,7 +81,8 @@ def part2(size, repeats):
             repeats)
         t_constraint, _, C = median_time(lambda: ox.PartitionConstraint(previous), repeats)
         t_cluster, _, P = median_time(
-            lambda: ox.Agglomeration.from_weighted_edges(G, edges, constraints=C).run(psi=-0.075),
+            # The Python engine: bench_engine.py compares it with the compiled kernel.
+            lambda: ox.Agglomeration.from_weighted_edges(G, edges, constraints=C).run(psi=-0.075, engine="python"),
             repeats)
         timings[rho] = (t_smooth, t_constraint, t_cluster, len(P))
     rows = []
