@@ -155,6 +155,50 @@ class Agglomeration:
         return self
 
     @classmethod
+    def from_edge_arrays(cls, leaves, I, J, W, *, criterion="ncut", constraints=None):
+        """Algorithm 1 on weighted edges given as arrays of positions in ``leaves``.
+
+        The array twin of :meth:`from_weighted_edges` (no tuple per edge): OGAHC's
+        compiled path passes SMOOTH's weights this way.
+
+        Parameters
+        ----------
+        leaves : list
+            All nodes, in canonical order (:func:`ogahc_nx.partitions.canonical_order`).
+        I, J : array of int
+            Tail and head of each edge, as positions in ``leaves``.
+        W : array of float
+            Non-negative weights w(I, J).
+        criterion, constraints :
+            As for :class:`Agglomeration`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import ogahc_nx as ox
+        >>> agg = ox.Agglomeration.from_edge_arrays(
+        ...     ["a", "b", "c"], np.array([0, 1, 1, 2]), np.array([1, 0, 2, 2]),
+        ...     np.array([1.0, 1.0, 0.1, 1.0]))
+        >>> [sorted(c) for c in agg.run(psi=-0.5)]
+        [['a', 'b'], ['c']]
+        """
+        check_criterion(criterion)
+        leaves = list(leaves)
+        I, J = np.asarray(I, dtype=np.int64), np.asarray(J, dtype=np.int64)
+        W = np.asarray(W, dtype=np.float64)
+        if not (I.ndim == J.ndim == W.ndim == 1 and len(I) == len(J) == len(W)):
+            raise ValueError("I, J and W must be one-dimensional arrays of equal length")
+        if len(I) and not (0 <= min(I.min(), J.min()) and max(I.max(), J.max()) < len(leaves)):
+            raise ValueError(f"edge ends must be positions in leaves (0 to {len(leaves) - 1})")
+        if not (np.isfinite(W).all() and (W >= 0).all()):
+            raise ValueError("edge weights must be finite and non-negative")
+        self = cls.__new__(cls)
+        self.weights = None
+        with gc_paused():
+            self._setup_arrays(leaves, I, J, W, criterion, constraints)
+        return self
+
+    @classmethod
     def from_transitions(cls, transitions, *, criterion="ncut", weights=None, constraints=None):
         """Algorithm 1 on an integer transitions array, without building a graph.
 

@@ -76,8 +76,10 @@ class OGAHC:
         is built when read), so even unbounded histories stay small; bound it for very
         long runs.
     engine : {"auto", "python", "numba"}, default "auto"
-        Who re-clusters (see :meth:`ogahc_nx.Agglomeration.run`); SMOOTH's weights go to
-        the compiled kernel as arrays. Same partitions either way.
+        Who re-clusters (see :meth:`ogahc_nx.Agglomeration.run`). With the compiled
+        kernel the clusterer also keeps the graph's counts as arrays (updated with each
+        batch) and computes SMOOTH's neighbours and weights in compiled code, without a
+        Python loop over the edges. Same partitions either way, bit for bit.
 
     Attributes
     ----------
@@ -138,6 +140,8 @@ class OGAHC:
         self._index = StateIndex()  # the states of the history records, in order seen
         self._pending = []
         self._near, self._near_key = {}, None  # SMOOTH's neighbour lists (a cache)
+        self._metric, self._metric_key = None, None  # what neighbors="auto" resolved to
+        self._counts = None  # the graph's counts as arrays, for the compiled path
 
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
@@ -161,42 +165,86 @@ class OGAHC:
         start = time.perf_counter()
         batches = [count_transitions(self._pending), count_transitions(transitions)]
         n, undo = _add_counts_undoable(self.graph, batches)
-        saved = self.partition, self._near, self._near_key
+        saved = self.partition, self._near, self._near_key, self._metric, self._metric_key
         try:
-            self._recluster()
+            self._advance_counts(batches, n)
+            self._recluster(self.n_transitions + n)
         except BaseException:
             undo()
-            self.partition, self._near, self._near_key = saved
+            self.partition, self._near, self._near_key, self._metric, self._metric_key = saved
+            self._counts = None  # rebuilt from the graph when next needed
             raise
         self._pending = []
         self.n_transitions += n
         self._record(time.perf_counter() - start)
         return self.partition
 
-    def _recluster(self):
-        """Algorithm 1 on SMOOTH(G, rho) under the constraints of the last partition."""
+    def _advance_counts(self, batches, n):
+        """Add the batches to the count arrays too, if they were in step with the graph."""
+        counts = self._counts
+        if counts is None:
+            return
+        if counts.n_transitions != self.n_transitions:
+            self._counts = None
+            return
+        for batch in batches:
+            counts.add(batch)
+        if not counts.matches(self.graph, self.n_transitions + n):
+            self._counts = None
+
+    def _neighbor_metric(self):
+        """``resolve_neighbors(graph, neighbors)``, resolved again only for new states."""
+        key = self.graph.number_of_nodes()
+        if callable(self.neighbors) or key != self._metric_key:
+            self._metric, self._metric_key = resolve_neighbors(self.graph, self.neighbors), key
+        return self._metric
+
+    def _recluster(self, n_transitions):
+        """Algorithm 1 on SMOOTH(G, rho) under the constraints of the last partition.
+
+        ``n_transitions``: the transitions behind the graph's counts, this update's included.
+        """
         if self.graph.number_of_nodes() == 0:
             self.partition = []
-        else:
-            # The weights of SMOOTH(G, rho), computed without building G' (the same
-            # numbers as smooth() followed by agglomerative_clustering(), bit for bit);
-            # the graph holds only counts added by add_transitions, so they are valid.
-            # SMOOTH's neighbour lists depend on the visited states (euclidean) or also on
-            # the edges (hops); the graph only grows, so equal counts mean equal sets.
-            metric = resolve_neighbors(self.graph, self.neighbors)
+            return
+        # The weights of SMOOTH(G, rho), computed without building G' (the same numbers as
+        # smooth() followed by agglomerative_clustering(), bit for bit); the graph holds
+        # only counts added by add_transitions, so they are valid. SMOOTH's neighbour
+        # lists depend on the visited states (euclidean) or also on the edges (hops); the
+        # graph only grows, so equal counts mean equal sets.
+        metric = self._neighbor_metric()
+        scheme = resolve_weights(self.criterion, self.weights)
+        constraints = PartitionConstraint(self.partition) if self.partition else None
+        engine = resolve_engine(self.engine, n_states=self.graph.number_of_nodes())
+        counts = self._count_arrays(n_transitions) if engine == "numba" else None
+        if counts is None or metric != "hops":  # the compiled path finds hops itself
             key = (self.graph.number_of_nodes(),
                    None if metric == "euclidean" else self.graph.number_of_edges())
             if key != self._near_key or callable(metric):
                 self._near, self._near_key = {}, key
+        if counts is not None:  # the compiled path: counts, SMOOTH and weights as arrays
+            from ._smooth_arrays import smoothed_edge_arrays
+
+            leaves, I, J, W = smoothed_edge_arrays(
+                self.graph, counts, self.rho, scheme, neighbors=metric, actions=self.actions,
+                near_cache=self._near)
+            agg = Agglomeration.from_edge_arrays(leaves, I, J, W, criterion=self.criterion,
+                                                 constraints=constraints)
+        else:
             edges = smoothed_weighted_edges(
-                self.graph, self.rho, _node_counts(self.graph),
-                resolve_weights(self.criterion, self.weights), neighbors=self.neighbors,
-                actions=self.actions, near_cache=self._near,
-            )
-            constraints = PartitionConstraint(self.partition) if self.partition else None
+                self.graph, self.rho, _node_counts(self.graph), scheme, neighbors=metric,
+                actions=self.actions, near_cache=self._near)
             agg = Agglomeration.from_weighted_edges(
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
-            self.partition = agg.run(psi=self.psi, engine=self.engine)
+        self.partition = agg.run(psi=self.psi, engine=engine)
+
+    def _count_arrays(self, n_transitions):
+        """The count arrays of :attr:`graph` (built from it if not in step), or None."""
+        from ._count_arrays import CountArrays
+
+        if self._counts is None or not self._counts.matches(self.graph, n_transitions):
+            self._counts = CountArrays.from_graph(self.graph, n_transitions)
+        return self._counts
 
     def _record(self, seconds):
         self.n_updates += 1

@@ -22,6 +22,7 @@ References
 """
 import math
 from collections.abc import Mapping
+from numbers import Integral
 
 from networkx.utils import not_implemented_for
 
@@ -48,18 +49,25 @@ def on_policy_weight(edge_counts, node_counts):
     r""":math:`w_{on}(s, s') = \sum_a N(s, a, s')` (Şimşek et al. 2005).
 
     ``edge_counts`` is ``{a: N(s, a, s')}``; ``node_counts`` (``{a: N(s, a)}``) is not used.
-    Zero counts are skipped, so an int total stays an int.
+    Zero counts are skipped, so an int total stays an int. Fractional counts (the pseudo
+    counts of :func:`ogahc_nx.smooth`) of more than two actions are summed exactly rounded
+    (:func:`math.fsum`), as in :func:`off_policy_weight`: the weight does not depend on
+    the order in which the actions were first seen.
 
     Examples
     --------
     >>> from ogahc_nx.weights import on_policy_weight
     >>> on_policy_weight({"a": 3, "b": 1}, {"a": 4, "b": 1})
     4
+    >>> on_policy_weight({"a": 0.1, "b": 0.2, "c": 0.3}, {})  # not 0.6000000000000001
+    0.6
     """
     w = 0
     for n in edge_counts.values():
         if n:
             w += n
+    if len(edge_counts) > 2 and not isinstance(w, Integral):
+        return math.fsum(n for n in edge_counts.values() if n)
     return w
 
 
