@@ -13,8 +13,9 @@ region, every state-action pair tried once, ψ = -0.075, off-policy N̂cut):
 * ``igraph``: ``community_fastgreedy(weights=...)`` + ``as_clustering()`` on its prebuilt
   undirected graph (weights w(u, v) + w(v, u)); ``greedy``: NetworkX's
   ``greedy_modularity_communities`` on the same graph (with a time budget);
-* ``online``: one OGAHC update at 10^5 states against a previous partition, ρ = 0 and
-  ρ = 2 (SMOOTH's weights included), per engine;
+* ``online``: ``OGAHC.update`` of 500 transitions at 10^5 states after all the others
+  (the previous partition as constraint), ρ = 0 and ρ = 2 (SMOOTH's weights included),
+  per engine;
 * ``compile``: the first call's cost in a fresh process — with an empty Numba cache
   (compilation) and with the cache filled (loading);
 * ``--analyse N``: ``ogahc-nx analyse`` end to end on a ``.npz`` log of N transitions
@@ -95,26 +96,44 @@ def case_arrays(path, repeats):
             "peak_bytes": memory()[1]}
 
 
-def case_online(path, repeats, engine):
+def case_online(path, repeats, engine, batch=500):
+    """``OGAHC.update`` at the instance's size: all transitions but the last ones first
+    (the previous partition), then ``repeats`` timed updates of ``batch`` transitions each
+    (OGAHC's ``every`` in the paper), for rho = 0 and rho = 2."""
     import ogahc_nx as ox
+
+    T = np.load(path)["transitions"]
+    T = T[np.random.default_rng(0).permutation(len(T))]
+    first = len(T) - batch * (repeats + 1)
+    out = {}
+    for rho in (0, 2):  # every (s, a) was tried about once: rho = 2 smooths nearly all
+        clusterer = ox.OGAHC(rho=rho, neighbors="hops", engine=engine, history=0)
+        clusterer.update(T[:first])
+        clusterer.update(T[first:first + batch])  # not timed: loads or compiles the kernels
+        times = []
+        for r in range(1, repeats + 1):
+            start = time.perf_counter()
+            clusterer.update(T[first + r * batch:first + (r + 1) * batch])
+            times.append(time.perf_counter() - start)
+        out[str(rho)] = {"seconds": float(np.median(times)), "times": times,
+                         "clusters": len(clusterer.partition),
+                         "smooth_seconds": _smooth_seconds(clusterer, engine)}
+    return out
+
+
+def _smooth_seconds(clusterer, engine):
+    """Seconds of SMOOTH's weights alone, as the clusterer's engine computes them."""
     from ogahc_nx.online import _node_counts
     from ogahc_nx.smoothing import smoothed_weighted_edges
 
-    G, _, _ = load_instance(path)
-    previous = ox.agglomerative_clustering(G, psi=PSI, engine=engine)
-    C = ox.PartitionConstraint(previous)
-    out = {}
-    for rho in (0, 2):  # every (s, a) was tried once: rho = 2 smooths all of them
-        def update():  # the steps of OGAHC.update
-            edges = smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", neighbors="hops")
-            agg = ox.Agglomeration.from_weighted_edges(G, edges, constraints=C)
-            return agg.run(psi=PSI, engine=engine)
+    G, start = clusterer.graph, time.perf_counter()
+    if engine == "numba":
+        from ogahc_nx._smooth_arrays import smoothed_edge_arrays
 
-        t, times, P = median_time(update, repeats)
-        t_smooth, _, _ = median_time(
-            lambda: list(smoothed_weighted_edges(G, rho, _node_counts(G), "off_policy", neighbors="hops")), 1)
-        out[str(rho)] = {"seconds": t, "times": times, "clusters": len(P), "smooth_seconds": t_smooth}
-    return out
+        smoothed_edge_arrays(G, clusterer._counts, clusterer.rho, "off_policy", neighbors="hops")
+    else:
+        list(smoothed_weighted_edges(G, clusterer.rho, _node_counts(G), "off_policy", neighbors="hops"))
+    return time.perf_counter() - start
 
 
 def case_compile(path, repeats):
@@ -326,7 +345,7 @@ def main(argv=None):
           "igraph: fastgreedy on its prebuilt graph; greedy: NetworkX greedy modularity. "
           "Peak MiB: VmHWM of the case's whole process.\n")
     if online_rows:
-        print("### One OGAHC update (previous partition as constraint; SMOOTH's weights included)\n")
+        print("### One OGAHC update of 500 transitions (previous partition as constraint; SMOOTH's weights included)\n")
         print(markdown_table(["states", "rho", "numba s", "of which SMOOTH s", "python s",
                               "python / numba", "clusters"], online_rows))
 

@@ -604,10 +604,11 @@ class Agglomeration:
         order = np.argsort(leaf, kind="stable")
         ids = leaf[order]
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [self.n]
+        firsts = order[starts[:-1]].tolist()  # each cluster's first node in canonical order
         leaves = self.leaves
-        groups = [order[i:j].tolist() for i, j in zip(starts[:-1], starts[1:])]
-        groups.sort(key=lambda g: g[0])  # by first node in canonical order
-        return [frozenset([leaves[i] for i in g]) for g in groups]
+        members = [leaves[i] for i in order.tolist()]
+        groups = sorted(zip(firsts, starts[:-1], starts[1:]))
+        return [frozenset(members[i:j]) for _, i, j in groups]
 
     @property
     def cluster_graph(self):
