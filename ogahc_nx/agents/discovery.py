@@ -310,6 +310,11 @@ class OGAHCDiscovery(_GraphStrategy):
         stochastic ``(s, a)`` or (on-policy) no count at all increased. Re-clustering an
         unchanged graph only re-applies the constraints of its own partition; skipping
         it keeps the cost of a run proportional to the novelty it sees.
+    engine : {"auto", "python", "numba"}, default "auto"
+        Passed to :class:`ogahc_nx.OGAHC`. ``"auto"`` keeps the Python engine on graphs
+        below 20,000 states; an agent that re-clusters hundreds of times per run gains
+        from ``"numba"`` even on small graphs (loading the kernel costs about 0.5 s once
+        per process). Same skills either way.
 
     Attributes
     ----------
@@ -366,6 +371,7 @@ class OGAHCDiscovery(_GraphStrategy):
         r_p=-100.0,
         terminal_skills=True,
         skip_unchanged=True,
+        engine="auto",
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
         self.rho = _check_real("rho", rho, low=0.0)
@@ -375,7 +381,8 @@ class OGAHCDiscovery(_GraphStrategy):
         self.every = _check_int("every", every, 1)
         self.skip_unchanged = bool(skip_unchanged)
         self.clusterer = _ogahc(
-            criterion=criterion, weights=weights, psi=self.psi, rho=rho, neighbors=neighbors, actions=self.actions
+            criterion=criterion, weights=weights, psi=self.psi, rho=rho, neighbors=neighbors, actions=self.actions,
+            engine=engine,
         )
         self.n_reclusterings = 0
         self._pending = []

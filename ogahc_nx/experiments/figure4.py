@@ -52,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._engine import numba_available
 from .figure4_plots import plot_figure4, plot_learning_curves, plot_slip_sensitivity
 from .runner import (
     add_runner_arguments,
@@ -183,6 +184,10 @@ def multitask_task(task):
     strategy, value, run, seq = task["strategy"], task["value"], task["run"], task["seq"]
     name = PARAMETER[strategy]
     params = {} if name is None else {name: value}
+    if strategy == "ogahc" and numba_available():
+        # hundreds of re-clusterings per run: the compiled kernel pays for its loading
+        # even on the maze's few hundred states (the same skills, bit for bit)
+        params["engine"] = "numba"
     agent_seed = derive_seed(seq, "agent", strategy, value)
     start = time.perf_counter()
     env = FourRoomMaze(slip=task.get("slip", 0.0))
