@@ -14,7 +14,11 @@ import numpy as np
 
 from .partitions import canonical_order
 
-__all__ = ["CountArrays"]
+__all__ = ["CountArrays", "MAX_TABLE_CELLS"]
+
+#: Largest number of (state, action) cells of the dense N(s, a) table that OGAHC's compiled
+#: path builds (2**26 cells: 512 MiB as float64; SMOOTH's deficits take as much again).
+MAX_TABLE_CELLS = 2**26
 
 
 class CountArrays:

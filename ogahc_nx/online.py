@@ -239,9 +239,17 @@ class OGAHC:
         self.partition = agg.run(psi=self.psi, engine=engine)
 
     def _count_arrays(self, n_transitions):
-        """The count arrays of :attr:`graph` (built from it if not in step), or None."""
-        from ._count_arrays import CountArrays
+        """The count arrays of :attr:`graph` (built from it if not in step), or None.
 
+        None also when the dense (state, action) tables would be too large (many
+        actions): SMOOTH's weights then come from the graph, as with the Python engine.
+        """
+        from ._count_arrays import MAX_TABLE_CELLS, CountArrays
+
+        n_actions = len(self.graph.graph.get("actions", ())) + len(self.actions or ())
+        if self.graph.number_of_nodes() * max(n_actions, 1) > MAX_TABLE_CELLS:
+            self._counts = None
+            return None
         if self._counts is None or not self._counts.matches(self.graph, n_transitions):
             self._counts = CountArrays.from_graph(self.graph, n_transitions)
         return self._counts

@@ -199,3 +199,13 @@ def test_failed_update_rebuilds_the_arrays_and_agrees_afterwards():
                 clusterer.update(b)
         assert compiled.partition == reference.partition
     assert failed == 1
+
+
+def test_many_actions_take_the_graph_path(monkeypatch):
+    import ogahc_nx._count_arrays as arrays
+
+    monkeypatch.setattr(arrays, "MAX_TABLE_CELLS", 10)
+    transitions = [(s, a, (s + 1) % 6) for s in range(6) for a in range(3)]
+    compiled = ox.OGAHC(rho=2, engine="numba")
+    assert compiled.update(transitions) == ox.OGAHC(rho=2, engine="python").update(transitions)
+    assert compiled._counts is None
