@@ -345,6 +345,16 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
                 continue
             pool[w] = y
             w += 1
+            # A pair the constraints separate now stays separated (labels are only ever
+            # filled in): its entry would be popped and dropped unused, so it is not made.
+            separated = False
+            for c in range(n_labels):
+                la, ly = labels[c, a], labels[c, y]
+                if la >= 0 and ly >= 0 and la != ly:
+                    separated = True
+                    break
+            if separated:
+                continue
             r, _ = _row(T, n, a, y)
             ay, ya = (1, 2) if a < y else (2, 1)
             has_ay = int(T[r, 3]) & (1 << (ay - 1)) != 0
