@@ -329,19 +329,9 @@ class LocalGraphPartitioning:
 
     def update(self):
         """Cut the current window now; return the subgoals that appeared."""
-        if not self.window:
+        N, states = self._window_counts()
+        if len(states) < 2:
             return []
-        sources = [s for s, _ in self.window]
-        targets = [s_next for _, s_next in self.window]
-        states = canonical_order(set(sources).union(targets))
-        index = {v: i for i, v in enumerate(states)}
-        n = len(states)
-        if n < 2:
-            return []
-        m = len(sources)
-        flat = (np.fromiter(map(index.__getitem__, sources), dtype=np.intp, count=m) * n
-                + np.fromiter(map(index.__getitem__, targets), dtype=np.intp, count=m))
-        N = np.bincount(flat, minlength=n * n).reshape(n, n).astype(np.float64)
         self._cut(N, states)
         new = []
         for v in canonical_order(self._reach):
@@ -349,6 +339,55 @@ class LocalGraphPartitioning:
                 self.subgoals[v] = frozenset(self._reach.pop(v))
                 new.append(v)
         return new
+
+    def near(self, v):
+        """States of the current local graph less than ``l_o`` hops from ``v``.
+
+        The hop distance is the one of the initiation sets (directed, from the state to
+        ``v``, through any states of the window's local graph, ``v`` itself excluded);
+        the opposite-block restriction of a cut does not apply. Used for skills whose
+        target is not a cut state, e.g. a terminal state
+        (:class:`~ogahc_nx.agents.LGPDiscovery` with ``terminal_skills=True``).
+
+        Parameters
+        ----------
+        v : hashable
+            A state.
+
+        Returns
+        -------
+        frozenset
+            Empty if ``v`` is not in the current window.
+
+        Examples
+        --------
+        >>> from ogahc_nx.lgp import LocalGraphPartitioning
+        >>> lgp = LocalGraphPartitioning(l_o=3)
+        >>> for s in range(5):
+        ...     _ = lgp.observe(s, 0, s + 1)
+        >>> sorted(lgp.near(5)), sorted(lgp.near(9))
+        ([3, 4], [])
+        """
+        N, states = self._window_counts()
+        index = {u: i for i, u in enumerate(states)}
+        if v not in index:
+            return frozenset()
+        dist = scipy.sparse.csgraph.dijkstra(
+            scipy.sparse.csr_array(N.T), directed=True, unweighted=True, indices=[index[v]], limit=self.l_o
+        )[0]
+        return frozenset(states[i] for i in np.flatnonzero(dist < self.l_o) if i != index[v])
+
+    def _window_counts(self):
+        """Dense transition counts of the window and its states in canonical order."""
+        sources = [s for s, _ in self.window]
+        targets = [s_next for _, s_next in self.window]
+        states = canonical_order(set(sources).union(targets))
+        index = {v: i for i, v in enumerate(states)}
+        n, m = len(states), len(sources)
+        flat = (np.fromiter(map(index.__getitem__, sources), dtype=np.intp, count=m) * n
+                + np.fromiter(map(index.__getitem__, targets), dtype=np.intp, count=m))
+        N = np.bincount(flat, minlength=n * n).reshape(n, n).astype(np.float64)
+        return N, states
 
     def _cut(self, N, states):
         """Cut one local graph (dense counts over ``states``): count seen states and hits."""

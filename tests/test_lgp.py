@@ -225,3 +225,30 @@ def test_lgp_window_counts_and_boundary_hits():
     assert lgp.n_accepted >= 1 and DOOR in lgp.hits
     # both ends of the door's edges are hits (L-Cut), not only the sources
     assert sum(1 for v in lgp.hits if abs(v[0] - DOOR[0]) + abs(v[1] - DOOR[1]) == 1) >= 1
+
+
+def _near_reference(window, v, l_o):
+    """States with a directed path of fewer than l_o steps to v in the window's graph."""
+    G = nx.DiGraph(list(window))
+    if v not in G:
+        return set()
+    dist = nx.single_source_shortest_path_length(G.reverse(copy=True), v, cutoff=l_o - 1)
+    return set(dist) - {v}
+
+
+@pytest.mark.parametrize("seed, l_o, h", [(0, 20, 1000), (1, 3, 50), (2, 2, 7)])
+def test_near_equals_a_networkx_reference_on_random_walks(seed, l_o, h):
+    path = random_walk(two_rooms(), 600, seed)
+    lgp = LocalGraphPartitioning(l_o=l_o, h=h, update_frequency=10_000)
+    for s, t in zip(path, path[1:]):
+        lgp.observe(s, 0, t)
+    for v in sorted(set(path)) + [(99, 99)]:
+        assert lgp.near(v) == _near_reference(lgp.window, v, l_o), v
+
+
+def test_near_is_directed_and_bounded_by_the_lag():
+    lgp = LocalGraphPartitioning(l_o=3)
+    for s, t in [(0, 1), (1, 2), (2, 3), (3, 4)]:
+        lgp.observe(s, 0, t)
+    assert lgp.near(4) == {2, 3}  # 1 is 3 hops away, not less than l_o
+    assert lgp.near(0) == set()  # nothing leads to 0
