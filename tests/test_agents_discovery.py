@@ -143,36 +143,7 @@ def test_lgp_terminal_skills_are_off_by_default():
     assert d.skills and all(kind == "subgoal" for kind, *_ in d.skills)
 
 
-def test_lgp_terminal_skill_is_the_ball_around_the_terminal_state():
-    t_o, l_o, every = 5, 6, 50
-    d = LGPDiscovery(t_o=t_o, h=300, update_frequency=every, l_o=l_o, terminal_skills=True)
-    first = None
-    for s, a, t, done in _walk_ending_in(20, 3000, 4):
-        window = list(d.lgp.window) + [(s, t)]
-        d.observe(s, a, t, done)
-        if first is None and ("terminal", 20) in d.skills:
-            assert d.n_steps % every == 0  # made at an LGP update
-            assert d.lgp.visits[20] >= t_o
-            expected = _near(window[-300:], 20, l_o)
-            first = d.skills[("terminal", 20)]
-            assert first.kind == "terminal" and first.terminal_state == 20
-            assert first.initiation_set == expected and first.target == {20}
-            assert first.region == expected | {20}
-        if first is None and d.n_steps % every == 0 and 20 in {u for u, _ in window}:
-            assert d.lgp.visits[20] < t_o  # due but not made: too few visits
-    assert first is not None
-    assert d.skills[("terminal", 20)] is first  # fixed once made
-    assert sum(kind == "terminal" for kind, *_ in d.skills) == 1
-
-
-def _near(window, v, l_o):
-    import networkx as nx
-
-    dist = nx.single_source_shortest_path_length(nx.DiGraph(window).reverse(copy=True), v, cutoff=l_o - 1)
-    return set(dist) - {v}
-
-
-def test_lgp_terminal_skills_change_nothing_else():
+def test_lgp_terminal_skills_off_is_the_default_and_on_adds_skills_to_a_run():
     a = run_multitask("lgp", {"t_o": 1}, seed=3, n_episodes=8)
     b = run_multitask("lgp", {"t_o": 1, "terminal_skills": False}, seed=3, n_episodes=8)
     np.testing.assert_array_equal(a["episode_rewards"], b["episode_rewards"])

@@ -252,3 +252,28 @@ def test_near_is_directed_and_bounded_by_the_lag():
         lgp.observe(s, 0, t)
     assert lgp.near(4) == {2, 3}  # 1 is 3 hops away, not less than l_o
     assert lgp.near(0) == set()  # nothing leads to 0
+
+
+def test_terminal_skill_is_the_lag_ball_around_the_terminal_state():
+    from ogahc_nx.agents import LGPDiscovery
+
+    goal, t_o, l_o, h, every = (2, 9), 5, 6, 300, 50
+    path = random_walk(two_rooms(), 3000, 4)
+    d = LGPDiscovery(t_o=t_o, h=h, update_frequency=every, l_o=l_o, terminal_skills=True)
+    first = None
+    for s, t in zip(path, path[1:]):
+        window = list(d.lgp.window) + [(s, t)]
+        d.observe(s, 0, t, t == goal)
+        if first is None and ("terminal", goal) in d.skills:
+            assert d.n_steps % every == 0  # made at an LGP update
+            assert d.lgp.visits[goal] >= t_o
+            expected = _near_reference(window[-h:], goal, l_o)
+            first = d.skills[("terminal", goal)]
+            assert first.kind == "terminal" and first.terminal_state == goal
+            assert first.initiation_set == expected and first.target == {goal}
+            assert first.region == expected | {goal}
+        elif first is None and d.n_steps % every == 0 and goal in {u for u, _ in window}:
+            assert d.lgp.visits[goal] < t_o  # due but not made: too few visits
+    assert first is not None
+    assert d.skills[("terminal", goal)] is first  # fixed once made
+    assert sum(kind == "terminal" for kind, _ in d.skills) == 1
