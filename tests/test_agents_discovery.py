@@ -131,6 +131,27 @@ def test_lgp_strategy_makes_subgoal_skills():
         assert p.termination(g) == 1.0 and p.pseudo_reward(g, 0, -1.0, g) == -1.0
 
 
+def _walk_ending_in(goal, n, seed):
+    """The two-room walk with ``done`` whenever it reaches ``goal`` (episodes chained)."""
+    return [(s, a, t, t == goal) for s, a, t in two_room_walk(n, seed)]
+
+
+def test_lgp_terminal_skills_are_off_by_default():
+    d = LGPDiscovery(t_o=2, h=400, update_frequency=100, l_o=10)
+    for s, a, t, done in _walk_ending_in(20, 3000, 2):
+        d.observe(s, a, t, done)
+    assert d.skills and all(kind == "subgoal" for kind, *_ in d.skills)
+
+
+def test_lgp_terminal_skills_off_is_the_default_and_on_adds_skills_to_a_run():
+    a = run_multitask("lgp", {"t_o": 1}, seed=3, n_episodes=8)
+    b = run_multitask("lgp", {"t_o": 1, "terminal_skills": False}, seed=3, n_episodes=8)
+    np.testing.assert_array_equal(a["episode_rewards"], b["episode_rewards"])
+    c = run_multitask("lgp", {"t_o": 1, "terminal_skills": True}, seed=3, n_episodes=8)
+    assert len(a["subgoals"]) == a["n_skills"][-1]
+    assert c["n_skills"][-1] > len(c["subgoals"])  # subgoal skills plus terminal-state skills
+
+
 @pytest.mark.parametrize(
     "strategy, params, n_episodes",
     [("ogahc", {"rho": 1}, 12), ("offline", {"m": 2000}, 25), ("lgp", {"t_o": 1}, 12), ("predefined", {}, 2)],
