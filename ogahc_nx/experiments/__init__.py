@@ -5,7 +5,9 @@ r"""The paper's experiments, reproducible from the command line: ``ogahc-nx expe
 * ``online`` — Figure 2 (Section 4.2): OGAHC against offline clustering over time
   (:mod:`ogahc_nx.experiments.figure2`);
 * ``multitask`` — Figure 4 (Section 5): the hierarchical agent in the multi-task maze
-  (:mod:`ogahc_nx.experiments.figure4`).
+  (:mod:`ogahc_nx.experiments.figure4`);
+* ``skill-kinds`` — next to Figure 4: the same agent with door skills, terminal-state
+  skills or both, predefined and from LGP (:mod:`ogahc_nx.experiments.skill_kinds`).
 
 Every experiment is a module with
 
@@ -33,6 +35,7 @@ EXPERIMENTS = {
     "linkage": "ogahc_nx.experiments.figure1",
     "online": "ogahc_nx.experiments.figure2",
     "multitask": "ogahc_nx.experiments.figure4",
+    "skill-kinds": "ogahc_nx.experiments.skill_kinds",
 }
 
 _REQUIRED = ("add_arguments", "run")

@@ -153,10 +153,12 @@ def multitask_task(task):
     ----------
     task : dict
         ``{"strategy", "value", "run", "seq", "episodes"}`` and optionally ``"slip"``
-        (of the maze, default 0): the discovery strategy (see :data:`PARAMETER`), the
-        value of its varied parameter (None for the baselines), the run index, the
-        run's seed sequence (``task_seeds(seed, runs)[run]``) and the number of
-        episodes.
+        (of the maze, default 0) and ``"params"`` (further keyword arguments of the
+        strategy, e.g. ``{"terminal_skills": False}``): the discovery strategy (see
+        :data:`PARAMETER`), the value of its varied parameter (None for the baselines),
+        the run index, the run's seed sequence (``task_seeds(seed, runs)[run]``) and the
+        number of episodes. The agent's seed depends on the strategy and the value
+        only, so runs that differ in ``params`` are paired.
 
     Returns
     -------
@@ -184,6 +186,7 @@ def multitask_task(task):
     strategy, value, run, seq = task["strategy"], task["value"], task["run"], task["seq"]
     name = PARAMETER[strategy]
     params = {} if name is None else {name: value}
+    params.update(task.get("params", {}))
     if strategy == "ogahc" and numba_available():
         # hundreds of re-clusterings per run: the compiled kernel pays for its loading
         # even on the maze's few hundred states (the same skills, bit for bit)
