@@ -17,6 +17,7 @@ import networkx as nx
 import numpy as np
 
 from ._gc import gc_paused
+from ._graph_arrays import fill_from_triples
 
 __all__ = ["transition_graph", "add_transitions"]
 
@@ -108,9 +109,15 @@ def add_transitions(G, transitions):
     if not isinstance(G, nx.DiGraph):
         raise TypeError(f"G must be a networkx.DiGraph, got {type(G).__name__}")
     G.graph.setdefault("actions", set())
-    counts = count_transitions(transitions)
     with gc_paused():
-        return _add_counts(G, counts)
+        if isinstance(transitions, np.ndarray) and not G._node:
+            counted = _count_triples(transitions)
+            if isinstance(counted, tuple):  # an empty graph: its dicts straight from arrays
+                total = fill_from_triples(G, *counted)
+                clear_cache(G)
+                return total
+            return _fill_empty(G, counted)
+        return _add_counts(G, count_transitions(transitions))
 
 
 def count_transitions(transitions):
@@ -199,26 +206,47 @@ def _count_triples(arr):
     if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.int64).max:
         return _count_iterable(arr.tolist())  # beyond int64: exact Python ints
     cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
-    s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
-    smin = min(int(s.min()), int(t.min()))
-    amin = int(a.min())
-    n_s = max(int(s.max()), int(t.max())) - smin + 1
-    n_a = int(a.max()) - amin + 1
+    s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))  # views for int64
+    amin, amax = int(a.min()), int(a.max())
+    n_a = amax - amin + 1
+    span = 2**62
+    if cols.flags.c_contiguous:
+        # One contiguous pass for bounds on s and s' (the actions' included: a wider
+        # range gives the same triples), against two strided passes per column.
+        smin, smax = int(cols.min()), int(cols.max())
+        span = (smax - smin + 1) ** 2 * n_a
+    if span >= 2**62:
+        smin, smax = min(int(s.min()), int(t.min())), max(int(s.max()), int(t.max()))
+    n_s = smax - smin + 1
     span = n_s * n_a * n_s
     if span >= 2**62:
         uniq, cnt = np.unique(cols.astype(np.int64), axis=0, return_counts=True)
-        triples = uniq
+        return uniq, cnt
+    # key = ((s - smin) * n_a + (a - amin)) * n_s + (t - smin), in place: at 10**7 rows
+    # every temporary array costs as much as the arithmetic.
+    key = s - smin
+    part = a - amin
+    key *= n_a
+    key += part
+    key *= n_s
+    np.subtract(t, smin, out=part)
+    key += part
+    del part
+    if span <= max(_BINCOUNT_LIMIT, 4 * len(key)):
+        binned = np.bincount(key, minlength=0)
+        uniq_key = np.flatnonzero(binned)
+        cnt = binned[uniq_key]
     else:
-        key = ((s - smin) * n_a + (a - amin)) * n_s + (t - smin)
-        if span <= max(_BINCOUNT_LIMIT, 4 * len(key)):
-            binned = np.bincount(key, minlength=0)
-            uniq_key = np.flatnonzero(binned)
-            cnt = binned[uniq_key]
-        else:
-            uniq_key, cnt = np.unique(key, return_counts=True)
-        t_u = uniq_key % n_s + smin
-        rest = uniq_key // n_s
-        triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
+        key.sort()
+        new = np.empty(len(key), dtype=bool)
+        new[0] = True
+        np.not_equal(key[1:], key[:-1], out=new[1:])
+        starts = np.flatnonzero(new)
+        uniq_key = key[starts]
+        cnt = np.diff(starts, append=len(key))
+    t_u = uniq_key % n_s + smin
+    rest = uniq_key // n_s
+    triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
     return triples, cnt
 
 
