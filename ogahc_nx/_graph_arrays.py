@@ -25,13 +25,18 @@ import numpy as np
 __all__ = ["fill_from_triples"]
 
 
-def fill_from_triples(G, triples, counts):
+def fill_from_triples(G, triples, counts, *, decode_state=None, decode_action=None):
     """Fill the empty ``G`` with sorted distinct ``triples`` ``(k, 3)`` and their ``counts``.
 
     ``triples`` must be int64 rows ``(s, a, s')`` sorted lexicographically without
     repeats (as :func:`ogahc_nx.sample_graph._count_triples` returns them); ``counts``
     the positive count of each row. Returns the total count (a Python int). The caller
     clears NetworkX's cache (:func:`ogahc_nx.sample_graph.clear_cache`).
+
+    ``decode_state`` / ``decode_action``, if given, turn an int64 array of codes into
+    the list of the states / actions they stand for (a one-to-one coding, as the file
+    readers' coders): the graph is then the per-triple loop's over the decoded
+    triples, visited in the order of the codes. By default the codes are the values.
 
     Examples
     --------
@@ -50,13 +55,15 @@ def fill_from_triples(G, triples, counts):
         return 0
     S, A, T = triples[:, 0], triples[:, 1], triples[:, 2]
     counts = np.asarray(counts, dtype=np.int64)
+    dec_s = np.ndarray.tolist if decode_state is None else decode_state
+    dec_a = np.ndarray.tolist if decode_action is None else decode_action
     lo = min(int(S[0]), int(T.min()))
     n_s = max(int(S[-1]), int(T.max())) - lo + 1
 
     # N(s, a): runs of equal (s, a) in the sorted triples, grouped by s.
     sa_start = np.flatnonzero(np.r_[True, (S[1:] != S[:-1]) | (A[1:] != A[:-1])])
-    node_counts = _grouped_dicts(S[sa_start], A[sa_start].tolist(),
-                                 np.add.reduceat(counts, sa_start).tolist())
+    node_counts = _grouped_dicts(S[sa_start], dec_a(A[sa_start]),
+                                 np.add.reduceat(counts, sa_start).tolist(), dec_s)
 
     # Edges: the triples reordered by (s, s', a); an edge is a run of equal (s, s').
     if n_s * n_s < 2**62:  # stable: within an edge the actions stay in ascending order
@@ -74,12 +81,13 @@ def fill_from_triples(G, triples, counts):
     creation = slot[slot >= 0]
     e_start, e_size = e_start[creation], e_size[creation]
     es, et = Se[e_start], Te[e_start]
-    attrs = _edge_attrs(A[by_edge], counts[by_edge], e_start, e_size)
-    succ = _grouped_dicts(es, et.tolist(), attrs)
+    attrs = _edge_attrs(A[by_edge], counts[by_edge], e_start, e_size, dec_a)
+    succ = _grouped_dicts(es, dec_s(et), attrs, dec_s)
     by_head = np.argsort(et, kind="stable")
-    pred = _grouped_dicts(et[by_head], es[by_head].tolist(), list(map(attrs.__getitem__, by_head.tolist())))
+    pred = _grouped_dicts(et[by_head], dec_s(es[by_head]), list(map(attrs.__getitem__, by_head.tolist())),
+                          dec_s)
 
-    order = _first_appearance(S, T, lo, n_s).tolist()
+    order = dec_s(_first_appearance(S, T, lo, n_s))
     get = node_counts.get
     G._node.update(zip(order, [{"action_counts": get(v) or {}} for v in order]))
     get = succ.get
@@ -87,37 +95,37 @@ def fill_from_triples(G, triples, counts):
     get = pred.get
     G._pred.update(zip(order, [get(v) or {} for v in order]))
     a_unique, a_first = np.unique(A, return_index=True)
-    actions.update(a_unique[np.argsort(a_first)].tolist())
+    actions.update(dec_a(a_unique[np.argsort(a_first)]))
     return int(counts.sum())
 
 
-def _grouped_dicts(keys, inner_keys, values):
+def _grouped_dicts(keys, inner_keys, values, decode):
     """``{key: {inner_key: value}}`` over runs of equal ``keys`` (a sorted-by-key array)."""
     start = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
     sizes = np.diff(np.r_[start, len(keys)]).tolist()
     pairs = zip(inner_keys, values)
-    return dict(zip(keys[start].tolist(), [dict(islice(pairs, m)) for m in sizes]))
+    return dict(zip(decode(keys[start]), [dict(islice(pairs, m)) for m in sizes]))
 
 
-def _edge_attrs(actions, counts, start, size):
+def _edge_attrs(actions, counts, start, size, decode):
     """``[{"action_counts": {a: n, ...}}]``, one per run ``actions[i:i + m]``, ``counts[i:i + m]``.
 
     Runs of one or two actions (nearly every edge) are built as dict displays in bulk,
     longer ones by ``dict(zip(...))`` each.
     """
     if size.max() == 1:
-        return [{"action_counts": {a: n}} for a, n in zip(actions[start].tolist(), counts[start].tolist())]
+        return [{"action_counts": {a: n}} for a, n in zip(decode(actions[start]), counts[start].tolist())]
     out = np.empty(len(start), dtype=object)
     one = np.flatnonzero(size == 1)
     i = start[one]
-    out[one] = [{"action_counts": {a: n}} for a, n in zip(actions[i].tolist(), counts[i].tolist())]
+    out[one] = [{"action_counts": {a: n}} for a, n in zip(decode(actions[i]), counts[i].tolist())]
     two = np.flatnonzero(size == 2)
     i = start[two]
     out[two] = [{"action_counts": {a1: n1, a2: n2}} for a1, n1, a2, n2 in zip(
-        actions[i].tolist(), counts[i].tolist(), actions[i + 1].tolist(), counts[i + 1].tolist())]
+        decode(actions[i]), counts[i].tolist(), decode(actions[i + 1]), counts[i + 1].tolist())]
     more = np.flatnonzero(size > 2)
     if len(more):
-        A, C = actions.tolist(), counts.tolist()
+        A, C = decode(actions), counts.tolist()
         out[more] = [{"action_counts": dict(zip(A[i:i + m], C[i:i + m]))}
                      for i, m in zip(start[more].tolist(), size[more].tolist())]
     return out.tolist()

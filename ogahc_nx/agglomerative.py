@@ -34,7 +34,7 @@ from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
-from .weights import resolve_weights, weighted_edges
+from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
 __all__ = ["Agglomeration", "Merge", "agglomerative_clustering"]
 
@@ -123,7 +123,11 @@ class Agglomeration:
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
         with gc_paused():
-            self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
+            if isinstance(self.weights, str):
+                tails, heads, masses = edge_weight_arrays(G, self.weights)
+                self._setup_lists(canonical_order(G), tails, heads, masses, criterion, constraints)
+            else:
+                self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
     @classmethod
     def from_weighted_edges(cls, nodes, edges, *, criterion="ncut", constraints=None):
@@ -193,17 +197,19 @@ class Agglomeration:
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):
-        index = {v: i for i, v in enumerate(leaves)}
-
         edges = edges if isinstance(edges, list) else list(edges)
         tails, heads, masses = zip(*edges) if edges else ((), (), ())
+        self._setup_lists(leaves, tails, heads, masses, criterion, constraints, check)
+
+    def _setup_lists(self, leaves, tails, heads, masses, criterion, constraints, check=False):
+        index = dict(zip(leaves, range(len(leaves))))
         rank = index.__getitem__
         try:
             I = np.fromiter(map(rank, tails), dtype=np.int64, count=len(tails))
             J = np.fromiter(map(rank, heads), dtype=np.int64, count=len(heads))
         except KeyError as err:
             raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
-        W = np.array(masses, dtype=np.float64)
+        W = np.asarray(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
         self._setup_arrays(leaves, I, J, W, criterion, constraints)

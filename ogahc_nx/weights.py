@@ -21,8 +21,12 @@ References
    Section 3.1.
 """
 import math
+import operator
 from collections.abc import Mapping
+from itertools import chain, repeat
+from operator import itemgetter, methodcaller
 
+import numpy as np
 from networkx.utils import not_implemented_for
 
 from .sample_graph import is_count
@@ -162,6 +166,132 @@ def weighted_edges(G, scheme="off_policy"):
         return
     weight = SCHEME_WEIGHTS[check_scheme(scheme, allow_none=False)]
     node_counts = _check_node_counts(G)
+    lists = _edge_lists(G, node_counts)
+    if lists is None or _count_values(lists[2]) is None or not _covered(*lists[2:]):
+        # a count needs the detailed check (and its error message)
+        yield from _checked_weighted_edges(G, weight, node_counts)
+        return
+    tails, heads, edge_counts, tail_counts = lists
+    yield from zip(tails, heads, map(weight, edge_counts, tail_counts))
+
+
+def edge_weight_arrays(G, scheme):
+    """``(tails, heads, W)``: the edges of :func:`weighted_edges` as two lists and a float64 array.
+
+    What the clustering reads out of a sample transition graph, without a tuple per
+    edge. ``scheme`` is a scheme name. Off-policy weights are computed in NumPy by the
+    same floating-point operations as :func:`off_policy_weight` (at most two actions: the
+    quotients added in order; more: :func:`math.fsum`), so they are bit for bit that
+    function's (``tests/test_weights.py`` checks it); other schemes call their function
+    per edge.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.weights import edge_weight_arrays
+    >>> edge_weight_arrays(ox.transition_graph([(0, "a", 1), (0, "a", 0)]), "off_policy")
+    ([0, 0], [1, 0], array([0.5, 0.5]))
+    """
+    weight = SCHEME_WEIGHTS[check_scheme(scheme, allow_none=False)]
+    node_counts = _check_node_counts(G)
+    lists = _edge_lists(G, node_counts)
+    n = None if lists is None else _count_values(lists[2])
+    if n is not None:
+        tails, heads, edge_counts, tail_counts = lists
+        if weight is off_policy_weight:
+            W = _off_policy_array(edge_counts, tail_counts, n)
+            if W is not None:
+                return tails, heads, W
+        elif _covered(edge_counts, tail_counts):
+            return tails, heads, np.array(list(map(weight, edge_counts, tail_counts)), dtype=np.float64)
+    edges = list(_checked_weighted_edges(G, weight, node_counts))
+    tails, heads, masses = map(list, zip(*edges)) if edges else ([], [], [])
+    return tails, heads, np.array(masses, dtype=np.float64)
+
+
+def _edge_lists(G, node_counts):
+    """``(tails, heads, edge counts, tail counts)``, one item per edge, in ``G``'s order.
+
+    C-level passes over the adjacency dicts. ``None`` for an edge without an
+    ``"action_counts"`` dict (:func:`_checked_weighted_edges` handles it).
+    """
+    succ = G._succ
+    nbrs = list(succ.values())
+    if set(map(type, nbrs)) - {dict}:
+        return None
+    sizes = list(map(len, nbrs))
+    try:
+        edge_counts = list(map(itemgetter("action_counts"), chain.from_iterable(map(dict.values, nbrs))))
+    except (KeyError, TypeError):
+        return None
+    if set(map(type, edge_counts)) - {dict}:
+        return None
+    tail_counts = list(chain.from_iterable(map(repeat, map(node_counts.__getitem__, succ), sizes)))
+    tails = list(chain.from_iterable(map(repeat, succ, sizes)))
+    heads = list(chain.from_iterable(nbrs))
+    return tails, heads, edge_counts, tail_counts
+
+
+def _count_values(counts):
+    """The values of a list of count dicts as one float64 array, or ``None`` unless every
+    one is a plain finite non-negative int or float (anything else: the detailed check)."""
+    return _plain_array(list(chain.from_iterable(map(dict.values, counts))))
+
+
+def _plain_array(values):
+    """``values`` (a list) as float64 if all are finite non-negative ints or floats, else None."""
+    if set(map(type, values)) - {int, float}:
+        return None
+    try:
+        arr = np.array(values, dtype=np.float64)
+    except OverflowError:  # an int beyond float range
+        return None
+    if not (arr >= 0).all() or not np.isfinite(arr).all():
+        return None
+    return arr
+
+
+def _covered(edge_counts, tail_counts):
+    """Node counts cover edge counts: every edge's actions have a positive tail count
+    (stricter than needed -- a zero edge count needs none -- so ``False`` means: check
+    each edge)."""
+    if not all(map(operator.le, map(dict.keys, edge_counts), map(dict.keys, tail_counts))):
+        return False
+    values = list(chain.from_iterable(map(dict.values, tail_counts)))
+    return not values or bool((np.array(values, dtype=np.float64) > 0).all())
+
+
+def _off_policy_array(edge_counts, tail_counts, n):
+    """:func:`off_policy_weight` of every edge as a float64 array; ``n`` the edge counts.
+
+    ``None`` when an edge count has no positive tail count (an error, or a zero count
+    the detailed check accepts), or when an integer is too large for an exact float64
+    (Python divides such integers exactly; NumPy would round them first).
+    """
+    sizes = np.array(list(map(len, edge_counts)), dtype=np.int64)
+    try:
+        tail = list(map(operator.getitem, chain.from_iterable(map(repeat, tail_counts, sizes.tolist())),
+                        chain.from_iterable(map(dict.keys, edge_counts))))
+    except KeyError:
+        return None
+    N = _plain_array(tail)
+    if N is None or (N[n > 0] <= 0).any() or (len(n) and max(n.max(), N.max()) >= 2**53):
+        return None
+    terms = np.zeros(len(n))
+    np.divide(n, N, out=terms, where=n > 0)  # off_policy_weight skips zero counts
+    W = np.zeros(len(sizes))
+    some = np.flatnonzero(sizes)
+    starts = np.cumsum(sizes) - sizes
+    if len(some):
+        W[some] = np.add.reduceat(terms, starts[some])  # (0.0 + t1) + t2 == t1 + t2
+    fsum = math.fsum
+    for e in np.flatnonzero(sizes > 2).tolist():  # as off_policy_weight: exactly rounded
+        W[e] = fsum(terms[starts[e]:starts[e] + sizes[e]].tolist())
+    return W
+
+
+def _checked_weighted_edges(G, weight, node_counts):
+    """:func:`weighted_edges` edge by edge, raising at the first bad count."""
     for u, nbrs in G.adjacency():
         n_u = node_counts[u]
         for v, d in nbrs.items():
@@ -202,6 +332,11 @@ def check_counts(G):
 
 def _check_node_counts(G):
     check_transition_graph(G)
+    attrs = list(G._node.values())
+    if all(type(d) is dict for d in attrs):
+        counts = list(map(methodcaller("get", "action_counts"), attrs))
+        if not set(map(type, counts)) - {dict} and _count_values(counts) is not None:
+            return dict(zip(G._node, counts))
     node_counts = {}
     for s, d in G.nodes(data=True):
         counts = d.get("action_counts")

@@ -162,3 +162,38 @@ def test_count_triples_sorted_distinct_and_exact(rows):
     assert [tuple(t) for t in triples.tolist()] == [k for k, _ in expected]
     assert counts.tolist() == [n for _, n in expected]
     assert triples.dtype == np.int64 and counts.dtype == np.int64
+
+
+# -- the file readers: read_transitions fills the graph from the coded triples -------------
+def _counts_dict_graph(G, triples, weights, *, decode_state, decode_action):
+    """The reader's former path: the decoded counts dict, then the per-triple loop."""
+    from ogahc_nx.sample_graph import _fill_empty
+
+    keys = zip(decode_state(triples[:, 0]), decode_action(triples[:, 1]), decode_state(triples[:, 2]))
+    return _fill_empty(G, dict(zip(keys, weights.tolist())))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.data(), st.integers(1, 7), st.sampled_from(["csv", "jsonl", "npz"]))
+def test_read_transitions_fills_the_graph_of_the_counts(tmp_path_factory, data, chunk_size, fmt):
+    from unittest import mock
+
+    import io_files
+    from ogahc_nx.io import read_transitions
+
+    kind = data.draw(st.sampled_from(["int", "str", "float", "wide"]))
+    pick = {"int": st.integers(-5, 30), "str": st.sampled_from(["a", "b", "door", "x y"]),
+            "float": st.sampled_from([0.5, -1.25, 3.0, 1e6]),
+            "wide": st.sampled_from([2**70, -(2**65), 7, 0, 3])}[kind]
+    if fmt == "npz" and kind in ("str", "wide"):
+        kind, pick = "int", st.integers(-5, 30)
+    actions = data.draw(st.sampled_from([st.integers(0, 3), st.sampled_from(["l", "r", "up"])]))
+    rows = data.draw(st.lists(st.tuples(pick, actions, pick), min_size=1, max_size=60))
+    folder = tmp_path_factory.mktemp("log")
+    path = str(folder / f"log.{fmt}")
+    write = {"csv": io_files.write_csv, "jsonl": io_files.write_jsonl, "npz": io_files.write_npz}[fmt]
+    write(path, ["state", "action", "next_state"], rows)
+    G = read_transitions(path, next_state="next_state", chunk_size=chunk_size)
+    with mock.patch("ogahc_nx.io.transitions.fill_from_triples", _counts_dict_graph):
+        H = read_transitions(path, next_state="next_state", chunk_size=chunk_size)
+    assert_same_graph(G, H)

@@ -97,3 +97,72 @@ def test_scheme_functions_are_the_formulas_of_section_3_1(edge, rnd):
         items = list(edge.items())
         rnd.shuffle(items)
         assert off_policy_weight(dict(items), node) == off_policy_weight(edge, node)
+
+
+# -- the bulk read-out against the edge-by-edge reference ------------------------------------
+count_values = st.one_of(st.integers(0, 6), st.sampled_from([0.5, 1e-3, 2.25, 0.0, 2**53 + 1, 3]))
+
+
+@st.composite
+def count_graphs(draw):
+    """Random sample transition graphs with int and float counts, up to 4 actions per
+    edge, zero counts, and (sometimes) node counts above the edges' sums."""
+    n = draw(st.integers(1, 7))
+    G = nx.DiGraph()
+    G.add_nodes_from(range(n))
+    edges = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=20, unique=True))
+    for u, v in edges:
+        counts = draw(st.dictionaries(st.sampled_from("abcd"), count_values, max_size=4))
+        G.add_edge(u, v, action_counts=counts)
+    for u in G:
+        nc = {}
+        for _, _, ec in G.out_edges(u, data="action_counts"):
+            for a, c in ec.items():
+                nc[a] = nc.get(a, 0) + c
+        extra = draw(st.dictionaries(st.sampled_from("abcde"), st.integers(1, 3), max_size=2))
+        for a, c in extra.items():
+            nc[a] = nc.get(a, 0) + c
+        G.nodes[u]["action_counts"] = nc
+    return G
+
+
+def _reference_edges(G, scheme):
+    from ogahc_nx.weights import SCHEME_WEIGHTS, _check_node_counts, _checked_weighted_edges
+
+    return list(_checked_weighted_edges(G, SCHEME_WEIGHTS[scheme], _check_node_counts(G)))
+
+
+@settings(max_examples=200, deadline=None)
+@given(count_graphs(), st.sampled_from(["uniform", "on_policy", "off_policy"]))
+def test_bulk_weights_bit_for_bit_equal_the_scheme_functions(G, scheme):
+    import numpy as np
+
+    from ogahc_nx.weights import edge_weight_arrays, weighted_edges
+
+    try:
+        expected = _reference_edges(G, scheme)
+    except ValueError as err:  # zero node count under a positive edge count
+        with pytest.raises(ValueError, match=str(err)[:20]):
+            list(weighted_edges(G, scheme))
+        with pytest.raises(ValueError):
+            edge_weight_arrays(G, scheme)
+        return
+    got = list(weighted_edges(G, scheme))
+    assert got == expected
+    assert [type(w) for *_, w in got] == [type(w) for *_, w in expected]
+    tails, heads, W = edge_weight_arrays(G, scheme)
+    assert list(zip(tails, heads)) == [(u, v) for u, v, _ in expected]
+    assert W.dtype == np.float64
+    assert W.tobytes() == np.array([w for *_, w in expected], dtype=np.float64).tobytes()
+
+
+def test_bulk_weights_fall_back_to_the_detailed_errors():
+    from ogahc_nx.weights import edge_weight_arrays
+
+    G = ox.transition_graph([(0, "a", 1), (1, "b", 0)])
+    G.edges[1, 0]["action_counts"]["c"] = 2  # no N(1, c)
+    with pytest.raises(ValueError, match=r"edge \(1, 0\).*N\(s, a\) = 0"):
+        edge_weight_arrays(G, "off_policy")
+    G.edges[1, 0]["action_counts"]["c"] = True
+    with pytest.raises(ValueError, match="not a finite non-negative count"):
+        edge_weight_arrays(G, "on_policy")

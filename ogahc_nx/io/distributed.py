@@ -46,16 +46,14 @@ def _count_file(path, options):
     Returns ``(kind, s, a, t, counts)``: with ``kind == "codes"`` integer states and
     actions as int64 arrays, else lists of the decoded values.
     """
-    from .transitions import unique_triples
+    from .transitions import TripleCounts
 
     reader = TransitionReader(path, "parquet", *options)
-    triples = np.empty((0, 3), dtype=np.int64)
-    weights = np.empty(0, dtype=np.int64)
+    counted = TripleCounts(batch=16 * options[5])
     for chunk in reader.chunks():
         if len(chunk.codes):
-            triples, weights = unique_triples(
-                np.concatenate([triples, chunk.codes]),
-                np.concatenate([weights, np.ones(len(chunk.codes), dtype=np.int64)]))
+            counted.add(chunk.codes)
+    triples, weights = counted.merged()
     if reader.state_coder.identity and reader.action_coder.identity:
         return "codes", triples[:, 0], triples[:, 1], triples[:, 2], weights
     s_vals = reader.state_coder.decode_many(np.concatenate([triples[:, 0], triples[:, 2]]))
@@ -92,7 +90,7 @@ def distributed_counts(path, scheduler, options, *, progress=False):
                           "extra: pip install 'ogahc_nx[distributed]'") from None
     from tqdm.auto import tqdm
 
-    from .transitions import unique_triples
+    from .transitions import TripleCounts
 
     if not isinstance(scheduler, str) or not scheduler:
         raise ParameterError(f"scheduler must be a Dask scheduler address or 'local', got {scheduler!r}")
@@ -115,18 +113,13 @@ def distributed_counts(path, scheduler, options, *, progress=False):
                 raise ParameterError(f"cannot connect to the Dask scheduler at {scheduler!r}: {err}") from None
         with client:
             futures = client.map(_count_file, files, options=options, pure=False)
-            codes, codes_w, values = [], [], {}
+            codes, values = TripleCounts(batch=1 << 22), {}
             bar = tqdm(total=len(files), desc="counting", unit="file", disable=not progress)
             try:
                 for fut in as_completed(futures):
                     kind, s, a, t, w = fut.result()
-                    if kind == "codes":
-                        codes.append(np.column_stack([s, a, t]))
-                        codes_w.append(w)
-                        if len(codes) > 8:  # keep the client's memory to the distinct triples
-                            merged, merged_w = unique_triples(np.concatenate(codes),
-                                                              np.concatenate(codes_w))
-                            codes, codes_w = [merged], [merged_w]
+                    if kind == "codes":  # the client keeps about the distinct triples
+                        codes.add(np.column_stack([s, a, t]), w)
                     else:
                         for key, n in zip(zip(s, a, t), w.tolist()):
                             values[key] = values.get(key, 0) + n
@@ -138,12 +131,12 @@ def distributed_counts(path, scheduler, options, *, progress=False):
     finally:
         if cluster is not None:
             cluster.close()
-    if codes and values:
+    triples, weights = codes.merged()
+    if len(triples) and values:
         raise TransitionFileError(path, "the state or action columns hold integers in some files "
                                         "and other values in others")
     counts = {}
-    if codes:
-        triples, weights = unique_triples(np.concatenate(codes), np.concatenate(codes_w))
+    if len(triples):
         counts = dict(zip(map(tuple, triples.tolist()), weights.tolist()))
     for key, n in values.items():  # files whose states or actions are not integers
         counts[key] = counts.get(key, 0) + n

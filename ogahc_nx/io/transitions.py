@@ -16,7 +16,8 @@ import numpy as np
 
 from .._gc import gc_paused
 from ..errors import ParameterError, TransitionFileError
-from ..sample_graph import _add_counts
+from .._graph_arrays import fill_from_triples
+from ..sample_graph import _add_counts, clear_cache
 from .reader import TransitionReader
 
 __all__ = ["read_transitions", "iter_transition_chunks", "DEFAULT_CHUNK_SIZE"]
@@ -196,29 +197,84 @@ def read_transitions(
     reader = TransitionReader(
         path, format, state, action, next_state, reward, episode, chunk_size
     )
-    triples = np.empty((0, 3), dtype=np.int64)
-    weights = np.empty(0, dtype=np.int64)
+    counted = TripleCounts(batch=16 * chunk_size)
     for chunk in reader.chunks():
         state_widened, action_widened = chunk.widened
-        if state_widened and len(triples):
-            triples[:, 0] = reader.state_coder.recode(triples[:, 0])
-            triples[:, 2] = reader.state_coder.recode(triples[:, 2])
-        if action_widened and len(triples):
-            triples[:, 1] = reader.action_coder.recode(triples[:, 1])
-        # Count in numpy: the chunk's distinct coded triples are merged with those so far.
+        if state_widened or action_widened:
+            # Earlier chunks were coded with integers as their own codes: recode them all
+            # at once (the codes the table gives depend on the order they are met in).
+            triples, weights = counted.merged()
+            if state_widened and len(triples):
+                triples[:, 0] = reader.state_coder.recode(triples[:, 0])
+                triples[:, 2] = reader.state_coder.recode(triples[:, 2])
+            if action_widened and len(triples):
+                triples[:, 1] = reader.action_coder.recode(triples[:, 1])
+            counted.recoded()
         if len(chunk.codes):
-            triples, weights = unique_triples(
-                np.concatenate([triples, chunk.codes]),
-                np.concatenate([weights, np.ones(len(chunk.codes), dtype=np.int64)]),
-            )
+            counted.add(chunk.codes)
+    triples, weights = counted.merged()
     if not len(triples):
         raise TransitionFileError(reader.path, "no transitions in the file")
     s_dec, a_dec = reader.state_coder.decode_many, reader.action_coder.decode_many
+    plain = abstraction is None and self_loops is None and action_abstraction == "auto"
+    if plain and not G._node:
+        # Straight from the sorted coded triples into the graph's dicts: the graph the
+        # counts dict below would give, without a tuple per triple.
+        _prepare_graph(G, actions)
+        with gc_paused():
+            fill_from_triples(G, triples, weights, decode_state=s_dec, decode_action=a_dec)
+        clear_cache(G)
+        return G
     s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
     n = len(triples)
     counts = dict(zip(zip(s_vals[:n], a_dec(triples[:, 1]), s_vals[n:]), weights.tolist()))
     counts = _abstracted(counts, reader.path, abstraction, action_abstraction, self_loops)
     return _add_to_graph(G, counts, actions)
+
+
+class TripleCounts:
+    """Distinct coded ``(s, a, s')`` rows and their counts, gathered chunk by chunk.
+
+    Chunks wait until they hold as many rows as the distinct rows counted so far (and
+    at least ``batch``), then all are counted in one pass: the work stays linear in
+    the rows read (counting the distinct rows again after every chunk made it
+    quadratic), and memory stays within about twice the distinct rows plus a batch.
+    """
+
+    def __init__(self, batch):
+        self.batch = batch
+        self._triples = np.empty((0, 3), dtype=np.int64)
+        self._weights = np.empty(0, dtype=np.int64)
+        self._pending, self._weights_pending, self._n_pending = [], [], 0
+        self._sorted = True
+
+    def recoded(self):
+        """The rows of :meth:`merged` were changed in place: sort them again."""
+        self._sorted = False
+
+    def add(self, codes, weights=None):
+        """Add ``(n, 3)`` int64 rows, each counted once (or ``weights`` times)."""
+        self._pending.append(codes)
+        self._weights_pending.append(np.ones(len(codes), dtype=np.int64) if weights is None else weights)
+        self._n_pending += len(codes)
+        if self._n_pending >= max(self.batch, len(self._triples)):
+            self.merged()
+
+    def merged(self):
+        """``(triples, counts)``: the distinct rows so far, sorted, and their counts."""
+        if self._n_pending or not (self._sorted or len(self._triples) == 0):
+            self._triples, self._weights = unique_triples(
+                np.concatenate([self._triples, *self._pending]),
+                np.concatenate([self._weights, *self._weights_pending]))
+            self._pending, self._weights_pending, self._n_pending = [], [], 0
+            self._sorted = True
+        return self._triples, self._weights
+
+
+def _prepare_graph(G, actions):
+    G.graph.setdefault("actions", set())
+    if actions is not None:
+        G.graph["actions"].update(actions)
 
 
 def _abstracted(counts, path, abstraction, action_abstraction, self_loops):
@@ -237,9 +293,7 @@ def _abstracted(counts, path, abstraction, action_abstraction, self_loops):
 
 def _add_to_graph(G, counts, actions):
     # Nothing before touched G: it is updated only now, when the whole file is read.
-    G.graph.setdefault("actions", set())
-    if actions is not None:
-        G.graph["actions"].update(actions)
+    _prepare_graph(G, actions)
     with gc_paused():
         _add_counts(G, counts)
     return G
@@ -314,17 +368,32 @@ def iter_transition_chunks(
 
 
 def unique_triples(triples, weights):
-    """Distinct rows of an ``(n, 3)`` int64 array and the sums of their ``weights``."""
-    lo = triples.min(axis=0)
-    span = (triples.max(axis=0) - lo + 1).tolist()
+    """Distinct rows of an ``(n, 3)`` int64 array, sorted, and the sums of their ``weights``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.io.transitions import unique_triples
+    >>> rows, sums = unique_triples(np.array([[1, 0, 2], [0, 5, 1], [1, 0, 2]]), np.array([1, 1, 3]))
+    >>> rows.tolist(), sums.tolist()
+    ([[0, 5, 1], [1, 0, 2]], [1, 4])
+    """
+    weights = np.asarray(weights, dtype=np.int64)
+    lo = [int(triples[:, j].min()) for j in range(3)]
+    span = [int(triples[:, j].max()) - lo[j] + 1 for j in range(3)]
     if span[0] * span[1] * span[2] < 2**62:
-        shifted = triples - lo
-        key = (shifted[:, 0] * span[1] + shifted[:, 1]) * span[2] + shifted[:, 2]
-        uniq, inverse = np.unique(key, return_inverse=True)
-        rest, t = np.divmod(uniq, span[2])
+        key = (triples[:, 0] - lo[0]) * span[1]
+        key += triples[:, 1] - lo[1]
+        key *= span[2]
+        key += triples[:, 2] - lo[2]
+        order = np.argsort(key)
+        key = key[order]
+        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        rest, t = np.divmod(key[starts], span[2])
         s, a = np.divmod(rest, span[1])
-        rows = np.column_stack([s, a, t]) + lo
-    else:
-        rows, inverse = np.unique(triples, axis=0, return_inverse=True)
-    sums = np.bincount(inverse.reshape(-1), weights=weights, minlength=len(rows))
-    return rows, np.rint(sums).astype(np.int64)
+        rows = np.column_stack([s + lo[0], a + lo[1], t + lo[2]])
+        return rows, np.add.reduceat(weights[order], starts)
+    rows, inverse = np.unique(triples, axis=0, return_inverse=True)
+    sums = np.zeros(len(rows), dtype=np.int64)
+    np.add.at(sums, inverse.reshape(-1), weights)
+    return rows, sums
