@@ -124,8 +124,9 @@ class Agglomeration:
         self.weights = resolve_weights(criterion, weights)
         with gc_paused():
             if isinstance(self.weights, str):
-                tails, heads, masses = edge_weight_arrays(G, self.weights)
-                self._setup_lists(canonical_order(G), tails, heads, masses, criterion, constraints)
+                leaves = canonical_order(G)
+                I, J, W = edge_weight_arrays(G, self.weights, dict(zip(leaves, range(len(leaves)))))
+                self._setup_arrays(leaves, I, J, W, criterion, constraints)
             else:
                 self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
@@ -197,12 +198,9 @@ class Agglomeration:
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):
+        index = dict(zip(leaves, range(len(leaves))))
         edges = edges if isinstance(edges, list) else list(edges)
         tails, heads, masses = zip(*edges) if edges else ((), (), ())
-        self._setup_lists(leaves, tails, heads, masses, criterion, constraints, check)
-
-    def _setup_lists(self, leaves, tails, heads, masses, criterion, constraints, check=False):
-        index = dict(zip(leaves, range(len(leaves))))
         rank = index.__getitem__
         try:
             I = np.fromiter(map(rank, tails), dtype=np.int64, count=len(tails))
@@ -222,14 +220,7 @@ class Agglomeration:
         # c(i, V) exactly rounded (math.fsum), as ogahc_nx.connectivity_mass sums it: the
         # same value whatever the order of G's edges, and exact ties between linkages
         # stay ties (a rounded running sum broke one the wrong way).
-        volume = np.zeros(n)
-        if len(I):
-            order = np.argsort(I, kind="stable")
-            Is, Ws = I[order], W[order].tolist()
-            starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
-            bounds = starts.tolist() + [len(Ws)]
-            fsum = math.fsum
-            volume[Is[starts]] = [fsum(Ws[a:b]) for a, b in zip(bounds, bounds[1:])]
+        volume = exact_row_sums(I, W, n)
         cross = I != J
         self._edges = (I[cross], J[cross], W[cross], volume)
         self._engine = None  # "python" or "numba", fixed by the first run or steps
@@ -701,6 +692,56 @@ def agglomerative_clustering(
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+
+
+def exact_row_sums(I, W, n):
+    """``c(i, V) = sum of W[k] over I[k] == i``, exactly rounded (as :func:`math.fsum`).
+
+    Rows of at most eight terms are summed in NumPy, all rows at once, with an error
+    term per addition (Knuth's TwoSum): where every error is zero each partial sum was
+    exact, so the sum is the exact one -- what fsum returns. The other rows go to
+    :func:`math.fsum`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.agglomerative import exact_row_sums
+    >>> exact_row_sums(np.array([0, 1, 0, 0]), np.array([0.1, 2.0, 0.2, 0.3]), 3)
+    array([0.6, 2. , 0. ])
+    """
+    volume = np.zeros(n)
+    if not len(I):
+        return volume
+    order = np.argsort(I, kind="stable")
+    Is, Ws = I[order], W[order]
+    starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
+    sizes = np.diff(np.r_[starts, len(Is)])
+    width = 8
+    small = np.flatnonzero(sizes <= width)
+    pad = np.zeros((len(small), width))
+    col = np.arange(len(Is)) - np.repeat(starts, sizes)
+    in_small = np.repeat(sizes <= width, sizes)
+    row = np.repeat(np.arange(len(starts)), sizes)
+    slot = np.full(len(starts), -1)
+    slot[small] = np.arange(len(small))
+    pad[slot[row[in_small]], col[in_small]] = Ws[in_small]
+    total = pad[:, 0].copy()
+    exact = np.ones(len(small), dtype=bool)
+    for j in range(1, min(width, int(sizes.max()))):
+        x = pad[:, j]
+        s = total + x
+        b = s - total
+        exact &= (total - (s - b)) + (x - b) == 0
+        total = s
+    rows = Is[starts]
+    volume[rows[small[exact]]] = total[exact]
+    fsum = math.fsum
+    rest = np.r_[np.flatnonzero(sizes > width), small[~exact]].tolist()
+    if rest:
+        bounds = starts.tolist() + [len(Is)]
+        Wl = Ws.tolist()
+        volume[rows[rest]] = [fsum(Wl[bounds[g]:bounds[g + 1]]) for g in rest]
+    return volume
 
 
 def _split_constraints(constraints):

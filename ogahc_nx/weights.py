@@ -175,12 +175,13 @@ def weighted_edges(G, scheme="off_policy"):
     yield from zip(tails, heads, map(weight, edge_counts, tail_counts))
 
 
-def edge_weight_arrays(G, scheme):
-    """``(tails, heads, W)``: the edges of :func:`weighted_edges` as two lists and a float64 array.
+def edge_weight_arrays(G, scheme, index):
+    """``(I, J, W)``: the edges of :func:`weighted_edges` as arrays of node indices and weights.
 
     What the clustering reads out of a sample transition graph, without a tuple per
-    edge. ``scheme`` is a scheme name. Off-policy weights are computed in NumPy by the
-    same floating-point operations as :func:`off_policy_weight` (at most two actions: the
+    edge. ``scheme`` is a scheme name; ``index`` maps every node to its index. Edges
+    come in ``G``'s order. Off-policy weights are computed in NumPy by the same
+    floating-point operations as :func:`off_policy_weight` (at most two actions: the
     quotients added in order; more: :func:`math.fsum`), so they are bit for bit that
     function's (``tests/test_weights.py`` checks it); other schemes call their function
     per edge.
@@ -189,47 +190,68 @@ def edge_weight_arrays(G, scheme):
     --------
     >>> import ogahc_nx as ox
     >>> from ogahc_nx.weights import edge_weight_arrays
-    >>> edge_weight_arrays(ox.transition_graph([(0, "a", 1), (0, "a", 0)]), "off_policy")
-    ([0, 0], [1, 0], array([0.5, 0.5]))
+    >>> G = ox.transition_graph([(0, "a", 1), (0, "a", 0)])
+    >>> edge_weight_arrays(G, "off_policy", {0: 0, 1: 1})
+    (array([0, 0]), array([1, 0]), array([0.5, 0.5]))
     """
     weight = SCHEME_WEIGHTS[check_scheme(scheme, allow_none=False)]
-    node_counts = _check_node_counts(G)
-    lists = _edge_lists(G, node_counts)
-    n = None if lists is None else _count_values(lists[2])
+    node_counts, node_values = _node_counts_and_values(G)
+    rank = index.__getitem__
+    adj = _adjacency(G)
+    n = None if adj is None else _count_values(adj[2])
     if n is not None:
-        tails, heads, edge_counts, tail_counts = lists
+        succ, nbrs, edge_counts, sizes = adj
+        I = np.repeat(_ranks(succ, rank, len(succ)), sizes)
+        J = _ranks(chain.from_iterable(nbrs), rank, len(I))
         if weight is off_policy_weight:
-            W = _off_policy_array(edge_counts, tail_counts, n)
+            W = _off_policy_array(edge_counts, n, I, node_counts, node_values, rank)
             if W is not None:
-                return tails, heads, W
-        elif _covered(edge_counts, tail_counts):
-            return tails, heads, np.array(list(map(weight, edge_counts, tail_counts)), dtype=np.float64)
+                return I, J, W
+        else:
+            tail_counts = _tail_counts(succ, node_counts, sizes)
+            if _covered(edge_counts, tail_counts):
+                return I, J, np.array(list(map(weight, edge_counts, tail_counts)), dtype=np.float64)
     edges = list(_checked_weighted_edges(G, weight, node_counts))
     tails, heads, masses = map(list, zip(*edges)) if edges else ([], [], [])
-    return tails, heads, np.array(masses, dtype=np.float64)
+    return _ranks(tails, rank, len(tails)), _ranks(heads, rank, len(heads)), np.array(masses, dtype=np.float64)
+
+
+def _ranks(nodes, rank, count):
+    return np.fromiter(map(rank, nodes), dtype=np.int64, count=count)
 
 
 def _edge_lists(G, node_counts):
-    """``(tails, heads, edge counts, tail counts)``, one item per edge, in ``G``'s order.
+    """``(tails, heads, edge counts, tail counts)``, one item per edge, in ``G``'s order,
+    or ``None`` as :func:`_adjacency`."""
+    adj = _adjacency(G)
+    if adj is None:
+        return None
+    succ, nbrs, edge_counts, sizes = adj
+    tails = list(chain.from_iterable(map(repeat, succ, sizes)))
+    heads = list(chain.from_iterable(nbrs))
+    return tails, heads, edge_counts, _tail_counts(succ, node_counts, sizes)
 
-    C-level passes over the adjacency dicts. ``None`` for an edge without an
-    ``"action_counts"`` dict (:func:`_checked_weighted_edges` handles it).
-    """
+
+def _adjacency(G):
+    """``(succ, [succ[u] for u], edge counts, out-degrees)`` by C-level passes over the
+    adjacency dicts; ``None`` for an edge without an ``"action_counts"`` dict
+    (:func:`_checked_weighted_edges` handles it)."""
     succ = G._succ
     nbrs = list(succ.values())
     if set(map(type, nbrs)) - {dict}:
         return None
-    sizes = list(map(len, nbrs))
     try:
         edge_counts = list(map(itemgetter("action_counts"), chain.from_iterable(map(dict.values, nbrs))))
     except (KeyError, TypeError):
         return None
     if set(map(type, edge_counts)) - {dict}:
         return None
-    tail_counts = list(chain.from_iterable(map(repeat, map(node_counts.__getitem__, succ), sizes)))
-    tails = list(chain.from_iterable(map(repeat, succ, sizes)))
-    heads = list(chain.from_iterable(nbrs))
-    return tails, heads, edge_counts, tail_counts
+    return succ, nbrs, edge_counts, np.array(list(map(len, nbrs)), dtype=np.int64)
+
+
+def _tail_counts(succ, node_counts, sizes):
+    """The tail's ``{a: N(s, a)}`` of every edge."""
+    return list(chain.from_iterable(map(repeat, map(node_counts.__getitem__, succ), sizes.tolist())))
 
 
 def _count_values(counts):
@@ -261,21 +283,45 @@ def _covered(edge_counts, tail_counts):
     return not values or bool((np.array(values, dtype=np.float64) > 0).all())
 
 
-def _off_policy_array(edge_counts, tail_counts, n):
+def _off_policy_array(edge_counts, n, I, node_counts, node_values, rank):
     """:func:`off_policy_weight` of every edge as a float64 array; ``n`` the edge counts.
 
-    ``None`` when an edge count has no positive tail count (an error, or a zero count
-    the detailed check accepts), or when an integer is too large for an exact float64
-    (Python divides such integers exactly; NumPy would round them first).
+    The tail counts N(s, a) of all (edge, action) pairs are looked up at once, in an
+    array of the node counts indexed by (node, action). ``None`` when an edge count has
+    no positive tail count (an error, or a zero count the detailed check accepts), or
+    when an integer is too large for an exact float64 (Python divides such integers
+    exactly; NumPy would round them first). ``I`` holds the tails' indices (``rank``:
+    node -> index), ``node_values`` the node counts' values in order (or None).
     """
+    ncs = list(node_counts.values())
+    actions = dict.fromkeys(chain.from_iterable(map(dict.keys, ncs)))
+    aid = dict(zip(actions, range(len(actions))))
+    n_act = max(len(aid), 1)
+    nc_sizes = np.array(list(map(len, ncs)), dtype=np.int64)
+    nc_key = np.repeat(_ranks(node_counts, rank, len(ncs)), nc_sizes)
+    nc_key *= n_act
+    nc_key += np.fromiter(map(aid.__getitem__, chain.from_iterable(map(dict.keys, ncs))),
+                          dtype=np.int64, count=len(nc_key))
+    nc_val = _count_values(ncs) if node_values is None else node_values
+    if nc_val is None:
+        return None
     sizes = np.array(list(map(len, edge_counts)), dtype=np.int64)
     try:
-        tail = list(map(operator.getitem, chain.from_iterable(map(repeat, tail_counts, sizes.tolist())),
-                        chain.from_iterable(map(dict.keys, edge_counts))))
-    except KeyError:
+        term_key = np.fromiter(map(aid.__getitem__, chain.from_iterable(map(dict.keys, edge_counts))),
+                               dtype=np.int64, count=len(n))
+    except KeyError:  # an action without a tail count
         return None
-    N = _plain_array(tail)
-    if N is None or (N[n > 0] <= 0).any() or (len(n) and max(n.max(), N.max()) >= 2**53):
+    term_key += np.repeat(I, sizes) * n_act
+    if len(node_counts) * n_act <= max(1 << 22, 4 * len(nc_key)):
+        table = np.zeros(len(node_counts) * n_act)
+        table[nc_key] = nc_val
+        N = table[term_key]
+    else:
+        order = np.argsort(nc_key)
+        pos = np.searchsorted(nc_key[order], term_key)
+        N = nc_val[order][np.minimum(pos, len(order) - 1)]
+        N[nc_key[order][np.minimum(pos, len(order) - 1)] != term_key] = 0.0
+    if (N[n > 0] <= 0).any() or (len(n) and max(n.max(), N.max()) >= 2**53):
         return None
     terms = np.zeros(len(n))
     np.divide(n, N, out=terms, where=n > 0)  # off_policy_weight skips zero counts
@@ -331,12 +377,24 @@ def check_counts(G):
 
 
 def _check_node_counts(G):
+    return _node_counts_and_values(G)[0]
+
+
+def _node_counts_and_values(G):
+    """``({s: {a: N(s, a)}}, all the N(s, a) as a float64 array or None)``, validated."""
     check_transition_graph(G)
     attrs = list(G._node.values())
-    if all(type(d) is dict for d in attrs):
+    if not set(map(type, attrs)) - {dict}:
         counts = list(map(methodcaller("get", "action_counts"), attrs))
-        if not set(map(type, counts)) - {dict} and _count_values(counts) is not None:
-            return dict(zip(G._node, counts))
+        if not set(map(type, counts)) - {dict}:
+            values = _count_values(counts)
+            if values is not None:
+                return dict(zip(G._node, counts)), values
+    return _checked_node_counts(G), None
+
+
+def _checked_node_counts(G):
+    """:func:`_check_node_counts` node by node, raising at the first bad count."""
     node_counts = {}
     for s, d in G.nodes(data=True):
         counts = d.get("action_counts")

@@ -255,3 +255,19 @@ def test_n_clusters_is_a_deprecated_alias_of_n_clusters_():
     assert agg.n_clusters_ == 2 == len(agg.partition())
     with pytest.warns(DeprecationWarning, match="use Agglomeration.n_clusters_"):
         assert agg.n_clusters == 2
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 6),
+                          st.one_of(st.sampled_from([0.0, 1.0, 0.5, 0.1, 1e16, 3.0, 1 / 3]),
+                                    st.floats(0, 1e6, allow_nan=False))),
+                max_size=60))
+def test_exact_row_sums_are_fsum(rows):
+    import numpy as np
+
+    from ogahc_nx.agglomerative import exact_row_sums
+
+    I = np.array([i for i, _ in rows], dtype=np.int64)
+    W = np.array([w for _, w in rows], dtype=np.float64)
+    expected = [math.fsum(w for i, w in rows if i == r) for r in range(8)]
+    assert exact_row_sums(I, W, 8).tolist() == expected

@@ -145,13 +145,14 @@ def test_bulk_weights_bit_for_bit_equal_the_scheme_functions(G, scheme):
         with pytest.raises(ValueError, match=str(err)[:20]):
             list(weighted_edges(G, scheme))
         with pytest.raises(ValueError):
-            edge_weight_arrays(G, scheme)
+            edge_weight_arrays(G, scheme, {v: i for i, v in enumerate(G)})
         return
     got = list(weighted_edges(G, scheme))
     assert got == expected
     assert [type(w) for *_, w in got] == [type(w) for *_, w in expected]
-    tails, heads, W = edge_weight_arrays(G, scheme)
-    assert list(zip(tails, heads)) == [(u, v) for u, v, _ in expected]
+    index = {v: i for i, v in enumerate(reversed(list(G)))}
+    I, J, W = edge_weight_arrays(G, scheme, index)
+    assert list(zip(I.tolist(), J.tolist())) == [(index[u], index[v]) for u, v, _ in expected]
     assert W.dtype == np.float64
     assert W.tobytes() == np.array([w for *_, w in expected], dtype=np.float64).tobytes()
 
@@ -162,7 +163,25 @@ def test_bulk_weights_fall_back_to_the_detailed_errors():
     G = ox.transition_graph([(0, "a", 1), (1, "b", 0)])
     G.edges[1, 0]["action_counts"]["c"] = 2  # no N(1, c)
     with pytest.raises(ValueError, match=r"edge \(1, 0\).*N\(s, a\) = 0"):
-        edge_weight_arrays(G, "off_policy")
+        edge_weight_arrays(G, "off_policy", {0: 0, 1: 1})
     G.edges[1, 0]["action_counts"]["c"] = True
     with pytest.raises(ValueError, match="not a finite non-negative count"):
-        edge_weight_arrays(G, "on_policy")
+        edge_weight_arrays(G, "on_policy", {0: 0, 1: 1})
+
+
+def test_bulk_off_policy_weights_with_many_actions():
+    """Many (node, action) pairs: the tail counts are looked up by sorting, not in a table."""
+    import numpy as np
+
+    from ogahc_nx.weights import edge_weight_arrays
+
+    rows = [(i, i % 2100, (i * 7 + 1) % 3000) for i in range(3000)]
+    rows += [(i, (i + 5) % 2100, (i * 3) % 3000) for i in range(0, 3000, 3)]
+    G = ox.transition_graph(rows * 2 + rows[::5])
+    expected = _reference_edges(G, "off_policy")
+    I, J, W = edge_weight_arrays(G, "off_policy", {v: v for v in G})
+    assert (I.tolist(), J.tolist()) == ([u for u, _, _ in expected], [v for _, v, _ in expected])
+    assert W.tobytes() == np.array([w for *_, w in expected]).tobytes()
+    G.edges[expected[0][0], expected[0][1]]["action_counts"][2099] = 1  # not a count of that tail
+    with pytest.raises(ValueError, match="node counts must cover edge counts"):
+        edge_weight_arrays(G, "off_policy", {v: v for v in G})
