@@ -19,8 +19,9 @@ memory, ``VmHWM``, is its own) on the same transitions, written once by this pro
 * ``igraph``: ``igraph.Graph.community_fastgreedy(weights=...)`` + ``as_clustering()`` on
   the same undirected graph (compiled C; the speed-of-light reference);
 * ``ingest``: ``ogahc_nx.transition_graph`` of a random walk of ``--transitions`` steps on a
-  ~10**5-state grid (an int64 ``(n, 3)`` array) against ``collections.Counter`` over the
-  tuples of a 10**6 slice, scaled.
+  ~10**5-state grid (an int64 ``(n, 3)`` array), its counting step alone, the same counts
+  put in the graph by the per-triple loop (``sample_graph._fill_empty`` over a dict of
+  tuples), against ``collections.Counter`` over the tuples of a 10**6 slice, scaled.
 
 Times are medians of ``--repeats`` runs (one run when a run takes 10 s or more); the
 times exclude building each method's input graph. Accordance (``ogahc_nx.accordance``) is
@@ -30,6 +31,7 @@ against the ground-truth regions. Run from the repository root::
     python benchmarks/bench_clustering.py --quick              # 100 and 400 states, 10^6 transitions
     python benchmarks/bench_clustering.py --sizes 400 10000 --repeats 5
     python benchmarks/bench_clustering.py --profile 100000     # cProfile of the fast clustering
+    python benchmarks/bench_clustering.py --ingest-only --repeats 5   # the ingestion table only
 
 Needs the ``bench`` extra (igraph).
 """
@@ -200,13 +202,27 @@ def case_igraph(path, repeats):
 
 
 def case_ingest(steps, repeats, side=316):
+    import networkx as nx
+
     import ogahc_nx as ox
+    from ogahc_nx._gc import gc_paused
+    from ogahc_nx.sample_graph import _count_triples, _fill_empty
 
     walk = random_walk(steps, side)
     base, _ = memory()
     reset_peak()
     t, times, G = median_time(lambda: ox.transition_graph(walk), repeats)
     peak = memory()[1]
+    t_count, _, _ = median_time(lambda: _count_triples(walk), repeats)
+
+    def per_triple():  # the counts as a dict of tuples, then the per-triple loop
+        H = nx.DiGraph(actions=set())
+        with gc_paused():
+            triples, cnt = _count_triples(walk)
+            _fill_empty(H, dict(zip(map(tuple, triples.tolist()), cnt.tolist())))
+        return H
+
+    t_loop, _, _ = median_time(per_triple, repeats)
     n_slice = min(steps, 10**6)
     part = walk[:n_slice]
     triples = list(zip(*(part[:, j].tolist() for j in range(3))))
@@ -219,6 +235,7 @@ def case_ingest(steps, repeats, side=316):
     scale = steps / n_slice
     return {"steps": steps, "states": G.number_of_nodes(), "edges": G.number_of_edges(),
             "seconds": t, "times": times, "peak_above_input": peak - base,
+            "count_seconds": t_count, "loop_seconds": t_loop,
             "counter_seconds": t_counter * scale, "tuples_seconds": t_tuples * scale,
             "slice": n_slice}
 
@@ -264,9 +281,13 @@ def main(argv=None):
                         help="100 and 400 states, 10**6 transitions, 1 repeat")
     parser.add_argument("--profile", type=int, metavar="N_STATES",
                         help="only profile the fast clustering on about N_STATES states")
+    parser.add_argument("--ingest-only", action="store_true",
+                        help="only the ingestion table (--transitions rows)")
     parser.add_argument("--case", help=argparse.SUPPRESS)
     parser.add_argument("--data", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.ingest_only:
+        args.sizes = []
 
     if args.case == "ingest":
         print(json.dumps(case_ingest(int(args.data), args.repeats)))
@@ -327,25 +348,26 @@ def main(argv=None):
             peers.append([f"{states:,}", fmt_seconds(t_fast), g_s, g_r, g_k, g_acc, g_mem,
                           i_s, i_r, i_k, i_acc, i_mem])
 
-    print("### Algorithm 1: fast clustering and the literal transcription\n")
-    print(markdown_table(
-        ["states", "regions", "edges", "fast ψ s", "clusters", "acc", "fast k s", "acc k",
-         "peak MiB", "literal ψ s", "literal / fast", "same partition"],
-        clustering,
-    ))
-    print("\nfast ψ: `agglomerative_clustering(G, psi=-0.075)`; fast k: `n_clusters=regions`; "
-          "acc: accordance with the ground-truth regions; peak MiB: VmHWM of the fast-case "
-          "process (imports, transition graph and clustering); literal: "
-          "`tests/reference.py::literal_algorithm_1` with ψ = -0.075, one run.\n")
-    print("### Peers on the same graph\n")
-    print(markdown_table(
-        ["states", "fast ψ s", "greedy mod. s", "greedy / fast", "clusters", "acc",
-         "peak MiB", "igraph fastgreedy s", "fast / igraph", "clusters", "acc", "peak MiB"],
-        peers,
-    ))
-    print("\ngreedy mod.: `networkx.community.greedy_modularity_communities(H, weight=\"weight\")`;"
-          " igraph: `community_fastgreedy(weights=...).as_clustering()`; both on the undirected "
-          "graph with weights w(u, v) + w(v, u) (off-policy), stopping at maximal modularity.\n")
+    if args.sizes:
+        print("### Algorithm 1: fast clustering and the literal transcription\n")
+        print(markdown_table(
+            ["states", "regions", "edges", "fast ψ s", "clusters", "acc", "fast k s", "acc k",
+             "peak MiB", "literal ψ s", "literal / fast", "same partition"],
+            clustering,
+        ))
+        print("\nfast ψ: `agglomerative_clustering(G, psi=-0.075)`; fast k: `n_clusters=regions`; "
+              "acc: accordance with the ground-truth regions; peak MiB: VmHWM of the fast-case "
+              "process (imports, transition graph and clustering); literal: "
+              "`tests/reference.py::literal_algorithm_1` with ψ = -0.075, one run.\n")
+        print("### Peers on the same graph\n")
+        print(markdown_table(
+            ["states", "fast ψ s", "greedy mod. s", "greedy / fast", "clusters", "acc",
+             "peak MiB", "igraph fastgreedy s", "fast / igraph", "clusters", "acc", "peak MiB"],
+            peers,
+        ))
+        print("\ngreedy mod.: `networkx.community.greedy_modularity_communities(H, weight=\"weight\")`;"
+              " igraph: `community_fastgreedy(weights=...).as_clustering()`; both on the undirected "
+              "graph with weights w(u, v) + w(v, u) (off-policy), stopping at maximal modularity.\n")
 
     if args.transitions:
         ing = run_case(script, ["--case", "ingest", "--data", args.transitions, *common])
@@ -356,6 +378,12 @@ def main(argv=None):
             [
                 ["`transition_graph(int64 array)`", f"{ing['steps']:,}",
                  fmt_seconds(ing["seconds"]), f"{rate:,.0f}", "1.00×"],
+                ["of which counting (`sample_graph._count_triples`)", f"{ing['steps']:,}",
+                 fmt_seconds(ing["count_seconds"]), f"{ing['steps'] / ing['count_seconds']:,.0f}",
+                 fmt_ratio(ing["count_seconds"] / ing["seconds"])],
+                ["counting + dict of tuples + per-triple loop (`_fill_empty`)", f"{ing['steps']:,}",
+                 fmt_seconds(ing["loop_seconds"]), f"{ing['steps'] / ing['loop_seconds']:,.0f}",
+                 fmt_ratio(ing["loop_seconds"] / ing["seconds"])],
                 [f"`Counter` over tuples ({ing['slice']:,} slice, scaled)", f"{ing['steps']:,}",
                  fmt_seconds(ing["counter_seconds"]), f"{ing['steps'] / ing['counter_seconds']:,.0f}",
                  fmt_ratio(ing["counter_seconds"] / ing["seconds"])],

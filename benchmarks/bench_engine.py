@@ -193,6 +193,10 @@ def uniform_grid_log(n_transitions, n_states, seed=0):
     return np.column_stack([s, a, x2 * side + y2])
 
 
+#: The steps of `ogahc-nx analyse` timed in summary.json, in the order they run.
+STEPS = ("read", "cluster", "bottlenecks", "betweenness", "comparison", "tables")
+
+
 def analyse_benchmark(n_transitions, n_states, with_python):
     import resource
 
@@ -213,10 +217,16 @@ def analyse_benchmark(n_transitions, n_states, with_python):
                 print(out.stderr, file=sys.stderr)
                 raise SystemExit(out.returncode)
             peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+            with open(os.path.join(folder, engine, "summary.json")) as f:
+                timings = json.load(f)["timings"]
             rows.append([engine, f"{n_transitions:,}", fmt_seconds(wall), fmt_mib(peak),
+                         *(fmt_seconds(timings.get(k)) for k in STEPS),
                          out.stdout.strip().splitlines()[1] if len(out.stdout.splitlines()) > 1 else ""])
         print(markdown_table(["engine", "transitions", "wall s", "peak MiB (max over runs so far)",
-                              "summary line"], rows, align="lrrrl"))
+                              *(f"{k} s" for k in STEPS), "summary line"], rows,
+                             align="lrrr" + "r" * len(STEPS) + "l"))
+        print("\nPer-step seconds: `summary.json`'s `timings`; the rest of the wall time is the "
+              "interpreter, imports, writing the summary and freeing the graph.")
         print(f"\n`ogahc-nx analyse log.npz --no-plot --betweenness-k 0` on {n_states:,} grid states")
 
 

@@ -110,25 +110,22 @@ def _grouped_dicts(keys, inner_keys, values, decode):
 def _edge_attrs(actions, counts, start, size, decode):
     """``[{"action_counts": {a: n, ...}}]``, one per run ``actions[i:i + m]``, ``counts[i:i + m]``.
 
-    Runs of one or two actions (nearly every edge) are built as dict displays in bulk,
-    longer ones by ``dict(zip(...))`` each.
+    Runs of one or two actions (nearly every edge) are built as dict displays in one
+    comprehension, longer ones get their further actions added afterwards.
     """
+    A1, C1 = decode(actions[start]), counts[start].tolist()
     if size.max() == 1:
-        return [{"action_counts": {a: n}} for a, n in zip(decode(actions[start]), counts[start].tolist())]
-    out = np.empty(len(start), dtype=object)
-    one = np.flatnonzero(size == 1)
-    i = start[one]
-    out[one] = [{"action_counts": {a: n}} for a, n in zip(decode(actions[i]), counts[i].tolist())]
-    two = np.flatnonzero(size == 2)
-    i = start[two]
-    out[two] = [{"action_counts": {a1: n1, a2: n2}} for a1, n1, a2, n2 in zip(
-        decode(actions[i]), counts[i].tolist(), decode(actions[i + 1]), counts[i + 1].tolist())]
+        return [{"action_counts": {a: n}} for a, n in zip(A1, C1)]
+    second = np.minimum(start + 1, len(actions) - 1)
+    A2, C2 = decode(actions[second]), counts[second].tolist()
+    out = [{"action_counts": {a1: n1, a2: n2}} if m == 2 else {"action_counts": {a1: n1}}
+           for a1, n1, a2, n2, m in zip(A1, C1, A2, C2, size.tolist())]
     more = np.flatnonzero(size > 2)
     if len(more):
         A, C = decode(actions), counts.tolist()
-        out[more] = [{"action_counts": dict(zip(A[i:i + m], C[i:i + m]))}
-                     for i, m in zip(start[more].tolist(), size[more].tolist())]
-    return out.tolist()
+        for e, i, m in zip(more.tolist(), start[more].tolist(), size[more].tolist()):
+            out[e]["action_counts"].update(zip(A[i + 1:i + m], C[i + 1:i + m]))
+    return out
 
 
 def _first_appearance(S, T, lo, n_s):
