@@ -30,6 +30,7 @@ from networkx.utils import not_implemented_for
 
 from ._engine import resolve_engine
 from ._gc import gc_paused
+from ._exact_sums import exact_row_sums
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
@@ -692,56 +693,6 @@ def agglomerative_clustering(
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
-
-
-def exact_row_sums(I, W, n):
-    """``c(i, V) = sum of W[k] over I[k] == i``, exactly rounded (as :func:`math.fsum`).
-
-    Rows of at most eight terms are summed in NumPy, all rows at once, with an error
-    term per addition (Knuth's TwoSum): where every error is zero each partial sum was
-    exact, so the sum is the exact one -- what fsum returns. The other rows go to
-    :func:`math.fsum`.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from ogahc_nx.agglomerative import exact_row_sums
-    >>> exact_row_sums(np.array([0, 1, 0, 0]), np.array([0.1, 2.0, 0.2, 0.3]), 3)
-    array([0.6, 2. , 0. ])
-    """
-    volume = np.zeros(n)
-    if not len(I):
-        return volume
-    order = np.argsort(I, kind="stable")
-    Is, Ws = I[order], W[order]
-    starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
-    sizes = np.diff(np.r_[starts, len(Is)])
-    width = 8
-    small = np.flatnonzero(sizes <= width)
-    pad = np.zeros((len(small), width))
-    col = np.arange(len(Is)) - np.repeat(starts, sizes)
-    in_small = np.repeat(sizes <= width, sizes)
-    row = np.repeat(np.arange(len(starts)), sizes)
-    slot = np.full(len(starts), -1)
-    slot[small] = np.arange(len(small))
-    pad[slot[row[in_small]], col[in_small]] = Ws[in_small]
-    total = pad[:, 0].copy()
-    exact = np.ones(len(small), dtype=bool)
-    for j in range(1, min(width, int(sizes.max()))):
-        x = pad[:, j]
-        s = total + x
-        b = s - total
-        exact &= (total - (s - b)) + (x - b) == 0
-        total = s
-    rows = Is[starts]
-    volume[rows[small[exact]]] = total[exact]
-    fsum = math.fsum
-    rest = np.r_[np.flatnonzero(sizes > width), small[~exact]].tolist()
-    if rest:
-        bounds = starts.tolist() + [len(Is)]
-        Wl = Ws.tolist()
-        volume[rows[rest]] = [fsum(Wl[bounds[g]:bounds[g + 1]]) for g in rest]
-    return volume
 
 
 def _split_constraints(constraints):

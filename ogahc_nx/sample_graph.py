@@ -88,8 +88,9 @@ def add_transitions(G, transitions):
     transitions : iterable of tuples or numpy array
         As for :func:`transition_graph`. An integer numpy array of shape ``(n, 3)``
         (columns ``s, a, s_next``) or ``(n, 4)`` (``s, a, r, s_next``) is counted in a
-        vectorised pass (``np.bincount`` or ``np.unique``), so that millions of rows ingest
-        in about a second; its states and actions become Python ints.
+        vectorised pass (``np.bincount``, or a sort of one int64 key per row) and, into
+        an empty graph, its dicts are built from the counted arrays, so that 10**7 rows
+        ingest in about a second; its states and actions become Python ints.
 
     Returns
     -------

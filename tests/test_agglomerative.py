@@ -265,7 +265,7 @@ def test_n_clusters_is_a_deprecated_alias_of_n_clusters_():
 def test_exact_row_sums_are_fsum(rows):
     import numpy as np
 
-    from ogahc_nx.agglomerative import exact_row_sums
+    from ogahc_nx._exact_sums import exact_row_sums
 
     I = np.array([i for i, _ in rows], dtype=np.int64)
     W = np.array([w for _, w in rows], dtype=np.float64)
