@@ -197,3 +197,19 @@ def test_read_transitions_fills_the_graph_of_the_counts(tmp_path_factory, data, 
     with mock.patch("ogahc_nx.io.transitions.fill_from_triples", _counts_dict_graph):
         H = read_transitions(path, next_state="next_state", chunk_size=chunk_size)
     assert_same_graph(G, H)
+
+
+def test_read_transitions_tuple_states_fill_the_graph_of_the_counts(tmp_path):
+    from unittest import mock
+
+    from ogahc_nx.io import read_transitions
+
+    rng = np.random.default_rng(3)
+    s = rng.integers(-2, 3, (200, 2))
+    path = str(tmp_path / "grid.npz")
+    np.savez(path, state=s, action=rng.integers(0, 3, 200), next_state=np.roll(s, -1, axis=0))
+    G = read_transitions(path, next_state="next_state", chunk_size=7)
+    with mock.patch("ogahc_nx.io.transitions.fill_from_triples", _counts_dict_graph):
+        H = read_transitions(path, next_state="next_state", chunk_size=7)
+    assert_same_graph(G, H)
+    assert all(type(v) is tuple for v in G)
