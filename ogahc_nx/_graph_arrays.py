@@ -87,15 +87,14 @@ def fill_from_triples(G, triples, counts, *, decode_state=None, decode_action=No
     pred = _grouped_dicts(et[by_head], dec_s(es[by_head]), list(map(attrs.__getitem__, by_head.tolist())),
                           dec_s)
 
-    order = dec_s(_first_appearance(S, T, lo, n_s))
+    order = dec_s(_in_order_of_appearance(np.column_stack([S, T]).ravel()))  # s before s'
     get = node_counts.get
     G._node.update(zip(order, [{"action_counts": get(v) or {}} for v in order]))
     get = succ.get
     G._succ.update(zip(order, [get(v) or {} for v in order]))
     get = pred.get
     G._pred.update(zip(order, [get(v) or {} for v in order]))
-    a_unique, a_first = np.unique(A, return_index=True)
-    actions.update(dec_a(a_unique[np.argsort(a_first)]))
+    actions.update(dec_a(_in_order_of_appearance(A)))
     return int(counts.sum())
 
 
@@ -128,15 +127,14 @@ def _edge_attrs(actions, counts, start, size, decode):
     return out
 
 
-def _first_appearance(S, T, lo, n_s):
-    """The states in order of first appearance in ``S[0], T[0], S[1], T[1], ...``."""
-    k = len(S)
-    if n_s <= max(1 << 24, 4 * k):
-        first = np.full(n_s, 2 * k, dtype=np.int64)
-        np.minimum.at(first, T - lo, 2 * np.arange(k) + 1)
-        src = np.flatnonzero(np.r_[True, S[1:] != S[:-1]])  # S is sorted
-        np.minimum.at(first, S[src] - lo, 2 * src)
-        seen = np.flatnonzero(first < 2 * k)
+def _in_order_of_appearance(values):
+    """The distinct ``values`` in order of first appearance."""
+    lo, n = int(values.min()), len(values)
+    span = int(values.max()) - lo + 1
+    if span <= max(1 << 24, 4 * n):
+        first = np.full(span, n, dtype=np.int64)
+        np.minimum.at(first, values - lo, np.arange(n))
+        seen = np.flatnonzero(first < n)
         return seen[np.argsort(first[seen])] + lo
-    states, first = np.unique(np.column_stack([S, T]).ravel(), return_index=True)
-    return states[np.argsort(first)]
+    uniq, first = np.unique(values, return_index=True)
+    return uniq[np.argsort(first)]
