@@ -213,3 +213,23 @@ def test_read_transitions_tuple_states_fill_the_graph_of_the_counts(tmp_path):
         H = read_transitions(path, next_state="next_state", chunk_size=7)
     assert_same_graph(G, H)
     assert all(type(v) is tuple for v in G)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.integers(-4, 9), st.integers(0, 3), st.integers(-4, 9)), min_size=1, max_size=60),
+       st.lists(st.tuples(st.integers(-4, 9), st.integers(0, 3), st.integers(-4, 9)), min_size=1, max_size=60),
+       st.booleans())
+def test_unique_triples_merges_sorted_counts_with_new_rows(old, new, weighted):
+    from ogahc_nx.io.transitions import unique_triples
+
+    head = sorted(Counter(old).items())
+    w_new = [(i % 3) + 1 if weighted else 1 for i in range(len(new))]
+    rows = np.array([k for k, _ in head] + new, dtype=np.int64)
+    weights = np.array([n for _, n in head] + w_new)
+    expected = Counter(dict(head))
+    for key, w in zip(new, w_new):
+        expected[key] += w
+    for sorted_head in (0, len(head)):
+        got_rows, got = unique_triples(rows, weights, sorted_head=sorted_head)
+        assert [tuple(r) for r in got_rows.tolist()] == sorted(expected)
+        assert got.tolist() == [expected[k] for k in sorted(expected)]
