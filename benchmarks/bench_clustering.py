@@ -37,11 +37,13 @@ Needs the ``bench`` extra (igraph).
 """
 import argparse
 import cProfile
+import gc
 import io
 import json
 import math
 import os
 import pstats
+import statistics
 import sys
 import tempfile
 import time
@@ -201,6 +203,22 @@ def case_igraph(path, repeats):
             "accordance": ox.accordance(P, truth), "peak_bytes": memory()[1]}
 
 
+def median_fresh(fn, repeats):
+    """:func:`median_time` with the previous result freed (and collected) before each run.
+
+    Freeing a graph of 10**6 dicts takes a good part of a second: without this, each
+    repeat would also time tearing down the graph of the repeat before it.
+    """
+    times, result = [], None
+    for _ in range(max(1, repeats)):
+        result = None
+        gc.collect()
+        start = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), times, result
+
+
 def case_ingest(steps, repeats, side=316):
     import networkx as nx
 
@@ -211,9 +229,9 @@ def case_ingest(steps, repeats, side=316):
     walk = random_walk(steps, side)
     base, _ = memory()
     reset_peak()
-    t, times, G = median_time(lambda: ox.transition_graph(walk), repeats)
+    t, times, G = median_fresh(lambda: ox.transition_graph(walk), repeats)
     peak = memory()[1]
-    t_count, _, _ = median_time(lambda: _count_triples(walk), repeats)
+    t_count, _, _ = median_fresh(lambda: _count_triples(walk), repeats)
 
     def per_triple():  # the counts as a dict of tuples, then the per-triple loop
         H = nx.DiGraph(actions=set())
@@ -222,7 +240,7 @@ def case_ingest(steps, repeats, side=316):
             _fill_empty(H, dict(zip(map(tuple, triples.tolist()), cnt.tolist())))
         return H
 
-    t_loop, _, _ = median_time(per_triple, repeats)
+    t_loop, _, _ = median_fresh(per_triple, repeats)
     n_slice = min(steps, 10**6)
     part = walk[:n_slice]
     triples = list(zip(*(part[:, j].tolist() for j in range(3))))
@@ -230,8 +248,8 @@ def case_ingest(steps, repeats, side=316):
     def count():
         return Counter(triples)
 
-    t_counter, _, _ = median_time(count, repeats)
-    t_tuples, _, _ = median_time(lambda: ox.transition_graph(triples), repeats)
+    t_counter, _, _ = median_fresh(count, repeats)
+    t_tuples, _, _ = median_fresh(lambda: ox.transition_graph(triples), repeats)
     scale = steps / n_slice
     return {"steps": steps, "states": G.number_of_nodes(), "edges": G.number_of_edges(),
             "seconds": t, "times": times, "peak_above_input": peak - base,
