@@ -13,7 +13,9 @@ Each scheme has one definition, a function of one edge's counts :math:`N(s, a, s
 its tail's counts :math:`N(s, a)` (:func:`uniform_weight`, :func:`on_policy_weight`,
 :func:`off_policy_weight`, looked up by name in :data:`SCHEME_WEIGHTS`). Both the graph
 path (:func:`weighted_edges`) and OGAHC's fused SMOOTH path
-(:func:`ogahc_nx.smoothing.smoothed_weighted_edges`) call them.
+(:func:`ogahc_nx.smoothing.smoothed_weighted_edges`) call them. The clustering's bulk
+read-out (:func:`edge_weight_arrays`) computes off-policy weights in NumPy by the same
+floating-point operations, tested bit for bit against :func:`off_policy_weight`.
 
 References
 ----------
@@ -149,9 +151,11 @@ def edge_weights(G, scheme="off_policy"):
 def weighted_edges(G, scheme="off_policy"):
     """Iterate ``(s, s', w)`` over the edges of ``G``, validating the counts on the way.
 
-    The single pass behind :func:`edge_weights` (and the clustering, which needs no
-    intermediate dict). ``scheme`` as for :func:`edge_weights`; the weight of each edge
-    is the scheme's function of :data:`SCHEME_WEIGHTS`.
+    Behind :func:`edge_weights` (the clustering reads the same weights as arrays,
+    :func:`edge_weight_arrays`). ``scheme`` as for :func:`edge_weights`; the weight of
+    each edge is the scheme's function of :data:`SCHEME_WEIGHTS`. The counts are
+    checked in bulk first; only if a check fails are the edges checked one by one, so
+    that the error names the first bad node or edge (edges before it are yielded).
 
     Examples
     --------
