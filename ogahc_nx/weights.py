@@ -287,6 +287,21 @@ def _covered(edge_counts, tail_counts):
     return not values or bool((np.array(values, dtype=np.float64) > 0).all())
 
 
+def _action_ids(actions, count):
+    """``(ids, mapping)``: an int64 id per action of the iterable ``actions`` (``count`` of them).
+
+    Actions that are small non-negative ints are their own ids (``mapping`` None, no
+    lookups); otherwise ids follow first appearance and ``mapping`` is ``{action: id}``.
+    """
+    actions = list(actions)
+    distinct = dict.fromkeys(actions)
+    if not set(map(type, distinct)) - {int} and (not distinct or (
+            min(distinct) >= 0 and max(distinct) < 4 * len(distinct) + 64)):
+        return np.array(actions, dtype=np.int64) if actions else np.zeros(0, dtype=np.int64), None
+    aid = dict(zip(distinct, range(len(distinct))))
+    return np.fromiter(map(aid.__getitem__, actions), dtype=np.int64, count=count), aid
+
+
 def _off_policy_array(edge_counts, n, I, node_counts, node_values, rank):
     """:func:`off_policy_weight` of every edge as a float64 array; ``n`` the edge counts.
 
@@ -298,23 +313,28 @@ def _off_policy_array(edge_counts, n, I, node_counts, node_values, rank):
     node -> index), ``node_values`` the node counts' values in order (or None).
     """
     ncs = list(node_counts.values())
-    actions = dict.fromkeys(chain.from_iterable(map(dict.keys, ncs)))
-    aid = dict(zip(actions, range(len(actions))))
-    n_act = max(len(aid), 1)
     nc_sizes = np.array(list(map(len, ncs)), dtype=np.int64)
+    nc_aid, aid = _action_ids(chain.from_iterable(map(dict.keys, ncs)), int(nc_sizes.sum()))
+    n_act = max(len(aid) if aid is not None else int(nc_aid.max(initial=0)) + 1, 1)
     nc_key = np.repeat(_ranks(node_counts, rank, len(ncs)), nc_sizes)
     nc_key *= n_act
-    nc_key += np.fromiter(map(aid.__getitem__, chain.from_iterable(map(dict.keys, ncs))),
-                          dtype=np.int64, count=len(nc_key))
+    nc_key += nc_aid
     nc_val = _count_values(ncs) if node_values is None else node_values
     if nc_val is None:
         return None
     sizes = np.array(list(map(len, edge_counts)), dtype=np.int64)
-    try:
-        term_key = np.fromiter(map(aid.__getitem__, chain.from_iterable(map(dict.keys, edge_counts))),
-                               dtype=np.int64, count=len(n))
-    except KeyError:  # an action without a tail count
-        return None
+    keys = list(chain.from_iterable(map(dict.keys, edge_counts)))
+    if aid is None and not set(map(type, keys)) - {int}:
+        term_key = np.array(keys, dtype=np.int64) if keys else np.zeros(0, dtype=np.int64)
+        if len(term_key) and (term_key.min() < 0 or term_key.max() >= n_act):
+            return None  # an action no node has a count of
+    else:
+        if aid is None:  # the node counts' actions are their own ids
+            aid = {a: a for a in range(n_act)}
+        try:
+            term_key = np.fromiter(map(aid.__getitem__, keys), dtype=np.int64, count=len(keys))
+        except KeyError:  # an action without a tail count
+            return None
     term_key += np.repeat(I, sizes) * n_act
     if len(node_counts) * n_act <= max(1 << 22, 4 * len(nc_key)):
         table = np.zeros(len(node_counts) * n_act)

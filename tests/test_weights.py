@@ -108,18 +108,20 @@ def count_graphs(draw):
     """Random sample transition graphs with int and float counts, up to 4 actions per
     edge, zero counts, and (sometimes) node counts above the edges' sums."""
     n = draw(st.integers(1, 7))
+    # int actions are their own ids in the bulk read-out; others (and negative ints) are mapped
+    alphabet = draw(st.sampled_from(["abcd", [0, 1, 2, 3], [0, 5, -1, 2], [1, 2.0, True, 3]]))
     G = nx.DiGraph()
     G.add_nodes_from(range(n))
     edges = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=20, unique=True))
     for u, v in edges:
-        counts = draw(st.dictionaries(st.sampled_from("abcd"), count_values, max_size=4))
+        counts = draw(st.dictionaries(st.sampled_from(alphabet), count_values, max_size=4))
         G.add_edge(u, v, action_counts=counts)
     for u in G:
         nc = {}
         for _, _, ec in G.out_edges(u, data="action_counts"):
             for a, c in ec.items():
                 nc[a] = nc.get(a, 0) + c
-        extra = draw(st.dictionaries(st.sampled_from("abcde"), st.integers(1, 3), max_size=2))
+        extra = draw(st.dictionaries(st.sampled_from(list(alphabet) + [7]), st.integers(1, 3), max_size=2))
         for a, c in extra.items():
             nc[a] = nc.get(a, 0) + c
         G.nodes[u]["action_counts"] = nc
@@ -185,3 +187,13 @@ def test_bulk_off_policy_weights_with_many_actions():
     G.edges[expected[0][0], expected[0][1]]["action_counts"][2099] = 1  # not a count of that tail
     with pytest.raises(ValueError, match="node counts must cover edge counts"):
         edge_weight_arrays(G, "off_policy", {v: v for v in G})
+
+
+@pytest.mark.parametrize("action", [0, 5, -1, 1.5])
+def test_bulk_weights_int_actions_without_a_tail_count(action):
+    from ogahc_nx.weights import edge_weight_arrays
+
+    G = ox.transition_graph([(0, 0, 1), (1, 1, 0)])
+    G.edges[1, 0]["action_counts"][action] = 2  # node 1 has no N(1, action)
+    with pytest.raises(ValueError, match="node counts must cover edge counts"):
+        edge_weight_arrays(G, "off_policy", {0: 0, 1: 1})
