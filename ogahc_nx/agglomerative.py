@@ -30,11 +30,12 @@ from networkx.utils import not_implemented_for
 
 from ._engine import resolve_engine
 from ._gc import gc_paused
+from ._exact_sums import exact_row_sums
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
-from .weights import resolve_weights, weighted_edges
+from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
 __all__ = ["Agglomeration", "Merge", "agglomerative_clustering"]
 
@@ -123,7 +124,12 @@ class Agglomeration:
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
         with gc_paused():
-            self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
+            if isinstance(self.weights, str):
+                leaves = canonical_order(G)
+                I, J, W = edge_weight_arrays(G, self.weights, dict(zip(leaves, range(len(leaves)))))
+                self._setup_arrays(leaves, I, J, W, criterion, constraints)
+            else:
+                self._setup(canonical_order(G), weighted_edges(G, self.weights), criterion, constraints)
 
     @classmethod
     def from_weighted_edges(cls, nodes, edges, *, criterion="ncut", constraints=None):
@@ -237,8 +243,7 @@ class Agglomeration:
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):
-        index = {v: i for i, v in enumerate(leaves)}
-
+        index = dict(zip(leaves, range(len(leaves))))
         edges = edges if isinstance(edges, list) else list(edges)
         tails, heads, masses = zip(*edges) if edges else ((), (), ())
         rank = index.__getitem__
@@ -247,7 +252,7 @@ class Agglomeration:
             J = np.fromiter(map(rank, heads), dtype=np.int64, count=len(heads))
         except KeyError as err:
             raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
-        W = np.array(masses, dtype=np.float64)
+        W = np.asarray(masses, dtype=np.float64)
         if check and not (np.isfinite(W).all() and (W >= 0).all()):
             raise ValueError("edge weights must be finite and non-negative")
         self._setup_arrays(leaves, I, J, W, criterion, constraints)
@@ -260,14 +265,7 @@ class Agglomeration:
         # c(i, V) exactly rounded (math.fsum), as ogahc_nx.connectivity_mass sums it: the
         # same value whatever the order of G's edges, and exact ties between linkages
         # stay ties (a rounded running sum broke one the wrong way).
-        volume = np.zeros(n)
-        if len(I):
-            order = np.argsort(I, kind="stable")
-            Is, Ws = I[order], W[order].tolist()
-            starts = np.flatnonzero(np.r_[True, Is[1:] != Is[:-1]])
-            bounds = starts.tolist() + [len(Ws)]
-            fsum = math.fsum
-            volume[Is[starts]] = [fsum(Ws[a:b]) for a, b in zip(bounds, bounds[1:])]
+        volume = exact_row_sums(I, W, n)
         cross = I != J
         self._edges = (I[cross], J[cross], W[cross], volume)
         self._engine = None  # "python" or "numba", fixed by the first run or steps
