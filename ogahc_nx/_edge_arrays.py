@@ -52,13 +52,17 @@ def weighted_edge_arrays(transitions, scheme="off_policy"):
                         "build a graph with transition_graph for larger ones")
     triples, cnt = counted
     s, a, t = triples[:, 0], triples[:, 1], triples[:, 2]
-    states = np.unique(np.concatenate([s, t]))
-    si, ti = np.searchsorted(states, s), np.searchsorted(states, t)
+    states, si, ti = _ranks(s, t)
     actions, ai = np.unique(a, return_inverse=True)
-    n_sa = np.bincount(si * len(actions) + ai.ravel(), weights=cnt,
+    ai = ai.ravel()
+    n_sa = np.bincount(si * len(actions) + ai, weights=cnt,
                        minlength=len(states) * len(actions))  # N(s, a), exact below 2**53
-    # Group the (s, a, s') rows by edge (s, s').
-    order = np.lexsort((ai.ravel(), ti, si))
+    # Group the (s, a, s') rows by edge (s, s'): sorted by (s, s', a), one sort of one key
+    # where it fits in int64 (the triples are distinct, so any sort gives this order).
+    if len(states) ** 2 * max(len(actions), 1) < 2**62:
+        order = np.argsort((si * len(states) + ti) * len(actions) + ai)
+    else:
+        order = np.lexsort((ai, ti, si))
     edge = (si * len(states) + ti)[order]
     starts = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]]) if len(edge) else np.zeros(0, np.int64)
     I, J = si[order][starts], ti[order][starts]
@@ -67,9 +71,30 @@ def weighted_edge_arrays(transitions, scheme="off_policy"):
     elif scheme == "on_policy":
         W = np.add.reduceat(cnt[order], starts).astype(np.float64) if len(starts) else np.zeros(0)
     else:
-        terms = cnt[order] / n_sa[(si * len(actions) + ai.ravel())[order]]
+        terms = cnt[order] / n_sa[(si * len(actions) + ai)[order]]
         W = np.add.reduceat(terms, starts) if len(starts) else np.zeros(0)
         sizes = np.diff(np.r_[starts, len(edge)])
         for k in np.flatnonzero(sizes > 2).tolist():  # as weighted_edges: exactly rounded
             W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
     return states.tolist(), I.astype(np.int64), J.astype(np.int64), W
+
+
+def _ranks(s, t):
+    """The sorted distinct states of ``s`` and ``t`` and the rank of each entry.
+
+    Integer states over a span not much larger than their number (the usual case: grid
+    cells, hashed ids compacted by a reader) are ranked by a mask over the span, without
+    sorting; others by :func:`numpy.unique`.
+    """
+    if not len(s):
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo = min(int(s.min()), int(t.min()))
+    span = max(int(s.max()), int(t.max())) - lo + 1
+    if span > 4 * (len(s) + len(t)):
+        states = np.unique(np.concatenate([s, t]))
+        return states, np.searchsorted(states, s), np.searchsorted(states, t)
+    seen = np.zeros(span, dtype=np.bool_)
+    seen[s - lo] = True
+    seen[t - lo] = True
+    rank = np.cumsum(seen) - 1
+    return np.flatnonzero(seen) + lo, rank[s - lo], rank[t - lo]

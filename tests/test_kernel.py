@@ -187,6 +187,23 @@ def test_array_path_equals_the_graph_path(seed, criterion, scheme, n_actions, wi
             assert_same(graph, arrays)
 
 
+@settings(max_examples=60, deadline=None)
+@given(seeds, st.sampled_from([1, 10, 10**6, 2**40]))
+def test_array_path_with_sparse_and_dense_state_ids(seed, spread):
+    # ids spread over a span much larger than their number take np.unique, dense ones a mask
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 30))
+    ids = np.sort(rng.choice(n * spread, size=n, replace=False)) - n * spread // 2
+    T = np.array(random_transitions(rng, n, n_actions=3), dtype=np.int64)
+    T[:, 0], T[:, 2] = ids[T[:, 0]], ids[T[:, 2]]
+    graph = ox.Agglomeration(ox.transition_graph(T))
+    arrays = ox.Agglomeration.from_transitions(T)
+    graph.run(n_clusters=1, engine="python")
+    arrays.run(n_clusters=1, engine="python")
+    assert arrays.leaves == graph.leaves
+    assert_same(graph, arrays)
+
+
 def test_array_path_errors():
     with pytest.raises(TypeError, match="needs an integer"):
         ox.Agglomeration.from_transitions(np.array([[0.5, 0, 1]]))
