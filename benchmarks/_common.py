@@ -7,11 +7,13 @@ folder is on ``sys.path`` when it is run as ``python benchmarks/<script>.py``).
 * :func:`memory`, :func:`reset_peak` -- current and peak resident memory of this process
   (Linux ``VmRSS`` / ``VmHWM``; ``ru_maxrss`` elsewhere, which an exec'd child may inherit
   from its parent, so run each measured case in a fresh subprocess);
+* :func:`load_average` -- the 1-minute load average for a run's header;
 * :func:`run_case` -- run ``python <script> <args>`` in a fresh process with a time budget
   and read the JSON object it prints last;
 * :func:`markdown_table`, :func:`fmt_seconds`, :func:`fmt_ratio`, :func:`fmt_mib`.
 """
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -27,6 +29,7 @@ __all__ = [
     "fmt_seconds",
     "fmt_ratio",
     "fmt_mib",
+    "load_average",
 ]
 
 
@@ -59,6 +62,14 @@ def memory():
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         peak *= 1 if sys.platform == "darwin" else 1024
         return peak, peak
+
+
+def load_average():
+    """The 1-minute load average (NaN where the platform has none), for a run's header."""
+    try:
+        return os.getloadavg()[0]
+    except OSError:
+        return float("nan")
 
 
 def reset_peak():

@@ -33,7 +33,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from _common import fmt_mib, fmt_ratio, fmt_seconds, markdown_table, memory, run_case  # noqa: E402
+from _common import fmt_mib, fmt_ratio, fmt_seconds, load_average, markdown_table, memory, run_case  # noqa: E402
 
 
 def write_dataset(folder, rows, files, states, seed=0):
@@ -117,11 +117,7 @@ def main(argv=None):
     if args.case:
         print(json.dumps(case_read(args.data, None if args.case == "local" else "local")))
         return
-    try:
-        load = os.getloadavg()[0]
-    except OSError:
-        load = float("nan")
-    print(f"load average at start: {load:.1f} on {os.cpu_count()} CPUs\n")
+    print(f"load average at start: {load_average():.1f} on {os.cpu_count()} CPUs\n")
     with tempfile.TemporaryDirectory() as tmp:
         folder, gen = write_dataset(args.folder or tmp, args.rows, args.files, args.states)
         size = sum(os.path.getsize(os.path.join(folder, f)) for f in os.listdir(folder))

@@ -45,7 +45,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from _common import fmt_mib, fmt_ratio, fmt_seconds, markdown_table, median_time, memory, run_case  # noqa: E402
+from _common import fmt_mib, fmt_ratio, fmt_seconds, load_average, markdown_table, median_time, memory, run_case  # noqa: E402
 from bench_clustering import PSI, case_greedy, case_igraph, load_instance, write_instance  # noqa: E402
 
 
@@ -280,11 +280,7 @@ def main(argv=None):
     if args.quick:
         args.sizes, args.repeats = [400, 10**4], 1
     script = os.path.abspath(__file__)
-    try:
-        load = os.getloadavg()[0]
-    except OSError:
-        load = float("nan")
-    print(f"load average at start: {load:.1f} on {os.cpu_count()} CPUs; medians of {args.repeats}\n")
+    print(f"load average at start: {load_average():.1f} on {os.cpu_count()} CPUs; medians of {args.repeats}\n")
 
     # -- compilation: an empty cache, then the filled one --
     with tempfile.TemporaryDirectory() as cache:

@@ -247,6 +247,16 @@ def _append(pool, start, length, cap, meta, u, y):
     return pool
 
 
+@njit(cache=True, inline="always")
+def _separated(labels, a, b):
+    """Whether a structured constraint keeps slots ``a`` and ``b`` apart (labels differ)."""
+    for c in range(labels.shape[0]):
+        la, lb = labels[c, a], labels[c, b]
+        if la >= 0 and lb >= 0 and la != lb:
+            return True
+    return False
+
+
 @njit(cache=True)
 def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
@@ -266,13 +276,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
             if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
                 meta[_HEAP] = _pop(H, meta[_HEAP])
                 continue
-            ok = True
-            for c in range(n_labels):
-                la, lb = labels[c, a], labels[c, b]
-                if la >= 0 and lb >= 0 and la != lb:
-                    ok = False
-                    break
-            if not ok:  # permanent, as in the Python engine
+            if _separated(labels, a, b):  # permanent, as in the Python engine
                 meta[_HEAP] = _pop(H, meta[_HEAP])
                 continue
             found = True
@@ -347,13 +351,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
             w += 1
             # A pair the constraints separate now stays separated (labels are only ever
             # filled in): its entry would be popped and dropped unused, so it is not made.
-            separated = False
-            for c in range(n_labels):
-                la, ly = labels[c, a], labels[c, y]
-                if la >= 0 and ly >= 0 and la != ly:
-                    separated = True
-                    break
-            if separated:
+            if _separated(labels, a, y):
                 continue
             r, _ = _row(T, n, a, y)
             ay, ya = (1, 2) if a < y else (2, 1)

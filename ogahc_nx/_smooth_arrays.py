@@ -81,7 +81,7 @@ def smoothed_edge_arrays(G, counts, rho, scheme, *, neighbors="auto", actions=No
         k = max(5, math.ceil(rho))
         metric = resolve_neighbors(G, neighbors)
         if metric == "hops":
-            by_head = np.argsort(counts.t[order], kind="stable")
+            by_head = np.argsort(rt, kind="stable")
             in_ptr = np.zeros(n + 1, dtype=np.int64)
             np.cumsum(np.bincount(rt, minlength=n), out=in_ptr[1:])
             p, idx = K.hop_neighbors(ptr, rt, in_ptr, s_rows[by_head], rank, cand, k, False)
