@@ -1,14 +1,22 @@
 r"""The contraction loop of Algorithm 1, compiled with Numba (``engine="numba"``).
 
-The same algorithm as :class:`ogahc_nx.Agglomeration`'s Python loop, on arrays:
+The same algorithm as :class:`ogahc_nx.Agglomeration`'s Python loop, on arrays laid out
+for the caches (the loop's time goes to memory accesses at random clusters and pairs):
 
-* the cluster graph's masses :math:`c(A, B)` live in one open-addressing hash table keyed
-  by ``slot_A * n + slot_B`` (an edge of mass 0 is present: it still connects);
-* each slot keeps the list of its neighbours (either direction) in a shared pool; the
-  lists are compacted lazily (merged clusters are dropped when a list is walked);
-* candidate pairs wait in a binary heap in arrays, ordered by ``(linkage, min key,
-  max key)`` as the Python heap's tuples are, with the same lazy deletion by merge
-  stamps and the same parking of entries above ψ.
+* the cluster graph is a table of pairs: one row per connected pair of clusters with its
+  two ends, the masses :math:`c(A, B)` and :math:`c(B, A)` and the pair's current linkage
+  value (an edge of mass 0 is present: it still connects);
+* each slot keeps the list of its neighbours (either direction), each with the row of
+  their pair, in a shared pool; the lists are compacted lazily (merged clusters are
+  dropped when a list is walked), so no lookup by key is ever needed;
+* each cluster keeps its best candidate pair, and the clusters wait in a binary heap in
+  arrays that knows their positions (an indexed heap of clusters, as igraph's fast greedy
+  keeps one), ordered by ``(linkage, min key, max key)`` as the Python heap's tuples are.
+  Its top is the pair the Python engine's lazy heap pops: that heap's valid entries are
+  exactly the current pairs with their current values, and no two pairs tie in this
+  order. A cluster whose best pair was merged away and whose new pair with the merged
+  cluster is worse keeps its old value as a lower bound and reads its pairs again only
+  when it reaches the top.
 
 Every linkage value and every mass is formed by the same IEEE operations in the same
 order as in the Python engine (a merged mass is ``c(b, y) + c(a, y)``, a linkage is the
@@ -28,225 +36,109 @@ from numba import njit
 
 __all__ = []
 
-_EMPTY = -1.0
-_GOLDEN = -7046029254386353131  # 0x9E3779B97F4A7C15 as a signed 64-bit integer
+# -- layout ------------------------------------------------------------------------------
+# The loop's time goes to memory accesses at random slots and pairs, so what it reads
+# together sits together: one row of 8 float64 (one cache line) per slot, one row of 6
+# per pair. Slot ids, keys and sizes are integers below 2**53, exact in float64.
+#
+# S[x]: slot x's cluster and its best candidate pair: the admissible pair {x, y} least in
+# the Python heap's order (linkage, min key, max key), the keys as ``min key * n + max
+# key``. DIRTY: that pair is gone and x's best is not less than BEST_V, BEST_K (a lower
+# bound, read again when x reaches the top of the heap).
+_ALIVE, _KEY, _SIZE, _VOLUME, _BEST_V, _BEST_K, _BEST_Y, _DIRTY = range(8)
+# L[x]: x's neighbour list, entries (NY[q], NR[q]) = (neighbour, pair row) for q in
+# START : START + LENGTH, room for CAP; and x's position in the heap (-1: not in it).
+_START, _LENGTH, _CAP, _POS = range(4)
+# R[r]: pair r joins END0 and END1; C01 = c(end 0, end 1), C10 = c(end 1, end 0); FLAGS
+# bit 0 / bit 1 when the edge end 0 -> end 1 / end 1 -> end 0 exists (an absent direction
+# keeps mass 0.0; a mass of 0 still connects), bit 2 when the constraints separate the
+# pair (no candidate; labels are only ever filled in, so it stays so); V its linkage.
+_END0, _END1, _C01, _C10, _FLAGS, _V = range(6)
+_SEPARATED = 4
+# meta: clusters left, merges done, heap size, pool cells used.
+_CLUSTERS, _MERGES, _HEAP, _POOL = range(4)
 
 
-# -- the mass table ------------------------------------------------------------------------
-# One row per connected pair of slots lo < hi: (key, c(lo, hi), c(hi, lo), flags) with key =
-# lo * n + hi as a float64 (exact below 2**53), -1 for an empty row, and flags bit 0 / bit 1
-# set when the edge lo -> hi / hi -> lo exists (a mass of 0 still connects; an absent
-# direction keeps mass 0.0). One probe finds both directions of a pair.
+# -- the heap of slots ----------------------------------------------------------------------
+# The slots with a best pair, in a binary heap in arrays (HK[i] = (BEST_V, BEST_K) of slot
+# Hx[i]) with each slot's position in L[x, POS]: an indexed heap, as igraph's fast greedy
+# keeps one. Its top is the least pair of the whole cluster graph: the pair the Python
+# engine's lazy heap pops (its valid entries are exactly the current pairs with their
+# current values; keys are unique per cluster, so no two pairs tie in this order).
 @njit(cache=True, inline="always")
-def _probe(T, key):
-    """Row of ``key`` in ``T``, or of the empty row where it would go."""
-    mask = len(T) - 1
-    h = key * _GOLDEN
-    i = (h ^ (h >> 29)) & mask
-    fkey = float(key)
-    while True:
-        k = T[i, 0]
-        if k == fkey or k == _EMPTY:
-            return i
-        i = (i + 1) & mask
-
-
-@njit(cache=True, inline="always")
-def _row(T, n, u, v):
-    """Row of the pair {u, v} (inserted empty if missing) and whether it existed."""
-    key = min(u, v) * n + max(u, v)
-    r = _probe(T, key)
-    if T[r, 0] == _EMPTY:
-        T[r, 0] = key
-        T[r, 1] = 0.0
-        T[r, 2] = 0.0
-        T[r, 3] = 0.0
-        return r, False
-    return r, True
+def _less(v1, k1, v2, k2):
+    return v1 < v2 or (v1 == v2 and k1 < k2)
 
 
 @njit(cache=True)
-def _rebuilt_table(T, alive, n, capacity):
-    """The table with only the pairs of live slots, in ``capacity`` rows."""
-    new = np.full((capacity, 4), _EMPTY, dtype=np.float64)
-    used = 0
-    for i in range(len(T)):
-        if T[i, 0] != _EMPTY:
-            k = int(T[i, 0])
-            if alive[k // n] and alive[k % n]:
-                j = _probe(new, k)
-                new[j, :] = T[i, :]
-                used += 1
-    return new, used
+def _sift_up(HK, Hx, L, i):
+    v, k, x = HK[i, 0], HK[i, 1], Hx[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _less(v, k, HK[parent, 0], HK[parent, 1]):
+            HK[i, 0], HK[i, 1] = HK[parent, 0], HK[parent, 1]
+            Hx[i] = Hx[parent]
+            L[Hx[i], _POS] = i
+            i = parent
+        else:
+            break
+    HK[i, 0], HK[i, 1], Hx[i] = v, k, x
+    L[x, _POS] = i
 
 
 @njit(cache=True)
-def _capacity(m):
-    c = 16
-    while c < 2 * m + 16:
-        c *= 2
-    return c
-
-
-# -- the heap ------------------------------------------------------------------------------
-# An entry is a row of one float64 array: the linkage, the pair's keys ``min key * n + max
-# key`` (ordered as the Python engine's ``(min key, max key)``), the slots ``a * n + b``
-# and the merge stamp. Integers below 2**53 are exact in float64, and one row is one
-# memory access. Only the first two columns order entries: two entries with equal ones
-# belong to the same pair of clusters, and at most one of them is valid.
-@njit(cache=True)
-def _sift_down(H, size, i):
-    v, k, ab, t = H[i, 0], H[i, 1], H[i, 2], H[i, 3]
+def _sift_down(HK, Hx, L, size, i):
+    v, k, x = HK[i, 0], HK[i, 1], Hx[i]
     while True:
         child = 2 * i + 1
         if child >= size:
             break
         right = child + 1
-        if right < size and (H[right, 0] < H[child, 0] or (
-                H[right, 0] == H[child, 0] and H[right, 1] < H[child, 1])):
+        if right < size and _less(HK[right, 0], HK[right, 1], HK[child, 0], HK[child, 1]):
             child = right
-        if H[child, 0] < v or (H[child, 0] == v and H[child, 1] < k):
-            H[i, 0], H[i, 1], H[i, 2], H[i, 3] = H[child, 0], H[child, 1], H[child, 2], H[child, 3]
+        if _less(HK[child, 0], HK[child, 1], v, k):
+            HK[i, 0], HK[i, 1] = HK[child, 0], HK[child, 1]
+            Hx[i] = Hx[child]
+            L[Hx[i], _POS] = i
             i = child
         else:
             break
-    H[i, 0], H[i, 1], H[i, 2], H[i, 3] = v, k, ab, t
+    HK[i, 0], HK[i, 1], Hx[i] = v, k, x
+    L[x, _POS] = i
 
 
 @njit(cache=True)
-def _push(H, size, v, k, ab, t):
-    """Add an entry at row ``size`` (capacity checked by the caller) and sift it up."""
-    i = size
-    while i > 0:
-        parent = (i - 1) >> 1
-        if v < H[parent, 0] or (v == H[parent, 0] and k < H[parent, 1]):
-            H[i, 0], H[i, 1], H[i, 2], H[i, 3] = H[parent, 0], H[parent, 1], H[parent, 2], H[parent, 3]
-            i = parent
-        else:
-            break
-    H[i, 0], H[i, 1], H[i, 2], H[i, 3] = v, k, ab, t
-
-
-@njit(cache=True)
-def _heapify(H, size):
-    for i in range(size // 2 - 1, -1, -1):
-        _sift_down(H, size, i)
-
-
-@njit(cache=True)
-def _grown(H, need):
-    bigger = np.empty((max(2 * len(H), need, 16), 4), dtype=np.float64)
-    bigger[: len(H)] = H
-    return bigger
-
-
-@njit(cache=True)
-def _pop(H, size):
-    """Remove the top entry (size > 0); return the new size."""
-    size -= 1
-    if size > 0:
-        H[0, 0], H[0, 1], H[0, 2], H[0, 3] = H[size, 0], H[size, 1], H[size, 2], H[size, 3]
-        _sift_down(H, size, 0)
-    return size
+def _heap_set(HK, Hx, L, S, meta, x):
+    """Put slot ``x`` at its place for its best pair (out of the heap if it has none)."""
+    i = L[x, _POS]
+    if S[x, _BEST_Y] < 0:
+        if i >= 0:  # remove: the last entry fills the hole
+            size = meta[_HEAP] - 1
+            meta[_HEAP] = size
+            L[x, _POS] = -1
+            if i < size:
+                last = Hx[size]
+                HK[i, 0], HK[i, 1], Hx[i] = HK[size, 0], HK[size, 1], last
+                L[last, _POS] = i
+                _sift_up(HK, Hx, L, i)
+                _sift_down(HK, Hx, L, size, L[last, _POS])
+        return
+    v, k = S[x, _BEST_V], S[x, _BEST_K]
+    if i < 0:
+        i = meta[_HEAP]
+        meta[_HEAP] = i + 1
+        HK[i, 0], HK[i, 1], Hx[i] = v, k, x
+        _sift_up(HK, Hx, L, i)
+        return
+    up = _less(v, k, HK[i, 0], HK[i, 1])
+    HK[i, 0], HK[i, 1] = v, k
+    if up:
+        _sift_up(HK, Hx, L, i)
+    else:
+        _sift_down(HK, Hx, L, meta[_HEAP], i)
 
 
 # -- initial state -------------------------------------------------------------------------
-# Positions in `meta`: clusters left, merges done, heap size, table cells used, pool cells
-# used, parked entries.
-_CLUSTERS, _MERGES, _HEAP, _USED, _POOL, _PARKED = 0, 1, 2, 3, 4, 5
-
-
-@njit(cache=True)
-def _initial_state(n, I, J, W, volume, ncut):
-    """The cluster graph of the singletons and the heap of all connected pairs.
-
-    ``I, J, W``: the edges without self-loops, in the order the Python engine reads them
-    (a repeated ``(i, j)`` keeps its last weight in the cluster graph, while the initial
-    linkage sums all of them, as the Python engine's vectorised first pass does).
-    """
-    m = len(I)
-    T = np.full((_capacity(m), 4), _EMPTY, dtype=np.float64)
-    used = 0
-    pair = np.empty(m, dtype=np.int64)
-    for e in range(m):
-        i, j = I[e], J[e]
-        pair[e] = min(i, j) * n + max(i, j)
-        r, found = _row(T, n, i, j)
-        used += not found
-        side = 0 if i < j else 1
-        T[r, 1 + side] = W[e]
-        T[r, 3] = float(int(T[r, 3]) | (1 << side))
-    # Undirected pairs in order of (lo, hi), with their masses summed per direction.
-    order = np.argsort(pair, kind="mergesort")
-    n_pairs = 0
-    for r in range(m):
-        if r == 0 or pair[order[r]] != pair[order[r - 1]]:
-            n_pairs += 1
-    H = np.empty((max(2 * n_pairs, 16), 4), dtype=np.float64)
-    degree = np.zeros(n, dtype=np.int64)
-    p = 0
-    r = 0
-    while r < m:
-        q = pair[order[r]]
-        c_lohi = 0.0
-        c_hilo = 0.0
-        while r < m and pair[order[r]] == q:
-            e = order[r]
-            if I[e] < J[e]:
-                c_lohi += W[e]
-            else:
-                c_hilo += W[e]
-            r += 1
-        a, b = q // n, q % n
-        cut = c_lohi + c_hilo
-        if ncut and cut > 0:
-            H[p, 0] = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
-        else:  # no connectivity; or M of two singletons, whose numerator log(1) is 0
-            H[p, 0] = 0.0
-        H[p, 1] = q
-        H[p, 2] = q
-        H[p, 3] = -1
-        degree[a] += 1
-        degree[b] += 1
-        p += 1
-    _heapify(H, n_pairs)
-    # Neighbour lists: slot i's neighbours are pool[start[i] : start[i] + length[i]].
-    start = np.zeros(n, dtype=np.int64)
-    total = 0
-    for i in range(n):
-        start[i] = total
-        total += degree[i]
-    pool = np.empty(max(2 * total, 16), dtype=np.int64)
-    length = np.zeros(n, dtype=np.int64)
-    for q in range(n_pairs):
-        a, b = int(H[q, 2]) // n, int(H[q, 2]) % n
-        pool[start[a] + length[a]] = b
-        length[a] += 1
-        pool[start[b] + length[b]] = a
-        length[b] += 1
-    meta = np.array([n, 0, n_pairs, used, total, 0], dtype=np.int64)
-    return T, pool, start, length, degree, meta, H, np.empty((16, 4))
-
-
-@njit(cache=True)
-def _append(pool, start, length, cap, meta, u, y):
-    """Append neighbour y to slot u's list; return the (possibly reallocated) pool."""
-    if length[u] == cap[u]:
-        new_cap = max(4, 2 * cap[u])
-        end = meta[_POOL]
-        if end + new_cap > len(pool):
-            bigger = np.empty(max(2 * len(pool), end + new_cap), dtype=np.int64)
-            bigger[:end] = pool[:end]
-            pool = bigger
-        pool[end : end + length[u]] = pool[start[u] : start[u] + length[u]]
-        start[u] = end
-        cap[u] = new_cap
-        meta[_POOL] = end + new_cap
-    pool[start[u] + length[u]] = y
-    length[u] += 1
-    return pool
-
-
 @njit(cache=True, inline="always")
 def _separated(labels, a, b):
     """Whether a structured constraint keeps slots ``a`` and ``b`` apart (labels differ)."""
@@ -257,78 +149,233 @@ def _separated(labels, a, b):
     return False
 
 
+@njit(cache=True, inline="always")
+def _offer(S, x, v, k, y):
+    """Make {x, y} slot x's best pair if it is less than the current one."""
+    if S[x, _BEST_Y] < 0 or _less(v, k, S[x, _BEST_V], S[x, _BEST_K]):
+        S[x, _BEST_V], S[x, _BEST_K], S[x, _BEST_Y] = v, k, y
+
+
+@njit(cache=True, inline="always")
+def _pair_key(S, n, x, y):
+    k_x, k_y = S[x, _KEY], S[y, _KEY]
+    return min(k_x, k_y) * n + max(k_x, k_y)
+
+
+@njit(cache=True, inline="always")
+def _columns(R, r, x):
+    """Columns of c(x, y) and c(y, x) in pair row r, for its end x; their flag bits."""
+    if R[r, _END0] == x:
+        return _C01, _C10, 1, 2
+    return _C10, _C01, 2, 1
+
+
 @njit(cache=True)
-def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
+def _initial_state(n, I, J, W, volume, ncut, labels):
+    """The cluster graph of the singletons, each slot's best pair and the heap of slots.
+
+    ``I, J, W``: the edges without self-loops, in the order the Python engine reads them
+    (a repeated ``(i, j)`` keeps its last weight in the cluster graph, while the initial
+    linkage sums all of them, as the Python engine's vectorised first pass does).
+    """
+    m = len(I)
+    pair = np.empty(m, dtype=np.int64)
+    for e in range(m):
+        i, j = I[e], J[e]
+        pair[e] = min(i, j) * n + max(i, j)
+    # Undirected pairs in order of (lo, hi); the stable sort keeps each pair's edges in
+    # input order.
+    order = np.argsort(pair, kind="mergesort")
+    n_pairs = 0
+    for r in range(m):
+        if r == 0 or pair[order[r]] != pair[order[r - 1]]:
+            n_pairs += 1
+    S = np.zeros((n, 8), dtype=np.float64)
+    for x in range(n):
+        S[x, _ALIVE] = 1.0
+        S[x, _KEY] = x
+        S[x, _SIZE] = 1.0
+        S[x, _VOLUME] = volume[x]
+        S[x, _BEST_Y] = -1.0
+    L = np.zeros((n, 4), dtype=np.int64)
+    R = np.zeros((n_pairs, 6), dtype=np.float64)
+    r = 0
+    p = 0
+    while r < m:
+        q = pair[order[r]]
+        c_lohi = 0.0  # the summed masses, for the initial linkage
+        c_hilo = 0.0
+        flags = 0
+        while r < m and pair[order[r]] == q:
+            e = order[r]
+            if I[e] < J[e]:
+                c_lohi += W[e]
+                R[p, _C01] = W[e]
+                flags |= 1
+            else:
+                c_hilo += W[e]
+                R[p, _C10] = W[e]
+                flags |= 2
+            r += 1
+        a, b = q // n, q % n
+        R[p, _END0], R[p, _END1] = a, b
+        L[a, _CAP] += 1
+        L[b, _CAP] += 1
+        if _separated(labels, a, b):
+            flags |= _SEPARATED
+        else:
+            cut = c_lohi + c_hilo
+            if ncut and cut > 0:
+                v = -(cut / (volume[a] + c_hilo) + cut / (volume[b] + c_lohi))
+            else:  # no connectivity; or M of two singletons, whose numerator log(1) is 0
+                v = 0.0
+            R[p, _V] = v
+            k = _pair_key(S, n, a, b)
+            _offer(S, a, v, k, b)
+            _offer(S, b, v, k, a)
+        R[p, _FLAGS] = flags
+        p += 1
+    total = 0
+    for x in range(n):
+        L[x, _START] = total
+        total += L[x, _CAP]
+    NY = np.empty(max(2 * total, 16), dtype=np.int64)
+    NR = np.empty(max(2 * total, 16), dtype=np.int64)
+    for p in range(n_pairs):
+        a, b = int(R[p, _END0]), int(R[p, _END1])
+        q = L[a, _START] + L[a, _LENGTH]
+        NY[q], NR[q] = b, p
+        L[a, _LENGTH] += 1
+        q = L[b, _START] + L[b, _LENGTH]
+        NY[q], NR[q] = a, p
+        L[b, _LENGTH] += 1
+    # The heap of slots with a best pair, built in one pass.
+    HK = np.empty((max(n, 1), 2), dtype=np.float64)
+    Hx = np.empty(max(n, 1), dtype=np.int64)
+    size = 0
+    for x in range(n):
+        L[x, _POS] = -1
+        if S[x, _BEST_Y] >= 0:
+            HK[size, 0], HK[size, 1], Hx[size] = S[x, _BEST_V], S[x, _BEST_K], x
+            L[x, _POS] = size
+            size += 1
+    for i in range(size // 2 - 1, -1, -1):
+        _sift_down(HK, Hx, L, size, i)
+    meta = np.array([n, 0, size, total], dtype=np.int64)
+    return S, L, R, NY, NR, HK, Hx, meta, np.full(n, -1, dtype=np.int64)
+
+
+@njit(cache=True)
+def _append(NY, NR, L, meta, u, y, r):
+    """Append the entry (y, r) to slot u's list; return the (possibly reallocated) pool."""
+    start, length = L[u, _START], L[u, _LENGTH]
+    if length == L[u, _CAP]:
+        new_cap = max(4, 2 * length)
+        end = meta[_POOL]
+        if end + new_cap > len(NY):
+            grown = max(2 * len(NY), end + new_cap)
+            bigger_y = np.empty(grown, dtype=np.int64)
+            bigger_r = np.empty(grown, dtype=np.int64)
+            bigger_y[:end] = NY[:end]
+            bigger_r[:end] = NR[:end]
+            NY, NR = bigger_y, bigger_r
+        NY[end : end + length] = NY[start : start + length]
+        NR[end : end + length] = NR[start : start + length]
+        start = end
+        L[u, _START] = end
+        L[u, _CAP] = new_cap
+        meta[_POOL] = end + new_cap
+    NY[start + length] = y
+    NR[start + length] = r
+    L[u, _LENGTH] = length + 1
+    return NY, NR
+
+
+@njit(cache=True)
+def _rescan(S, L, R, NY, NR, n, y):
+    """Slot y's best pair from its pair rows (dropping merged slots from its list)."""
+    S[y, _BEST_Y] = -1.0
+    S[y, _DIRTY] = 0.0
+    start = L[y, _START]
+    w = start
+    for q in range(start, start + L[y, _LENGTH]):
+        z = NY[q]
+        if S[z, _ALIVE] == 0:
+            continue
+        r = NR[q]
+        NY[w] = z
+        NR[w] = r
+        w += 1
+        if int(R[r, _FLAGS]) & _SEPARATED:
+            continue
+        _offer(S, y, R[r, _V], _pair_key(S, n, y, z), z)
+    L[y, _LENGTH] = w - start
+
+
+@njit(cache=True)
+def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
-    T, pool, start, length, cap, meta, H, P = state
-    alive, stamp, size, volume, key, sid, merge_ids, merge_vals, merge_size = clusters
-    n = len(alive)
+    S, L, R, NY, NR, HK, Hx, meta, mark = state
+    stamp, sid, merge_ids, merge_vals, merge_size = clusters
+    n = len(S)
     n_labels = labels.shape[0]
     while True:
         if stop_at > 0 and meta[_CLUSTERS] <= stop_at:
             break
-        # -- the best admissible entry (the Python engine's _next_pair) --
-        found = False
-        while meta[_HEAP] > 0:
-            ab = int(H[0, 2])
-            a, b, t = ab // n, ab % n, H[0, 3]
-            if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
-                meta[_HEAP] = _pop(H, meta[_HEAP])
-                continue
-            if _separated(labels, a, b):  # permanent, as in the Python engine
-                meta[_HEAP] = _pop(H, meta[_HEAP])
-                continue
-            found = True
+        if meta[_HEAP] == 0 or HK[0, 0] > psi:
             break
-        if not found or H[0, 0] > psi:
-            break
-        value = H[0, 0]
-        ab = int(H[0, 2])
-        a, b = ab // n, ab % n
-        meta[_HEAP] = _pop(H, meta[_HEAP])
+        a = Hx[0]
+        if S[a, _DIRTY] != 0:  # a lower bound at the top: read a's pairs, look again
+            _rescan(S, L, R, NY, NR, n, a)
+            _heap_set(HK, Hx, L, S, meta, a)
+            continue
+        value = HK[0, 0]
+        b = int(S[a, _BEST_Y])
         # -- contract b into a (the Python engine's _merge) --
-        if length[a] < length[b]:
+        if L[a, _LENGTH] < L[b, _LENGTH]:
             a, b = b, a  # the slot with the longer list absorbs the other
-        # Keep the mass table at most half full (moving b's masses adds at most
-        # length[b] pairs).
-        if 2 * (meta[_USED] + length[b]) > len(T):
-            live = 0
-            for i in range(len(T)):
-                if T[i, 0] != _EMPTY:
-                    k = int(T[i, 0])
-                    if alive[k // n] and alive[k % n]:
-                        live += 1
-            T, used = _rebuilt_table(T, alive, n, _capacity(2 * (live + length[b])))
-            meta[_USED] = used
-        alive[b] = False
-        for q in range(start[b], start[b] + length[b]):
-            y = pool[q]
-            if y == a or not alive[y]:
+        S[b, _ALIVE] = 0.0
+        S[b, _BEST_Y] = -1.0
+        _heap_set(HK, Hx, L, S, meta, b)
+        start_a = L[a, _START]
+        for q in range(start_a, start_a + L[a, _LENGTH]):
+            mark[NY[q]] = NR[q]
+        start_b = L[b, _START]
+        for q in range(start_b, start_b + L[b, _LENGTH]):
+            y = NY[q]
+            if y == a or S[y, _ALIVE] == 0:
                 continue
-            r_b, _ = _row(T, n, b, y)
-            by, yb = (1, 2) if b < y else (2, 1)  # columns of c(b, y) and c(y, b)
-            f_b = int(T[r_b, 3])
-            r_a, adjacent = _row(T, n, a, y)
-            meta[_USED] += not adjacent
-            ay, ya = (1, 2) if a < y else (2, 1)
-            f_a = int(T[r_a, 3])
-            if f_b & (1 << (by - 1)):  # c(a, y) = c(b, y) + c(a, y) (0.0 if absent)
-                T[r_a, ay] = T[r_b, by] + T[r_a, ay]
-                f_a |= 1 << (ay - 1)
-            if f_b & (1 << (yb - 1)):  # c(y, a) = c(y, b) + c(y, a)
-                T[r_a, ya] = T[r_b, yb] + T[r_a, ya]
-                f_a |= 1 << (ya - 1)
-            T[r_a, 3] = float(f_a)
-            if not adjacent:
-                pool = _append(pool, start, length, cap, meta, a, y)
-                pool = _append(pool, start, length, cap, meta, y, a)
+            r_b = NR[q]
+            r_a = mark[y]
+            if r_a < 0:  # {b, y} becomes {a, y}
+                if R[r_b, _END0] == b:
+                    R[r_b, _END0] = a
+                else:
+                    R[r_b, _END1] = a
+                NY, NR = _append(NY, NR, L, meta, a, y, r_b)
+                NY, NR = _append(NY, NR, L, meta, y, a, r_b)
+                continue
+            by, yb, f_by, f_yb = _columns(R, r_b, b)
+            ay, ya, f_ay, f_ya = _columns(R, r_a, a)
+            f_b = int(R[r_b, _FLAGS])
+            f_a = int(R[r_a, _FLAGS])
+            if f_b & f_by:  # c(a, y) = c(b, y) + c(a, y) (0.0 if absent)
+                R[r_a, ay] = R[r_b, by] + R[r_a, ay]
+                f_a |= f_ay
+            if f_b & f_yb:  # c(y, a) = c(y, b) + c(y, a)
+                R[r_a, ya] = R[r_b, yb] + R[r_a, ya]
+                f_a |= f_ya
+            R[r_a, _FLAGS] = f_a
+        start_a = L[a, _START]
+        for q in range(start_a, start_a + L[a, _LENGTH]):
+            mark[NY[q]] = -1
         meta[_CLUSTERS] -= 1
         t = meta[_MERGES]
-        size[a] += size[b]
-        volume[a] += volume[b]
-        if key[b] < key[a]:
-            key[a] = key[b]
+        S[a, _SIZE] += S[b, _SIZE]
+        S[a, _VOLUME] += S[b, _VOLUME]
+        if S[b, _KEY] < S[a, _KEY]:
+            S[a, _KEY] = S[b, _KEY]
         stamp[a] = t
         for c in range(n_labels):
             if labels[c, a] < 0:
@@ -337,71 +384,73 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut, park_above):
         merge_ids[t, 0] = min(sa, sb)
         merge_ids[t, 1] = max(sa, sb)
         merge_vals[t] = value
-        merge_size[t] = size[a]
+        merge_size[t] = int(S[a, _SIZE])
         sid[a] = n + t
         meta[_MERGES] = t + 1
-        # -- new linkage values of the pairs touching a; merged slots leave a's list --
-        size_a, vol_a, k_a = size[a], volume[a], key[a]
-        w = start[a]
-        for q in range(start[a], start[a] + length[a]):
-            y = pool[q]
-            if not alive[y]:
+        # -- new linkage values of the pairs touching a, and the best pairs they change;
+        # merged slots leave a's list --
+        size_a, vol_a = S[a, _SIZE], S[a, _VOLUME]
+        S[a, _BEST_Y] = -1.0
+        S[a, _DIRTY] = 0.0
+        w = start_a
+        for q in range(start_a, start_a + L[a, _LENGTH]):
+            y = NY[q]
+            if S[y, _ALIVE] == 0:
                 continue
-            pool[w] = y
+            r = NR[q]
+            NY[w] = y
+            NR[w] = r
             w += 1
-            # A pair the constraints separate now stays separated (labels are only ever
-            # filled in): its entry would be popped and dropped unused, so it is not made.
-            if _separated(labels, a, y):
+            best_y = S[y, _BEST_Y]
+            if _separated(labels, a, y):  # and so it stays: no candidate again
+                R[r, _FLAGS] = float(int(R[r, _FLAGS]) | _SEPARATED)
+                if best_y == a or best_y == b:
+                    S[y, _DIRTY] = 1.0
                 continue
-            r, _ = _row(T, n, a, y)
-            ay, ya = (1, 2) if a < y else (2, 1)
-            has_ay = int(T[r, 3]) & (1 << (ay - 1)) != 0
-            c_ay = T[r, ay]
-            c_ya = T[r, ya]
+            ay, ya, f_ay, _ = _columns(R, r, a)
+            has_ay = int(R[r, _FLAGS]) & f_ay != 0
+            c_ay = R[r, ay]
+            c_ya = R[r, ya]
             cut = c_ay + c_ya if has_ay else c_ya
             if ncut:
                 if cut > 0:
                     if has_ay:
-                        v = -(cut / (vol_a + c_ya) + cut / (volume[y] + c_ay))
+                        v = -(cut / (vol_a + c_ya) + cut / (S[y, _VOLUME] + c_ay))
                     else:
-                        v = -(cut / (vol_a + c_ya) + cut / volume[y])
+                        v = -(cut / (vol_a + c_ya) + cut / S[y, _VOLUME])
                 else:
                     v = 0.0
             else:
-                numerator = min(size_a, size[y]) * logs[max(size_a, size[y])]
+                size_y = S[y, _SIZE]
+                numerator = min(size_a, size_y) * logs[int(max(size_a, size_y))]
                 if cut <= 0:
                     v = 0.0 if numerator == 0 else math.inf
                 else:
                     v = numerator / cut
-            k_y = key[y]
-            k = min(k_a, k_y) * n + max(k_a, k_y)
-            if v > park_above:  # cannot merge in this run: wait outside the heap
-                r = meta[_PARKED]
-                if r == len(P):
-                    P = _grown(P, r + 1)
-                P[r, 0], P[r, 1], P[r, 2], P[r, 3] = v, k, a * n + y, t
-                meta[_PARKED] = r + 1
-            else:
-                r = meta[_HEAP]
-                if r == len(H):
-                    H = _grown(H, r + 1)
-                _push(H, r, v, k, a * n + y, t)
-                meta[_HEAP] = r + 1
-        length[a] = w - start[a]
-    return T, pool, start, length, cap, meta, H, P
-
-
-@njit(cache=True)
-def _unpark(H, P, meta):
-    """Move all parked entries into the heap; return the heap."""
-    size, m = meta[_HEAP], meta[_PARKED]
-    if size + m > len(H):
-        H = _grown(H, size + m)
-    H[size : size + m] = P[:m]
-    meta[_HEAP] = size + m
-    meta[_PARKED] = 0
-    _heapify(H, size + m)
-    return H
+            R[r, _V] = v
+            k = _pair_key(S, n, a, y)
+            _offer(S, a, v, k, y)
+            # y's other pairs are unchanged. {y, a} becomes y's best if it is less than
+            # y's best so far. If that best was with a or b and {y, a} is more, y's best is
+            # unknown but not less than before: y stays in the heap with its old value as
+            # a lower bound (dirty) and reads its pairs again when it reaches the top.
+            less = _less(v, k, S[y, _BEST_V], S[y, _BEST_K])
+            if S[y, _DIRTY] != 0:
+                if less:  # a lower bound still
+                    S[y, _BEST_V], S[y, _BEST_K] = v, k
+                    _heap_set(HK, Hx, L, S, meta, y)
+            elif best_y == a or best_y == b:
+                if less or (v == S[y, _BEST_V] and k == S[y, _BEST_K]):
+                    S[y, _BEST_V], S[y, _BEST_K], S[y, _BEST_Y] = v, k, a
+                    _heap_set(HK, Hx, L, S, meta, y)
+                else:
+                    S[y, _DIRTY] = 1.0
+            elif best_y < 0 or less:
+                S[y, _BEST_V], S[y, _BEST_K], S[y, _BEST_Y] = v, k, a
+                _heap_set(HK, Hx, L, S, meta, y)
+        L[a, _LENGTH] = w - start_a
+        _heap_set(HK, Hx, L, S, meta, a)
+    return S, L, R, NY, NR, HK, Hx, meta, mark
 
 
 @njit(cache=True)
@@ -438,37 +487,29 @@ class Kernel:
         I = np.ascontiguousarray(I, dtype=np.int64)
         J = np.ascontiguousarray(J, dtype=np.int64)
         W = np.ascontiguousarray(W, dtype=np.float64)
-        volume = np.array(volume, dtype=np.float64)
-        self._state = _initial_state(n, I, J, W, volume, self.ncut)
+        volume = np.ascontiguousarray(volume, dtype=np.float64)
+        self.labels = np.array(labels, dtype=np.int64, order="C")
+        self._state = _initial_state(n, I, J, W, volume, self.ncut, self.labels)
         rows = max(n - 1, 1)
         self._clusters = (
-            np.ones(n, dtype=np.bool_), np.full(n, -1, dtype=np.int64),
-            np.ones(n, dtype=np.int64), volume, np.arange(n, dtype=np.int64),
-            np.arange(n, dtype=np.int64), np.zeros((rows, 2), dtype=np.int64),
-            np.zeros(rows), np.zeros(rows, dtype=np.int64),
+            np.full(n, -1, dtype=np.int64), np.arange(n, dtype=np.int64),
+            np.zeros((rows, 2), dtype=np.int64), np.zeros(rows), np.zeros(rows, dtype=np.int64),
         )
-        self.labels = np.ascontiguousarray(labels, dtype=np.int64)
         if self.ncut:
             self._logs = np.zeros(1)
         else:  # math.log, as the Python engine: numpy's log may round differently
             self._logs = np.array([0.0] + [math.log(k) for k in range(1, n + 1)])
-        self._park_above = math.inf
 
     @property
     def _meta(self):
-        return self._state[5]
+        return self._state[7]
 
     def run(self, psi, n_clusters):
         """Merge until the stopping rule of :meth:`ogahc_nx.Agglomeration.steps` holds."""
         above = math.inf if psi is None else float(psi)
-        if above > self._park_above and self._meta[_PARKED]:
-            state = list(self._state)
-            state[6] = _unpark(state[6], state[7], state[5])
-            self._state = tuple(state)
-        self._park_above = above
         self._state = _contract(
             self._state, self._clusters, self.labels, self._logs, above,
-            0 if n_clusters is None else int(n_clusters), self.ncut, above)
+            0 if n_clusters is None else int(n_clusters), self.ncut)
 
     # -- results, as arrays ------------------------------------------------------------
     @property
@@ -482,31 +523,34 @@ class Kernel:
     def merges(self):
         """``(ids (k, 2), linkage values (k,), sizes (k,))`` of the merges so far."""
         k = self.n_merges
-        ids, values, sizes = self._clusters[6:9]
+        ids, values, sizes = self._clusters[2:5]
         return ids[:k], values[:k], sizes[:k]
 
     def slots(self):
         """``(alive, size, volume, key, sid)`` per slot."""
-        alive, _, size, volume, key, sid = self._clusters[:6]
-        return alive, size, volume, key, sid
+        S = self._state[0]
+        return (S[:, _ALIVE] != 0, S[:, _SIZE].astype(np.int64), S[:, _VOLUME].copy(),
+                S[:, _KEY].astype(np.int64), self._clusters[1])
 
     def stamps(self):
         """The merge that last changed each slot (-1: none)."""
-        return self._clusters[1]
+        return self._clusters[0]
 
     def leaf_clusters(self):
         """The current cluster id of each leaf."""
-        return _leaf_clusters(self.n, self._clusters[6], self.n_merges)
+        return _leaf_clusters(self.n, self._clusters[2], self.n_merges)
 
     def masses(self):
-        """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots."""
-        T = self._state[0]
-        alive = self._clusters[0]
-        rows = T[T[:, 0] != _EMPTY]
-        k = rows[:, 0].astype(np.int64)
-        lo, hi = k // self.n, k % self.n
-        rows, lo, hi = rows[alive[lo] & alive[hi]], lo[alive[lo] & alive[hi]], hi[alive[lo] & alive[hi]]
-        flags = rows[:, 3].astype(np.int64)
+        """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots,
+        ordered by ``(i, j)``."""
+        S, R = self._state[0], self._state[2]
+        ends = R[:, [_END0, _END1]].astype(np.int64)
+        R = R[(S[ends[:, 0], _ALIVE] != 0) & (S[ends[:, 1], _ALIVE] != 0)]
+        ends = R[:, [_END0, _END1]].astype(np.int64)
+        flags = R[:, _FLAGS].astype(np.int64)
         fwd, back = (flags & 1) != 0, (flags & 2) != 0
-        return (np.concatenate([lo[fwd], hi[back]]), np.concatenate([hi[fwd], lo[back]]),
-                np.concatenate([rows[fwd, 1], rows[back, 2]]))
+        I = np.concatenate([ends[fwd, 0], ends[back, 1]])
+        J = np.concatenate([ends[fwd, 1], ends[back, 0]])
+        W = np.concatenate([R[fwd, _C01], R[back, _C10]])
+        order = np.lexsort((J, I))
+        return I[order], J[order], W[order]
