@@ -115,6 +115,24 @@ def test_steps_continue_a_kernel_run(seed, k):
     assert nb.run(psi=None) == py.run(psi=None)  # "auto" keeps the Python engine now
 
 
+@settings(max_examples=12, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.sampled_from([0.0, 0.3, 1.0]),
+       st.integers(0, 2))
+def test_engines_agree_on_larger_graphs_with_hubs(seed, criterion, hub_share, n_constraints):
+    # Hundreds of states, so that clusters grow long neighbour lists (the kernel's pool
+    # grows), best pairs are merged away often (its lower bounds are read again), and a
+    # hub state (an absorbing state many states reach) meets most clusters.
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(300, 700))
+    transitions = random_transitions(rng, n, n_transitions=4 * n)
+    hub = [(int(s), 0, n) for s in np.flatnonzero(rng.random(n) < hub_share)]
+    G = ox.transition_graph(transitions + hub)
+    constraints = [ox.PartitionConstraint(old_partition(G, seed + i, 3 + 2 * i))
+                   for i in range(n_constraints)] or None
+    py, nb = both(lambda: ox.Agglomeration(G, criterion=criterion, constraints=constraints))
+    assert_same(py, nb)
+
+
 def test_kernel_on_rooms_finds_the_rooms():
     transitions, rooms, _ = grid_rooms(6, 6, n_rooms=3)
     G = ox.transition_graph(transitions)
