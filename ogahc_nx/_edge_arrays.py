@@ -14,10 +14,13 @@ import math
 
 import numpy as np
 
-from .sample_graph import _count_triples
+from .sample_graph import _integer_columns
 from .weights import WEIGHT_SCHEMES
 
 __all__ = ["weighted_edge_arrays"]
+
+# Above this, a key (s, s', a) of ranks would overflow int64: a lexicographic sort instead.
+_KEY_LIMIT = 2**62
 
 
 def weighted_edge_arrays(transitions, scheme="off_policy"):
@@ -46,55 +49,83 @@ def weighted_edge_arrays(transitions, scheme="off_policy"):
             f"the array path needs an integer (n, 3) or (n, 4) array, got dtype {arr.dtype}; "
             "build a graph with transition_graph for other states"
         )
-    counted = _count_triples(arr)
-    if not isinstance(counted, tuple):  # unsigned values beyond int64
+    cols = _integer_columns(arr)
+    if cols is None:  # unsigned values beyond int64
         raise TypeError("the array path needs states and actions that fit in int64; "
                         "build a graph with transition_graph for larger ones")
-    triples, cnt = counted
-    s, a, t = triples[:, 0], triples[:, 1], triples[:, 2]
+    s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))
+    # Ranks first (states and actions are usually dense integers: no sort), then one
+    # sort of one key (s, s', a) counts the triples and groups them by edge at once.
     states, si, ti = _ranks(s, t)
-    actions, ai = np.unique(a, return_inverse=True)
-    ai = ai.ravel()
-    n_sa = np.bincount(si * len(actions) + ai, weights=cnt,
-                       minlength=len(states) * len(actions))  # N(s, a), exact below 2**53
-    # Group the (s, a, s') rows by edge (s, s'): sorted by (s, s', a), one sort of one key
-    # where it fits in int64 (the triples are distinct, so any sort gives this order).
-    if len(states) ** 2 * max(len(actions), 1) < 2**62:
-        order = np.argsort((si * len(states) + ti) * len(actions) + ai)
-    else:
+    actions, ai = _ranks(a)
+    n, n_a = len(states), max(len(actions), 1)
+    if n * n * n_a < _KEY_LIMIT:
+        key = si * n
+        key += ti
+        key *= n_a
+        key += ai
+        del si, ti, ai
+        key.sort()
+        starts = _run_starts(key)
+        cnt = np.diff(starts, append=len(key))
+        key = key[starts]
+        a_u = key % n_a
+        key //= n_a  # the edge s * n + s' of each distinct triple
+        starts = _run_starts(key)
+        edge = key[starts]
+        I, J = edge // n, edge % n
+        key //= n
+        s_u = key
+    else:  # n**2 * n_a beyond int64: a lexicographic sort of the rank columns
         order = np.lexsort((ai, ti, si))
-    edge = (si * len(states) + ti)[order]
-    starts = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]]) if len(edge) else np.zeros(0, np.int64)
-    I, J = si[order][starts], ti[order][starts]
+        si, ti, ai = si[order], ti[order], ai[order]
+        same = np.r_[False, (si[1:] == si[:-1]) & (ti[1:] == ti[:-1])]
+        new = ~(same & np.r_[False, ai[1:] == ai[:-1]])
+        starts = np.flatnonzero(new)
+        cnt = np.diff(starts, append=len(si))
+        s_u, a_u = si[starts], ai[starts]
+        starts = np.flatnonzero(~same[starts])
+        I, J = s_u[starts], ti[new][starts]
+    n_sa = np.bincount(s_u * n_a + a_u, weights=cnt, minlength=n * n_a)  # N(s, a), exact below 2**53
     if scheme == "uniform":
         W = np.ones(len(starts))
     elif scheme == "on_policy":
-        W = np.add.reduceat(cnt[order], starts).astype(np.float64) if len(starts) else np.zeros(0)
+        W = np.add.reduceat(cnt, starts).astype(np.float64) if len(starts) else np.zeros(0)
     else:
-        terms = cnt[order] / n_sa[(si * len(actions) + ai)[order]]
+        terms = cnt / n_sa[s_u * n_a + a_u]
         W = np.add.reduceat(terms, starts) if len(starts) else np.zeros(0)
-        sizes = np.diff(np.r_[starts, len(edge)])
+        sizes = np.diff(starts, append=len(s_u))
         for k in np.flatnonzero(sizes > 2).tolist():  # as weighted_edges: exactly rounded
             W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
     return states.tolist(), I.astype(np.int64), J.astype(np.int64), W
 
 
-def _ranks(s, t):
-    """The sorted distinct states of ``s`` and ``t`` and the rank of each entry.
+def _run_starts(key):
+    """Positions where a sorted array's value changes (the first included)."""
+    if not len(key):
+        return np.zeros(0, dtype=np.int64)
+    new = np.empty(len(key), dtype=np.bool_)
+    new[0] = True
+    np.not_equal(key[1:], key[:-1], out=new[1:])
+    return np.flatnonzero(new)
 
-    Integer states over a span not much larger than their number (the usual case: grid
-    cells, hashed ids compacted by a reader) are ranked by a mask over the span, without
-    sorting; others by :func:`numpy.unique`.
+
+def _ranks(*arrays):
+    """The sorted distinct values of the integer ``arrays`` and the rank of each entry.
+
+    Values over a span not much larger than their number (the usual case: grid cells,
+    action indices, hashed ids compacted by a reader) are ranked by a mask over the span,
+    without sorting; others by :func:`numpy.unique`.
     """
-    if not len(s):
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
-    lo = min(int(s.min()), int(t.min()))
-    span = max(int(s.max()), int(t.max())) - lo + 1
-    if span > 4 * (len(s) + len(t)):
-        states = np.unique(np.concatenate([s, t]))
-        return states, np.searchsorted(states, s), np.searchsorted(states, t)
+    if not len(arrays[0]):
+        return (np.zeros(0, np.int64),) + tuple(np.zeros(0, np.int64) for _ in arrays)
+    lo = min(int(x.min()) for x in arrays)
+    span = max(int(x.max()) for x in arrays) - lo + 1
+    if span > 4 * sum(map(len, arrays)):
+        values = np.unique(np.concatenate(arrays))
+        return (values,) + tuple(np.searchsorted(values, x) for x in arrays)
     seen = np.zeros(span, dtype=np.bool_)
-    seen[s - lo] = True
-    seen[t - lo] = True
+    for x in arrays:
+        seen[x - lo] = True
     rank = np.cumsum(seen) - 1
-    return np.flatnonzero(seen) + lo, rank[s - lo], rank[t - lo]
+    return (np.flatnonzero(seen) + lo,) + tuple(rank[x - lo] for x in arrays)

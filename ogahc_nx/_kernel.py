@@ -171,21 +171,16 @@ def _columns(R, r, x):
 
 
 @njit(cache=True)
-def _initial_state(n, I, J, W, volume, ncut, labels):
+def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     """The cluster graph of the singletons, each slot's best pair and the heap of slots.
 
     ``I, J, W``: the edges without self-loops, in the order the Python engine reads them
     (a repeated ``(i, j)`` keeps its last weight in the cluster graph, while the initial
     linkage sums all of them, as the Python engine's vectorised first pass does).
+    ``pair``: each edge's undirected pair ``min * n + max``; ``order``: the edges sorted
+    by it, stably (each pair's edges in input order).
     """
     m = len(I)
-    pair = np.empty(m, dtype=np.int64)
-    for e in range(m):
-        i, j = I[e], J[e]
-        pair[e] = min(i, j) * n + max(i, j)
-    # Undirected pairs in order of (lo, hi); the stable sort keeps each pair's edges in
-    # input order.
-    order = np.argsort(pair, kind="mergesort")
     n_pairs = 0
     for r in range(m):
         if r == 0 or pair[order[r]] != pair[order[r - 1]]:
@@ -489,7 +484,10 @@ class Kernel:
         W = np.ascontiguousarray(W, dtype=np.float64)
         volume = np.ascontiguousarray(volume, dtype=np.float64)
         self.labels = np.array(labels, dtype=np.int64, order="C")
-        self._state = _initial_state(n, I, J, W, volume, self.ncut, self.labels)
+        pair = np.minimum(I, J) * n + np.maximum(I, J)
+        # NumPy's stable sort (timsort) is fast on the long sorted runs edge lists have.
+        order = np.argsort(pair, kind="stable")
+        self._state = _initial_state(n, I, J, W, pair, order, volume, self.ncut, self.labels)
         rows = max(n - 1, 1)
         self._clusters = (
             np.full(n, -1, dtype=np.int64), np.arange(n, dtype=np.int64),

@@ -83,7 +83,7 @@ class KernelBridge:
         ids = leaf[order]
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [self.n]
         firsts = order[starts[:-1]].tolist()  # each cluster's first node in canonical order
-        leaves = self.leaves
-        members = [leaves[i] for i in order.tolist()]
-        groups = sorted(zip(firsts, starts[:-1], starts[1:]))
-        return [frozenset(members[i:j]) for _, i, j in groups]
+        with gc_paused():  # millions of new objects: no collections while they are made
+            members = list(map(self.leaves.__getitem__, order.tolist()))
+            groups = sorted(zip(firsts, starts[:-1], starts[1:]))
+            return [frozenset(members[i:j]) for _, i, j in groups]

@@ -185,11 +185,11 @@ def _count_array(arr):
     return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
 
 
-def _count_triples(arr):
-    """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
+def _integer_columns(arr):
+    """The ``(s, a, s')`` columns of an integer transitions array (a view where possible).
 
-    A non-integer numeric array is an error; an object array, or unsigned values beyond
-    int64, are counted as tuples (a ``Counter`` is returned instead of arrays).
+    None when the array must be counted as tuples (an object array, or unsigned values
+    beyond int64); a clear error for a wrong shape or a non-integer numeric dtype.
     """
     if arr.ndim != 2 or arr.shape[1] not in (3, 4):
         raise ValueError(
@@ -197,16 +197,27 @@ def _count_triples(arr):
         )
     if not np.issubdtype(arr.dtype, np.integer):
         if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
-            return _count_iterable(arr.tolist())
+            return None
         raise TypeError(
             f"a transitions array must hold integers for the vectorised path, got dtype {arr.dtype}; "
             "pass a list of tuples for other state types"
         )
-    if arr.shape[0] == 0:
+    if arr.dtype.kind == "u" and arr.shape[0] and arr.max() > np.iinfo(np.int64).max:
+        return None
+    return arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
+
+
+def _count_triples(arr):
+    """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
+
+    A non-integer numeric array is an error; an object array, or unsigned values beyond
+    int64, are counted as tuples (a ``Counter`` is returned instead of arrays).
+    """
+    cols = _integer_columns(arr)
+    if cols is None:  # objects, or unsigned values beyond int64: exact Python values
+        return _count_iterable(arr.tolist())
+    if cols.shape[0] == 0:
         return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
-    if arr.dtype.kind == "u" and arr.max() > np.iinfo(np.int64).max:
-        return _count_iterable(arr.tolist())  # beyond int64: exact Python ints
-    cols = arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
     s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))  # views for int64
     amin, amax = int(a.min()), int(a.max())
     n_a = amax - amin + 1
