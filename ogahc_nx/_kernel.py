@@ -46,7 +46,7 @@ __all__ = []
 # key``. DIRTY: that pair is gone and x's best is not less than BEST_V, BEST_K (a lower
 # bound, read again when x reaches the top of the heap).
 _ALIVE, _KEY, _SIZE, _VOLUME, _BEST_V, _BEST_K, _BEST_Y, _DIRTY = range(8)
-# L[x]: x's neighbour list, entries (NY[q], NR[q]) = (neighbour, pair row) for q in
+# L[x]: x's neighbour list, entries (N[q, 0], N[q, 1]) = (neighbour, pair row) for q in
 # START : START + LENGTH, room for CAP; and x's position in the heap (-1: not in it).
 _START, _LENGTH, _CAP, _POS = range(4)
 # R[r]: pair r joins END0 and END1; C01 = c(end 0, end 1), C10 = c(end 1, end 0); FLAGS
@@ -234,15 +234,14 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     for x in range(n):
         L[x, _START] = total
         total += L[x, _CAP]
-    NY = np.empty(max(2 * total, 16), dtype=np.int64)
-    NR = np.empty(max(2 * total, 16), dtype=np.int64)
+    N = np.empty((max(2 * total, 16), 2), dtype=np.int64)
     for p in range(n_pairs):
         a, b = int(R[p, _END0]), int(R[p, _END1])
         q = L[a, _START] + L[a, _LENGTH]
-        NY[q], NR[q] = b, p
+        N[q, 0], N[q, 1] = b, p
         L[a, _LENGTH] += 1
         q = L[b, _START] + L[b, _LENGTH]
-        NY[q], NR[q] = a, p
+        N[q, 0], N[q, 1] = a, p
         L[b, _LENGTH] += 1
     # The heap of slots with a best pair, built in one pass.
     HK = np.empty((max(n, 1), 2), dtype=np.float64)
@@ -257,49 +256,46 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     for i in range(size // 2 - 1, -1, -1):
         _sift_down(HK, Hx, L, size, i)
     meta = np.array([n, 0, size, total], dtype=np.int64)
-    return S, L, R, NY, NR, HK, Hx, meta, np.full(n, -1, dtype=np.int64)
+    return S, L, R, N, HK, Hx, meta, np.full(n, -1, dtype=np.int64)
 
 
 @njit(cache=True)
-def _append(NY, NR, L, meta, u, y, r):
+def _append(N, L, meta, u, y, r):
     """Append the entry (y, r) to slot u's list; return the (possibly reallocated) pool."""
     start, length = L[u, _START], L[u, _LENGTH]
     if length == L[u, _CAP]:
         new_cap = max(4, 2 * length)
         end = meta[_POOL]
-        if end + new_cap > len(NY):
-            grown = max(2 * len(NY), end + new_cap)
-            bigger_y = np.empty(grown, dtype=np.int64)
-            bigger_r = np.empty(grown, dtype=np.int64)
-            bigger_y[:end] = NY[:end]
-            bigger_r[:end] = NR[:end]
-            NY, NR = bigger_y, bigger_r
-        NY[end : end + length] = NY[start : start + length]
-        NR[end : end + length] = NR[start : start + length]
+        if end + new_cap > len(N):
+            grown = max(2 * len(N), end + new_cap)
+            bigger = np.empty((grown, 2), dtype=np.int64)
+            bigger[:end] = N[:end]
+            N = bigger
+        N[end : end + length] = N[start : start + length]
         start = end
         L[u, _START] = end
         L[u, _CAP] = new_cap
         meta[_POOL] = end + new_cap
-    NY[start + length] = y
-    NR[start + length] = r
+    N[start + length, 0] = y
+    N[start + length, 1] = r
     L[u, _LENGTH] = length + 1
-    return NY, NR
+    return N
 
 
 @njit(cache=True)
-def _rescan(S, L, R, NY, NR, n, y):
+def _rescan(S, L, R, N, n, y):
     """Slot y's best pair from its pair rows (dropping merged slots from its list)."""
     S[y, _BEST_Y] = -1.0
     S[y, _DIRTY] = 0.0
     start = L[y, _START]
     w = start
     for q in range(start, start + L[y, _LENGTH]):
-        z = NY[q]
+        z = N[q, 0]
         if S[z, _ALIVE] == 0:
             continue
-        r = NR[q]
-        NY[w] = z
-        NR[w] = r
+        r = N[q, 1]
+        N[w, 0] = z
+        N[w, 1] = r
         w += 1
         if int(R[r, _FLAGS]) & _SEPARATED:
             continue
@@ -311,7 +307,7 @@ def _rescan(S, L, R, NY, NR, n, y):
 def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
-    S, L, R, NY, NR, HK, Hx, meta, mark = state
+    S, L, R, N, HK, Hx, meta, mark = state
     stamp, sid, merge_ids, merge_vals, merge_size = clusters
     n = len(S)
     n_labels = labels.shape[0]
@@ -322,7 +318,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
             break
         a = Hx[0]
         if S[a, _DIRTY] != 0:  # a lower bound at the top: read a's pairs, look again
-            _rescan(S, L, R, NY, NR, n, a)
+            _rescan(S, L, R, N, n, a)
             _heap_set(HK, Hx, L, S, meta, a)
             continue
         value = HK[0, 0]
@@ -335,21 +331,21 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
         _heap_set(HK, Hx, L, S, meta, b)
         start_a = L[a, _START]
         for q in range(start_a, start_a + L[a, _LENGTH]):
-            mark[NY[q]] = NR[q]
+            mark[N[q, 0]] = N[q, 1]
         start_b = L[b, _START]
         for q in range(start_b, start_b + L[b, _LENGTH]):
-            y = NY[q]
+            y = N[q, 0]
             if y == a or S[y, _ALIVE] == 0:
                 continue
-            r_b = NR[q]
+            r_b = N[q, 1]
             r_a = mark[y]
             if r_a < 0:  # {b, y} becomes {a, y}
                 if R[r_b, _END0] == b:
                     R[r_b, _END0] = a
                 else:
                     R[r_b, _END1] = a
-                NY, NR = _append(NY, NR, L, meta, a, y, r_b)
-                NY, NR = _append(NY, NR, L, meta, y, a, r_b)
+                N = _append(N, L, meta, a, y, r_b)
+                N = _append(N, L, meta, y, a, r_b)
                 continue
             by, yb, f_by, f_yb = _columns(R, r_b, b)
             ay, ya, f_ay, f_ya = _columns(R, r_a, a)
@@ -364,7 +360,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
             R[r_a, _FLAGS] = f_a
         start_a = L[a, _START]
         for q in range(start_a, start_a + L[a, _LENGTH]):
-            mark[NY[q]] = -1
+            mark[N[q, 0]] = -1
         meta[_CLUSTERS] -= 1
         t = meta[_MERGES]
         S[a, _SIZE] += S[b, _SIZE]
@@ -389,12 +385,12 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
         S[a, _DIRTY] = 0.0
         w = start_a
         for q in range(start_a, start_a + L[a, _LENGTH]):
-            y = NY[q]
+            y = N[q, 0]
             if S[y, _ALIVE] == 0:
                 continue
-            r = NR[q]
-            NY[w] = y
-            NR[w] = r
+            r = N[q, 1]
+            N[w, 0] = y
+            N[w, 1] = r
             w += 1
             best_y = S[y, _BEST_Y]
             if _separated(labels, a, y):  # and so it stays: no candidate again
@@ -445,7 +441,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
                 _heap_set(HK, Hx, L, S, meta, y)
         L[a, _LENGTH] = w - start_a
         _heap_set(HK, Hx, L, S, meta, a)
-    return S, L, R, NY, NR, HK, Hx, meta, mark
+    return S, L, R, N, HK, Hx, meta, mark
 
 
 @njit(cache=True)
@@ -500,7 +496,7 @@ class Kernel:
 
     @property
     def _meta(self):
-        return self._state[7]
+        return self._state[6]
 
     def run(self, psi, n_clusters):
         """Merge until the stopping rule of :meth:`ogahc_nx.Agglomeration.steps` holds."""
