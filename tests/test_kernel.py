@@ -167,6 +167,11 @@ def test_engine_errors(monkeypatch):
     assert _engine.resolve_engine("auto", n_states=_engine.AUTO_KERNEL_MIN_STATES - 1) == "python"
     assert _engine.resolve_engine("auto", n_states=_engine.AUTO_KERNEL_MIN_STATES) == (
         "numba" if _engine.numba_available() else "python")
+    # Beyond the kernel's exact pair keys: "auto" takes Python, "numba" says why not.
+    assert _engine.KERNEL_MAX_STATES ** 2 < 2**53 <= (_engine.KERNEL_MAX_STATES + 1) ** 2
+    assert _engine.resolve_engine("auto", n_states=_engine.KERNEL_MAX_STATES + 1) == "python"
+    with pytest.raises(ValueError, match="handles up to 94,906,265 states"):
+        _engine.resolve_engine("numba", n_states=_engine.KERNEL_MAX_STATES + 1)
     monkeypatch.setattr(_engine, "numba_available", lambda: False)
     assert _engine.resolve_engine("auto") == "python"
     with pytest.raises(ImportError, match=r"ogahc_nx\[fast\]"):
