@@ -39,7 +39,8 @@ __all__ = []
 # -- layout ------------------------------------------------------------------------------
 # The loop's time goes to memory accesses at random slots and pairs, so what it reads
 # together sits together: one row of 8 float64 (one cache line) per slot, one row of 6
-# per pair. Slot ids, keys and sizes are integers below 2**53, exact in float64.
+# per pair, one row of 2 int64 per neighbour-list entry. Slot ids, keys and sizes are
+# integers below 2**53, exact in float64 (see ogahc_nx._engine.KERNEL_MAX_STATES).
 #
 # S[x]: slot x's cluster and its best candidate pair: the admissible pair {x, y} least in
 # the Python heap's order (linkage, min key, max key), the keys as ``min key * n + max
