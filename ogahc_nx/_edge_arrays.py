@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .sample_graph import _integer_columns
+from .sample_graph import _integer_columns, _run_starts
 from .weights import WEIGHT_SCHEMES
 
 __all__ = ["weighted_edge_arrays"]
@@ -98,16 +98,6 @@ def weighted_edge_arrays(transitions, scheme="off_policy"):
         for k in np.flatnonzero(sizes > 2).tolist():  # as weighted_edges: exactly rounded
             W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
     return states.tolist(), I.astype(np.int64), J.astype(np.int64), W
-
-
-def _run_starts(key):
-    """Positions where a sorted array's value changes (the first included)."""
-    if not len(key):
-        return np.zeros(0, dtype=np.int64)
-    new = np.empty(len(key), dtype=np.bool_)
-    new[0] = True
-    np.not_equal(key[1:], key[:-1], out=new[1:])
-    return np.flatnonzero(new)
 
 
 def _ranks(*arrays):

@@ -207,6 +207,16 @@ def _integer_columns(arr):
     return arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
 
 
+def _run_starts(key):
+    """Positions where a sorted array's value changes (the first included)."""
+    if not len(key):
+        return np.zeros(0, dtype=np.int64)
+    new = np.empty(len(key), dtype=np.bool_)
+    new[0] = True
+    np.not_equal(key[1:], key[:-1], out=new[1:])
+    return np.flatnonzero(new)
+
+
 def _count_triples(arr):
     """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
 
@@ -250,10 +260,7 @@ def _count_triples(arr):
         cnt = binned[uniq_key]
     else:
         key.sort()
-        new = np.empty(len(key), dtype=bool)
-        new[0] = True
-        np.not_equal(key[1:], key[:-1], out=new[1:])
-        starts = np.flatnonzero(new)
+        starts = _run_starts(key)
         uniq_key = key[starts]
         cnt = np.diff(starts, append=len(key))
     t_u = uniq_key % n_s + smin
