@@ -2,13 +2,15 @@
 
 :func:`weighted_edge_arrays` computes what :func:`ogahc_nx.weights.weighted_edges` yields
 for ``transition_graph(transitions)``, without building the ``nx.DiGraph``: the counts
-come from the same vectorised counting as :func:`ogahc_nx.transition_graph`, and each
+come from one sort of the rows' ranks (the same columns and the same checks as
+:func:`ogahc_nx.transition_graph`'s counting, ``sample_graph._integer_columns``), and each
 weight is the array form of the scheme's one definition in
 :data:`ogahc_nx.weights.SCHEME_WEIGHTS`, formed by the same floating-point operations
 (an off-policy weight of an edge taken by at most two actions is
 ``n1 / N(s, a1) + n2 / N(s, a2)``, with more actions the exactly rounded
 :func:`math.fsum`, as :func:`ogahc_nx.weights.off_policy_weight`), so the weights are bit
-for bit those of the graph path (``tests/test_kernel.py`` checks it on random logs).
+for bit those of the graph path (``tests/test_edge_arrays.py`` and
+``tests/test_kernel.py`` check it on random logs).
 """
 import math
 
