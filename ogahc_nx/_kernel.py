@@ -309,7 +309,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
     S, L, R, N, HK, Hx, meta, mark = state
-    stamp, sid, merge_ids, merge_vals, merge_size = clusters
+    stamp, sid, merge_ids, merge_vals, merge_size, merge_mass = clusters
     n = len(S)
     n_labels = labels.shape[0]
     while True:
@@ -331,8 +331,15 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
         S[b, _BEST_Y] = -1.0
         _heap_set(HK, Hx, L, S, meta, b)
         start_a = L[a, _START]
+        r_ab = -1
         for q in range(start_a, start_a + L[a, _LENGTH]):
             mark[N[q, 0]] = N[q, 1]
+            if N[q, 0] == b:
+                r_ab = N[q, 1]
+        # the merge's cross masses c(a, b), c(b, a) (0.0 for an absent direction)
+        ab, ba, f_ab, f_ba = _columns(R, r_ab, a)
+        c_ab = R[r_ab, ab] if int(R[r_ab, _FLAGS]) & f_ab else 0.0
+        c_ba = R[r_ab, ba] if int(R[r_ab, _FLAGS]) & f_ba else 0.0
         start_b = L[b, _START]
         for q in range(start_b, start_b + L[b, _LENGTH]):
             y = N[q, 0]
@@ -375,6 +382,10 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
         sa, sb = sid[a], sid[b]
         merge_ids[t, 0] = min(sa, sb)
         merge_ids[t, 1] = max(sa, sb)
+        if sa < sb:  # c(first, second), c(second, first)
+            merge_mass[t, 0], merge_mass[t, 1] = c_ab, c_ba
+        else:
+            merge_mass[t, 0], merge_mass[t, 1] = c_ba, c_ab
         merge_vals[t] = value
         merge_size[t] = int(S[a, _SIZE])
         sid[a] = n + t
@@ -489,6 +500,7 @@ class Kernel:
         self._clusters = (
             np.full(n, -1, dtype=np.int64), np.arange(n, dtype=np.int64),
             np.zeros((rows, 2), dtype=np.int64), np.zeros(rows), np.zeros(rows, dtype=np.int64),
+            np.zeros((rows, 2)),
         )
         if self.ncut:
             self._logs = np.zeros(1)
@@ -520,6 +532,10 @@ class Kernel:
         k = self.n_merges
         ids, values, sizes = self._clusters[2:5]
         return ids[:k], values[:k], sizes[:k]
+
+    def merge_masses(self):
+        """``(k, 2)`` array: :math:`c(first, second)`, :math:`c(second, first)` per merge."""
+        return self._clusters[5][:self.n_merges]
 
     def slots(self):
         """``(alive, size, volume, key, sid)`` per slot."""

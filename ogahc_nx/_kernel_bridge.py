@@ -68,6 +68,7 @@ class KernelBridge:
 
         ids, values, sizes = self._kernel.merges()
         start = len(self._merge_list)
+        self._merge_mass.extend(map(tuple, self._kernel.merge_masses()[start:].tolist()))
         rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(),
                    values[start:].tolist(), sizes[start:].tolist())
         with gc_paused():

@@ -24,6 +24,7 @@ import heapq
 import math
 import warnings
 from collections import namedtuple
+from numbers import Integral
 import networkx as nx
 import numpy as np
 from networkx.utils import not_implemented_for
@@ -34,7 +35,7 @@ from ._kernel_bridge import KernelBridge
 from ._exact_sums import exact_row_sums
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
-from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
+from .validation import AUTO_PSI, PAPER_PSI, check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
@@ -282,6 +283,41 @@ class Agglomeration(KernelBridge):
         self._members = [[v] for v in self.leaves] if self._predicates else None
         self._children = {}
         self._merge_list = []
+        self._merge_mass = []  # (c(first, second), c(second, first)) per merge
+
+    def _merge_arrays(self):
+        """``(first, second, linkage, size)`` of the merges so far, as arrays."""
+        if self._engine == "numba" and len(self._merge_list) < self._kernel.n_merges:
+            ids, values, sizes = self._kernel.merges()
+            return ids[:, 0].copy(), ids[:, 1].copy(), values.copy(), sizes.copy()
+        m = self._merge_list
+        T = len(m)
+        return (np.fromiter((x.first for x in m), dtype=np.int64, count=T),
+                np.fromiter((x.second for x in m), dtype=np.int64, count=T),
+                np.fromiter((x.linkage for x in m), dtype=np.float64, count=T),
+                np.fromiter((x.size for x in m), dtype=np.int64, count=T))
+
+    def merge_masses(self):
+        r"""The connectivity masses across each merge, as a ``(k, 2)`` float64 array.
+
+        Row t is :math:`c(A, B)` and :math:`c(B, A)` for merge t of clusters
+        ``A = merges[t].first`` and ``B = merges[t].second``, taken from the cluster graph
+        just before the contraction (0.0 for a direction without an edge). With the node
+        volumes they give every dendrogram node's cut (:mod:`ogahc_nx.stopping` uses
+        them for the automatic stop).
+
+        Examples
+        --------
+        >>> import ogahc_nx as ox
+        >>> agg = ox.Agglomeration(ox.transition_graph([(0, 0, 1), (1, 0, 0), (1, 1, 1)]))
+        >>> agg.run(n_clusters=1)
+        [frozenset({0, 1})]
+        >>> agg.merge_masses()
+        array([[1., 1.]])
+        """
+        if self._engine == "numba" and len(self._merge_mass) < self._kernel.n_merges:
+            return self._kernel.merge_masses().copy()
+        return np.array(self._merge_mass, dtype=np.float64).reshape(-1, 2)
 
     @property
     def merges(self):
@@ -393,8 +429,8 @@ class Agglomeration(KernelBridge):
             a, b = b, a  # a (more neighbours) absorbs b
         # Contract b into a: b's masses move over, and add up where both had an edge.
         out, inn = succ[a], pred[a]
-        out.pop(b, None)
-        inn.pop(b, None)
+        c_ab = out.pop(b, 0.0)
+        c_ba = inn.pop(b, 0.0)
         for y, m in succ[b].items():
             if y != a:
                 py = pred[y]
@@ -428,6 +464,7 @@ class Agglomeration(KernelBridge):
         self._children[new] = (sa, sb)
         merge = Merge(min(sa, sb), max(sa, sb), new, value, size[a])
         self._merge_list.append(merge)
+        self._merge_mass.append((c_ab, c_ba) if sa < sb else (c_ba, c_ab))
         sid[a] = new
         # Only pairs touching the merged cluster get new linkage values.
         heap, push = self._heap, heapq.heappush
@@ -490,6 +527,14 @@ class Agglomeration(KernelBridge):
     def run(self, *, psi=None, n_clusters=None, engine="auto"):
         """Merge until the stopping rule of :meth:`steps` holds; return the partition.
 
+        ``psi="auto"`` chooses the stop itself (the door-ratio rule of
+        :mod:`ogahc_nx.stopping`): it builds the whole hierarchy (so :attr:`merges`,
+        :meth:`linkage_matrix` and :func:`ogahc_nx.draw.draw_profile` show every level),
+        records the choice and its reasons in :attr:`stop_` (a
+        :class:`~ogahc_nx.stopping.StopChoice`) and returns the partition at the chosen
+        levels (each top-level cluster at its own level); :meth:`partition` itself shows
+        the top of the hierarchy.
+
         ``engine``: ``"python"`` (this class's loop, the reference), ``"numba"`` (the
         compiled kernel of the ``fast`` extra; structured constraints only, no
         predicates) or ``"auto"`` (Numba when installed, no predicate is given and the graph
@@ -500,6 +545,12 @@ class Agglomeration(KernelBridge):
         run of the kernel where it stopped.
         """
         psi, n_clusters = check_stop(psi, n_clusters, required=False)
+        if psi == AUTO_PSI:
+            from .stopping import choose_stop
+
+            self.run(engine=engine)
+            self.stop_ = choose_stop(self)
+            return self._partition_of_merges(self.stop_.kept)
         if self._engine is not None and engine == "auto":
             engine = self._engine
         if self._start(engine) == "numba":
@@ -541,6 +592,54 @@ class Agglomeration(KernelBridge):
         if self._engine == "numba":
             return self._partition_from_kernel()
         return [self.members(c) for c in self.clusters()]
+
+    def partition_at(self, n_merges):
+        """The partition after the first ``n_merges`` merges (a level of the hierarchy).
+
+        Parameters
+        ----------
+        n_merges : int
+            0 (all singletons) to ``len(merges)`` (the current partition).
+
+        Returns
+        -------
+        list of frozenset
+            Ordered by first node in canonical order, as :meth:`partition`.
+
+        Examples
+        --------
+        >>> import ogahc_nx as ox
+        >>> agg = ox.Agglomeration(ox.transition_graph([(0, 0, 1), (1, 0, 2), (2, 0, 1)]))
+        >>> agg.run()
+        [frozenset({0, 1, 2})]
+        >>> agg.partition_at(1)
+        [frozenset({0}), frozenset({1, 2})]
+        """
+        T = len(self._merge_arrays()[0])
+        if isinstance(n_merges, bool) or not isinstance(n_merges, Integral) or not (
+                0 <= n_merges <= T):
+            raise ValueError(f"n_merges must be an int from 0 to {T}, got {n_merges!r}")
+        return self._partition_of_merges(np.arange(T) < n_merges)
+
+    def _partition_of_merges(self, keep):
+        """The partition made by the merges where the boolean array ``keep`` is True.
+
+        ``keep`` must be closed under ancestry downwards (a kept merge's children are
+        kept merges or leaves), as a prefix of the merges or the stop of
+        :func:`ogahc_nx.stopping.choose_stop` is.
+        """
+        first, second, _, _ = self._merge_arrays()
+        n, T = self.n, len(first)
+        parent = np.arange(n + T)
+        kept = np.flatnonzero(keep)
+        parent[first[kept]] = parent[second[kept]] = n + kept
+        label = _roots(parent)[:n]
+        order = np.argsort(label, kind="stable")  # leaves are in canonical order
+        ids = label[order]
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [n]
+        groups = sorted((order[i], i, j) for i, j in zip(starts[:-1], starts[1:])) if n else []
+        members = [self.leaves[i] for i in order.tolist()]
+        return [frozenset(members[i:j]) for _, i, j in groups]
 
     @property
     def cluster_graph(self):
@@ -615,8 +714,13 @@ def agglomerative_clustering(
         ``"ncut"``: :math:`-\hat N_{cut}`; ``"m"``: Mannor's M (see :func:`ogahc_nx.linkage`).
     weights : {"uniform", "on_policy", "off_policy"}, mapping or None
         ``None``: uniform for M, off-policy for N̂cut (the paper's pairing).
-    psi : float, optional
-        Threshold ψ: a pair merges while its linkage is :math:`\le \psi`.
+    psi : float or "auto", optional
+        Threshold ψ: a pair merges while its linkage is :math:`\le \psi`. ``"auto"``
+        chooses where to stop from the graph itself, whatever its size (the door-ratio
+        rule of :mod:`ogahc_nx.stopping`: a level is taken where the cuts between its
+        clusters are much thinner than the cuts inside them; one cluster per connected
+        component where there is no such level). :meth:`Agglomeration.run` with
+        ``psi="auto"`` also says why (``Agglomeration.stop_``).
     n_clusters : int, optional
         Stop at this many clusters. Give at most one of ``psi`` and ``n_clusters``; with
         neither, the N̂cut criterion stops at the paper's :math:`\psi = -0.075` (as
@@ -666,12 +770,24 @@ def agglomerative_clustering(
     {(0, 1): {2, 3}}
     >>> ox.agglomerative_clustering(G, psi=-0.5)
     [frozenset({0, 1, 2, 3, 4, 5})]
+    >>> ox.agglomerative_clustering(G, psi="auto")  # the door is thin: it stops there
+    [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
     """
     if psi is None and n_clusters is None and criterion == "ncut":
         psi = PAPER_PSI  # the command line's default; M's scale differs, it needs psi or k
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+
+
+def _roots(parent):
+    """Each node's topmost ancestor, for a forest whose parents have larger ids."""
+    top = parent
+    while True:  # pointer jumping: O(log depth) vectorised passes
+        up = top[top]
+        if np.array_equal(up, top):
+            return top
+        top = up
 
 
 def _split_constraints(constraints):

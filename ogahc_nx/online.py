@@ -36,13 +36,14 @@ from .persistence import (
 from .sample_graph import _add_counts, clear_cache, count_transitions, transition_graph
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
 from .validation import (
+    AUTO_PSI,
     PAPER_PSI,
     check_criterion,
     check_neighbors,
     check_positive_int,
-    check_psi,
     check_rho,
     check_scheme,
+    check_stop,
 )
 from .weights import resolve_weights
 
@@ -59,8 +60,12 @@ class OGAHC:
     criterion : {"ncut", "m"}, default "ncut"
     weights : scheme name or None
         ``None``: off-policy for N̂cut, uniform for M.
-    psi : float, default -0.075
-        ψ: pairs merge while their linkage is :math:`\le \psi`.
+    psi : float or "auto", default -0.075
+        ψ: pairs merge while their linkage is :math:`\le \psi`. ``"auto"``: each update
+        chooses its own stop by the door-ratio rule (:mod:`ogahc_nx.stopping`), within the
+        consistency constraints (an earlier bottleneck is never merged away; a cluster
+        splits further only where a level with doors is found); :attr:`stop_` holds the
+        last choice.
     rho : float, default 1
         ρ of SMOOTH; 0 disables smoothing.
     neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
@@ -122,8 +127,8 @@ class OGAHC:
         check_scheme(weights)
         resolve_engine(engine)
         if psi is None:
-            raise ValueError("psi must be a real number, not None")
-        self.psi = check_psi(psi)
+            raise ValueError(f"psi must be a real number or {AUTO_PSI!r}, not None")
+        self.psi = check_stop(psi, None, required=True)[0]
         self.rho = check_rho(rho)
         check_neighbors(neighbors)
         check_positive_int(every, "every", allow_none=True)
@@ -142,6 +147,7 @@ class OGAHC:
         self._near, self._near_key = {}, None  # SMOOTH's neighbour lists (a cache)
         self._metric, self._metric_key = None, None  # what neighbors="auto" resolved to
         self._counts = None  # the graph's counts as arrays, for the compiled path
+        self.stop_ = None  # with psi="auto": the last update's StopChoice
 
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
@@ -237,6 +243,7 @@ class OGAHC:
             agg = Agglomeration.from_weighted_edges(
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
         self.partition = agg.run(psi=self.psi, engine=engine)
+        self.stop_ = getattr(agg, "stop_", None)
 
     def _count_arrays(self, n_transitions):
         """The count arrays of :attr:`graph` (built from it if not in step), or None.

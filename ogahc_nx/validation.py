@@ -15,6 +15,7 @@ import networkx as nx
 from networkx.utils import not_implemented_for
 
 __all__ = [
+    "AUTO_PSI",
     "CRITERIA",
     "NEIGHBORS",
     "PAPER_PSI",
@@ -32,6 +33,9 @@ __all__ = [
 #: The paper's threshold ψ for the N̂cut linkage (Section 4): pairs merge while
 #: :math:`-\hat N_{cut} \le -0.075`.
 PAPER_PSI = -0.075
+
+#: ``psi=AUTO_PSI`` asks for the automatic stop (:mod:`ogahc_nx.stopping`).
+AUTO_PSI = "auto"
 
 #: The linkage criteria of Section 3.2.
 CRITERIA = ("ncut", "m")
@@ -96,7 +100,8 @@ def check_psi(psi, *, name="psi"):
 def check_stop(psi, n_clusters, *, required):
     """The stopping rule of Algorithm 1: ``(psi, n_clusters)``, validated.
 
-    With ``required=True`` exactly one of the two must be given.
+    With ``required=True`` exactly one of the two must be given. ``psi`` is a real
+    number or ``"auto"`` (the automatic stop, which takes no ``n_clusters``).
 
     Examples
     --------
@@ -106,14 +111,17 @@ def check_stop(psi, n_clusters, *, required):
     >>> check_stop(None, None, required=True)
     Traceback (most recent call last):
     ...
-    ValueError: give exactly one of psi (linkage threshold) and n_clusters (number of clusters); got psi=None, n_clusters=None
+    ValueError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
     """
-    if required and (psi is None) == (n_clusters is None):
+    if (required or psi == AUTO_PSI) and (psi is None) == (n_clusters is None):
         raise ValueError(
-            "give exactly one of psi (linkage threshold) and n_clusters (number of clusters); "
-            f"got psi={psi!r}, n_clusters={n_clusters!r}"
+            "give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number "
+            f"of clusters); got psi={psi!r}, n_clusters={n_clusters!r}"
         )
-    if psi is not None:
+    if isinstance(psi, str):
+        if psi != AUTO_PSI:
+            raise TypeError(f"psi must be a real number or {AUTO_PSI!r}, got {psi!r}")
+    elif psi is not None:
         psi = check_psi(psi)
     if n_clusters is not None:
         if isinstance(n_clusters, bool) or not isinstance(n_clusters, Integral):

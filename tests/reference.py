@@ -172,3 +172,47 @@ def literal_algorithm_2(chunks, *, psi, rho, metric="hops", actions=None, weight
         ]
         partitions.append(P)
     return partitions
+
+
+def literal_door_ratios(G, agg, *, weights=None, criterion="ncut", min_size=3):
+    """The door ratio of every level of ``agg``'s merges, from the direct formulas.
+
+    Transcribes ``ogahc_nx.stopping``'s definition: for each cluster X of a level that is
+    not a whole top-level cluster R, door = N̂cut(X, R \\ X) with masses between X and
+    R \\ X only, room = N̂cut of the merge that made X (children A, B), ratio =
+    min(1, door / room) (1 for clusters under ``min_size`` states); the level's value is
+    the mean weighted by c(X, V), 1 where no top-level cluster is split.
+    """
+    from ogahc_nx.linkages import ncut_linkage_value
+
+    w = ox.edge_weights(G, weights or ("uniform" if criterion == "m" else "off_policy"))
+
+    def c(A, B):
+        return sum(wt for (u, v), wt in w.items() if u in A and v in B and u != v)
+
+    def vol(A):
+        return sum(wt for (u, v), wt in w.items() if u in A)
+
+    merges = agg.merges
+    roots = agg.partition_at(len(merges))
+    children = {m.new: (agg.members(m.first), agg.members(m.second)) for m in merges}
+    made_by = {agg.members(m.new): m.new for m in merges}
+    scores = []
+    for t in range(len(merges) + 1):
+        num = den = 0.0
+        for X in agg.partition_at(t):
+            R = next(r for r in roots if X <= r)
+            if X == R:
+                continue
+            rest = R - X
+            door = -ncut_linkage_value(c(X, rest), c(rest, X), vol(X), vol(rest))
+            ratio = 1.0
+            if len(X) >= min_size:
+                A, B = children[made_by[X]]
+                room = -ncut_linkage_value(c(A, B), c(B, A), vol(A), vol(B))
+                if room > 0:
+                    ratio = min(1.0, door / room)
+            num += vol(X) * ratio
+            den += vol(X)
+        scores.append(min(max(num / den, 0.0), 1.0) if den > 0 else 1.0)
+    return scores
