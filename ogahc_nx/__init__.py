@@ -35,6 +35,7 @@ from .smoothing import smooth
 from .online import OGAHC, UpdateRecord, offline_clustering, ogahc_partitions
 from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
+from .partition_baselines import community_partition, compare_partitions
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
 from .io import from_episodes, read_minari, read_transitions
 from .abstractions import GridAbstraction, KMeansAbstraction
@@ -82,6 +83,8 @@ __all__ = [
     "adjusted_rand_index",
     "betweenness_bottlenecks",
     "compare_bottlenecks",
+    "community_partition",
+    "compare_partitions",
     "LocalGraphPartitioning",
     # errors a user can act on (the command line reports them in one line)
     "InputError",
