@@ -146,22 +146,28 @@ def _leiden_modules():
 
 
 def _run(H, method, seed, resolution):
-    """The communities of ``H`` (on ``0..n-1``) found by ``method``, as sets of ints."""
+    """The communities of ``H`` (on ``0..n-1``) found by ``method``, as a list of sets.
+
+    Always a list, never a generator (``asyn_lpa_communities`` is one): the work is done
+    here, inside the timing of :func:`compare_partitions`.
+    """
     if method == "louvain":
-        return nx.community.louvain_communities(H, weight="weight", resolution=resolution,
-                                                seed=seed)
-    if method == "greedy_modularity":
-        return nx.community.greedy_modularity_communities(H, weight="weight",
-                                                          resolution=resolution)
-    if method == "label_propagation":
-        return nx.community.asyn_lpa_communities(H, weight="weight", seed=seed)
-    igraph, leidenalg = _leiden_modules()
-    edges = list(H.edges(data="weight"))
-    g = igraph.Graph(n=len(H), edges=[(i, j) for i, j, _ in edges], directed=False)
-    found = leidenalg.find_partition(
-        g, leidenalg.RBConfigurationVertexPartition, weights=[float(x) for _, _, x in edges],
-        resolution_parameter=float(resolution), n_iterations=-1, seed=seed,
-    )
+        found = nx.community.louvain_communities(H, weight="weight", resolution=resolution,
+                                                 seed=seed)
+    elif method == "greedy_modularity":
+        found = nx.community.greedy_modularity_communities(H, weight="weight",
+                                                           resolution=resolution)
+    elif method == "label_propagation":
+        found = nx.community.asyn_lpa_communities(H, weight="weight", seed=seed)
+    else:
+        igraph, leidenalg = _leiden_modules()
+        edges = list(H.edges(data="weight"))
+        g = igraph.Graph(n=len(H), edges=[(i, j) for i, j, _ in edges], directed=False)
+        found = leidenalg.find_partition(
+            g, leidenalg.RBConfigurationVertexPartition,
+            weights=[float(x) for _, _, x in edges], resolution_parameter=float(resolution),
+            n_iterations=-1, seed=seed,
+        )
     return [set(c) for c in found]
 
 

@@ -262,3 +262,24 @@ def test_states_missing_from_our_partition_count_as_singletons():
     full = [c for c in planted[1:]] + [{v} for v in planted[0]]
     assert row.ari == ox.adjusted_rand_index(row.partition, full)
     assert row.ari < 1.0
+
+
+@pytest.mark.parametrize("method", DEFAULT_METHODS)
+def test_seconds_include_the_work_of_lazy_methods(method, monkeypatch):
+    # asyn_lpa_communities is a generator: its work happens when it is consumed, which
+    # must be inside the timed call
+    import time
+
+    def slow(run):
+        def wrapper(*args, **kwargs):
+            for c in run(*args, **kwargs):
+                time.sleep(0.02)
+                yield c
+        return wrapper
+
+    name = {"louvain": "louvain_communities", "greedy_modularity":
+            "greedy_modularity_communities", "label_propagation": "asyn_lpa_communities"}[method]
+    monkeypatch.setattr(nx.community, name, slow(getattr(nx.community, name)))
+    G, planted = ring_of_cliques()
+    row, = compare_partitions(G, planted, methods=method)
+    assert row.n_clusters == 4 and row.seconds >= 4 * 0.02
