@@ -2,7 +2,10 @@ r"""Environments of the paper's experiments.
 
 * :class:`ClusterGridMDP` — the random cluster-grid MDPs of Section 4, with
   :func:`sample_trajectory` for ε-greedy sample transitions;
-* :class:`FourRoomMaze` — the multi-task four-room maze of Section 5.
+* :class:`FourRoomMaze` — the multi-task four-room maze of Section 5;
+* :mod:`~ogahc_nx.envs.graph_families` — sample transition graphs with a known structure
+  (Towers of Hanoi, rooms, open grids, random walks, ...), scored by
+  :func:`score_partition` (:mod:`~ogahc_nx.envs.family_scores`).
 
 Both are pure NumPy. Their Gymnasium versions :class:`ClusterGridEnv` and
 :class:`FourRoomMazeEnv` (ids ``ogahc_nx/ClusterGrid-v0`` and
@@ -14,10 +17,14 @@ import Gymnasium: the ids are registered by ``import ogahc_nx.envs.gym_envs``, b
 from .cluster_grid import *  # noqa: F401,F403
 from .four_room import *  # noqa: F401,F403
 from .trajectories import *  # noqa: F401,F403
+from .graph_families import *  # noqa: F401,F403
+from .family_scores import *  # noqa: F401,F403
 from .continuous_rooms import ContinuousRooms
 from . import cluster_grid as _cluster_grid, four_room as _four_room, trajectories as _trajectories
+from . import graph_families as _graph_families, family_scores as _family_scores
 
 __all__ = (_cluster_grid.__all__ + _four_room.__all__ + _trajectories.__all__
+           + _graph_families.__all__ + _family_scores.__all__
            + ["ContinuousRooms", "register_envs"])
 
 #: Gymnasium ids and entry points of the environments.
