@@ -36,6 +36,8 @@ Conventions shared by all generators:
   ``levels == []``.
 * The same arguments (and seed) give the same graph, with nodes and edges inserted in the
   same order.
+* A bad argument raises :class:`ogahc_nx.errors.ParameterError` (a ``ValueError``) that
+  names it.
 """
 import itertools
 import math
@@ -46,6 +48,7 @@ import networkx as nx
 import numpy as np
 from networkx.utils import np_random_state
 
+from ..errors import ParameterError
 from ..partitions import canonical_order
 from ..sample_graph import transition_graph
 from .cluster_grid import ClusterGridMDP
@@ -107,13 +110,13 @@ class GraphFamily(NamedTuple):
 
 def _check_int(name, value, minimum):
     if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
 def _check_probability(name, value):
     if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
+        raise ParameterError(f"{name} must be a number in [0, 1], got {value!r}")
     return float(value)
 
 
@@ -466,7 +469,7 @@ def planted_partition_walk(n_blocks=4, block_size=25, p_in=0.3, p_out=0.01, n_st
 
     Raises
     ------
-    ValueError
+    ParameterError
         If no connected graph came out of 100 draws.
 
     Examples
@@ -490,7 +493,7 @@ def planted_partition_walk(n_blocks=4, block_size=25, p_in=0.3, p_out=0.01, n_st
         if nx.is_connected(base):
             break
     else:
-        raise ValueError(f"p_in={p_in}, p_out={p_out} gave no connected graph in 100 draws")
+        raise ParameterError(f"p_in={p_in}, p_out={p_out} gave no connected graph in 100 draws")
     nbrs = [sorted(base[s]) for s in range(n)]
     draws = seed.random(n_steps).tolist()
     s, transitions = 0, []
@@ -628,7 +631,7 @@ def frozen_lake(map_name="8x8", *, slippery=True):
     0
     """
     if map_name not in FROZEN_LAKE_MAPS:
-        raise ValueError(f"map_name must be one of {sorted(FROZEN_LAKE_MAPS)}, got {map_name!r}")
+        raise ParameterError(f"map_name must be one of {sorted(FROZEN_LAKE_MAPS)}, got {map_name!r}")
     cells = np.array([list(row) for row in FROZEN_LAKE_MAPS[map_name]])
     G, positions = _grid_graph(np.ones(cells.shape, dtype=bool),
                                terminal=np.isin(cells, ["H", "G"]), slippery=bool(slippery))
