@@ -172,11 +172,22 @@ def _door_owners(n_rows, n_cols):
                 yield (i, j)
 
 
-def test_rooms_sizes_follow_the_door_rule():
-    f = rooms_with_doors(2, 3, 5)
+def test_rooms_are_the_cells_between_walls_doors_above_or_left():
+    side, step = 5, 6
+    f = rooms_with_doors(2, 3, side)
+    width = 3 * step - 1
+    room = {}
+    for s in f.G:
+        r, c = divmod(s, width)
+        if r % step == side:  # a door in a horizontal wall: the room above
+            r -= 1
+        elif c % step == side:  # a door in a vertical wall: the room on the left
+            c -= 1
+        room[s] = (r // step, c // step)
+    expected = {frozenset(v for v in room if room[v] == k) for k in set(room.values())}
+    assert set(f.levels[0]) == expected
     owners = Counter(_door_owners(2, 3))
-    expected = [25 + owners[(i, j)] for i in range(2) for j in range(3)]
-    assert sorted(map(len, f.levels[0])) == sorted(expected)
+    assert sorted(map(len, f.levels[0])) == sorted(25 + owners[i, j] for i in range(2) for j in range(3))
 
 
 def test_wings_counts():
