@@ -20,11 +20,19 @@ For each cluster X of a level of the dendrogram (the partition after the first t
 
 A level's door ratio is the volume-weighted mean over its clusters that split a top-level
 cluster (top-level clusters left whole do not count). Measured on graphs with a known
-answer (``benchmarks/bench_quality.py``): about 0.05-0.2 at the rooms of room mazes and
-cluster grids, 0.6-1 at any level of an open grid or of a random walk over a featureless
-state space, whatever the size. The rule takes the level with the least door ratio if it
-is below ``threshold`` (:data:`DOOR_RATIO_THRESHOLD`); otherwise there is no door, and it
-keeps the top-level clusters (one cluster per connected component).
+answer (``benchmarks/bench_quality.py``): 0.04-0.35 at the rooms of room mazes, cluster
+grids, rings of cliques and Towers of Hanoi, 0.41-0.43 for planted partitions; 0.69 at the
+best level of an open grid of any size, 0.8-0.9 for long random walks over a torus. Each
+top-level cluster takes the level of its own sub-hierarchy with the least door ratio if
+that is below ``threshold`` (:data:`DOOR_RATIO_THRESHOLD`), and otherwise stays whole: no
+door, one cluster. The clusters of a cut are then examined in the same way, as top-level
+clusters of their own sub-hierarchies, so a hierarchy of doors (rooms in wings, Hanoi's
+levels) is cut at its finest level; :attr:`StopChoice.depth` says how many levels were
+found.
+
+The rule is scale-free but not sample-size-free: a short random walk that covers a third
+of an open room leaves a trail with real narrow places in the *sample*, and the rule
+finds them (SMOOTH, ``rho``, is the paper's remedy for under-explored states).
 
 All masses come from the agglomeration's own weights, so the rule serves both linkage
 criteria; for N̂cut the room of a merge is minus its linkage value, bit for bit. The cost
@@ -50,9 +58,11 @@ __all__ = ["AUTO", "DOOR_RATIO_THRESHOLD", "StopChoice", "choose_stop", "door_ra
 #: The value of ``psi`` that asks for the automatic stop.
 AUTO = "auto"
 
-#: A level whose door ratio is below this has doors (measured: rooms and cluster grids
-#: score 0.05-0.2, open grids and featureless random walks 0.6-1; see the module notes).
-DOOR_RATIO_THRESHOLD = 0.4
+#: A level whose door ratio is below this has doors. Measured (benchmarks/bench_quality.py
+#: and the paper's 20 cluster-grid MDPs): rooms, cluster grids, cliques and Hanoi score
+#: 0.04-0.35, planted partitions 0.41-0.43; open grids 0.69 at any size, long random walks
+#: on a torus 0.8-0.9, and walks that cover a third of it 0.5-0.6.
+DOOR_RATIO_THRESHOLD = 0.45
 
 #: Clusters with fewer states have no room inside them to compare a door with.
 MIN_ROOM_SIZE = 3
@@ -125,6 +135,9 @@ class StopChoice:
         When the cut is a level of the whole hierarchy (the partition after the first
         ``n_merges`` merges, which ``n_clusters=`` reproduces), that level; None when the
         top-level clusters are cut at different levels.
+    depth : int
+        How many levels of doors were found: a cluster of a cut that has doors inside it
+        itself is cut again, so hierarchical structure is cut at its finest level.
     kept : ndarray of bool
         Which merges the cut keeps.
     profile : LevelProfile
@@ -138,6 +151,7 @@ class StopChoice:
     found: bool
     psi_range: tuple = None
     n_merges: int = None
+    depth: int = 0
     kept: np.ndarray = field(default=None, repr=False, compare=False)
     profile: LevelProfile = field(default=None, repr=False, compare=False)
 
@@ -201,48 +215,67 @@ def _finite(x):
     return None if math.isinf(x) or math.isnan(x) else x
 
 
-def _node_ratios(agg, min_size):
-    """Per dendrogram node: volume, door ratio and top-level cluster; the merges' arrays."""
-    n = agg.n
-    first, second, linkage, merged_size = agg._merge_arrays()
-    T = len(first)
-    I, J, W, volume = agg._edges  # edges between distinct states; c(i, V) per state
-    mass = agg.merge_masses()
-    size = np.ones(n + T, dtype=np.int64)
-    size[n:] = merged_size
-    # Each node's top-level cluster R.
-    parent = np.arange(n + T)
-    parent[first] = parent[second] = np.arange(n, n + T)
-    top = _roots(parent)
-    # Node quantities, bottom-up (a node's id is larger than its children's):
-    # vol = c(X, V), out = c(X, R \ X), inn = c(R \ X, X). One pass over the merges on
-    # lists (a merge needs its children's sums). Edges to other top-level clusters (kept
-    # apart by constraints) are not part of a door inside R.
-    inside = top[I] == top[J]
-    v = volume.tolist() + [0.0] * T
-    o = np.bincount(I[inside], weights=W[inside], minlength=n).tolist() + [0.0] * T
-    i_ = np.bincount(J[inside], weights=W[inside], minlength=n).tolist() + [0.0] * T
-    across = mass.sum(axis=1).tolist() if T else []
-    for x, a, b, c in zip(range(n, n + T), first.tolist(), second.tolist(), across):
-        v[x] = v[a] + v[b]
-        o[x] = max(o[a] + o[b] - c, 0.0)
-        i_[x] = max(i_[a] + i_[b] - c, 0.0)
-    vol, out, inn = np.array(v), np.array(o), np.array(i_)
-    # door: N̂cut(X, R \ X); room: N̂cut of the merge that created X.
-    door = -ncut_linkage_values(out, inn, vol, vol[top] - vol)
-    room = np.full(n + T, np.inf)
-    if T:
-        room[n:] = -ncut_linkage_values(mass[:, 0], mass[:, 1], vol[first], vol[second])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where((size >= min_size) & (room > 0), np.minimum(door / room, 1.0), 1.0)
-    # Undoing merge t replaces node n + t (unless it is a top-level cluster, which does
-    # not count) by its two children: the change of the weighted sum and of the volume.
-    node = np.arange(n, n + T)
-    inner = top[node] != node
-    d_weighted = (vol[first] * ratio[first] + vol[second] * ratio[second]
-                  - np.where(inner, vol[node] * ratio[node], 0.0))
-    d_total = vol[first] + vol[second] - np.where(inner, vol[node], 0.0)
-    return first, second, linkage, top[node], d_weighted, d_total
+class _Tree:
+    """The dendrogram of an agglomeration's merges, as arrays (node ids as in SciPy)."""
+
+    def __init__(self, agg):
+        self.n = n = agg.n
+        self.first, self.second, self.linkage, merged_size = agg._merge_arrays()
+        self.T = T = len(self.first)
+        self.I, self.J, self.W, volume = agg._edges  # edges between distinct states
+        self.mass = agg.merge_masses()
+        self.size = np.ones(n + T, dtype=np.int64)
+        self.size[n:] = merged_size
+        self.parent = np.arange(n + T)
+        self.parent[self.first] = self.parent[self.second] = np.arange(n, n + T)
+        v = volume.tolist() + [0.0] * T  # c(X, V), bottom-up
+        for x, a, b in zip(range(n, n + T), self.first.tolist(), self.second.tolist()):
+            v[x] = v[a] + v[b]
+        self.vol = np.array(v)
+        self.seam = -ncut_linkage_values(self.mass[:, 0], self.mass[:, 1],
+                                          self.vol[self.first], self.vol[self.second])
+
+    def tops(self, universe):
+        """Each node's nearest ancestor-or-self in the boolean mask ``universe`` (or -1)."""
+        p = self.parent.copy()
+        p[universe] = np.flatnonzero(universe)
+        top = _roots(p)
+        return np.where(universe[top], top, -1)
+
+    def ratios(self, top, min_size):
+        """Door ratio of every node inside a universe R = ``top[node]`` (module notes)."""
+        n, T = self.n, self.T
+        I, J, W = self.I, self.J, self.W
+        inside = (top[I] == top[J]) & (top[I] >= 0)
+        # out = c(X, R \ X), inn = c(R \ X, X), bottom-up; edges leaving R (to other
+        # top-level clusters, kept apart by constraints) are no part of a door inside R.
+        o = np.bincount(I[inside], weights=W[inside], minlength=n).tolist() + [0.0] * T
+        i_ = np.bincount(J[inside], weights=W[inside], minlength=n).tolist() + [0.0] * T
+        across = self.mass.sum(axis=1).tolist() if T else []
+        for x, a, b, c in zip(range(n, n + T), self.first.tolist(), self.second.tolist(), across):
+            o[x] = max(o[a] + o[b] - c, 0.0)
+            i_[x] = max(i_[a] + i_[b] - c, 0.0)
+        vol = self.vol
+        door = -ncut_linkage_values(np.array(o), np.array(i_), vol, vol[top] - vol)
+        room = np.full(n + T, np.inf)
+        room[n:] = self.seam
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where((self.size >= min_size) & (room > 0) & (top >= 0),
+                            np.minimum(door / room, 1.0), 1.0)
+
+    def deltas(self, top, ratio):
+        """How undoing merge t changes the weighted sum of ratios and the volume.
+
+        Undoing merge t replaces node n + t by its two children; a node that is its own
+        universe does not count (a universe left whole is not scored).
+        """
+        n, T, vol = self.n, self.T, self.vol
+        f, s, node = self.first, self.second, np.arange(n, n + T)
+        inner = top[node] != node
+        d_weighted = (vol[f] * ratio[f] + vol[s] * ratio[s]
+                      - np.where(inner, vol[node] * ratio[node], 0.0))
+        d_total = vol[f] + vol[s] - np.where(inner, vol[node], 0.0)
+        return d_weighted, d_total
 
 
 def _mean(weighted, total):
@@ -280,8 +313,11 @@ def door_ratio_profile(agg, *, min_size=MIN_ROOM_SIZE):
     >>> [(int(k), round(float(r), 3)) for k, r in zip(p.n_clusters, p.door_ratio)]
     [(6, 1.0), (5, 1.0), (4, 0.67), (3, 0.67), (2, 0.341), (1, 1.0)]
     """
-    first, second, linkage, _, d_weighted, d_total = _node_ratios(agg, min_size)
-    n, T = agg.n, len(first)
+    tree = _Tree(agg)
+    n, T, linkage = tree.n, tree.T, tree.linkage
+    universe = tree.parent == np.arange(n + T)  # the top-level clusters
+    top = tree.tops(universe)
+    d_weighted, d_total = tree.deltas(top, tree.ratios(top, min_size))
     # Levels from the top down: level t has the merges t, t + 1, ... undone.
     weighted = np.append(np.cumsum(d_weighted[::-1])[::-1], 0.0)
     total = np.append(np.cumsum(d_total[::-1])[::-1], 0.0)
@@ -330,35 +366,33 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, min_size=MIN_ROOM_SIZE):
     >>> choice.n_clusters, round(choice.door_ratio, 2), choice.found
     (2, 0.34, True)
     """
-    first, second, linkage, root, d_weighted, d_total = _node_ratios(agg, min_size)
-    n, T = agg.n, len(first)
-    # Per top-level cluster, its merges from the last back: undoing a prefix of them.
-    order = np.lexsort((-np.arange(T), root))  # grouped by root, latest merge first
-    r = root[order]
-    starts = np.flatnonzero(np.r_[True, r[1:] != r[:-1]]) if T else np.zeros(0, dtype=np.int64)
-    group = np.cumsum(np.r_[True, r[1:] != r[:-1]]) - 1 if T else np.zeros(0, dtype=np.int64)
-    cw, ct = np.cumsum(d_weighted[order]), np.cumsum(d_total[order])
-    base = np.r_[0, starts[1:]] if T else starts
-    bw = np.r_[0.0, cw][base][group]  # the sums before each group
-    bt = np.r_[0.0, ct][base][group]
-    score = _mean(cw - bw, ct - bt)  # score[p]: the root's merges up to p undone
+    tree = _Tree(agg)
+    n, T = tree.n, tree.T
     undone = np.zeros(T, dtype=bool)
+    universe = tree.parent == np.arange(n + T)  # the top-level clusters
     weighted = total = 0.0
-    if T:
-        # each group's least score; among equals the fewest undone (the earliest p)
-        best = np.lexsort((np.arange(T), score, group))
-        firsts = best[np.r_[True, group[best][1:] != group[best][:-1]]]
-        for p in firsts.tolist():
-            if score[p] < threshold:
-                g0 = starts[group[p]]
-                undone[order[g0:p + 1]] = True
-                weighted += cw[p] - bw[p]
-                total += ct[p] - bt[p]
+    depth = 0
+    while universe[n:].any():
+        top = tree.tops(universe)
+        d_weighted, d_total = tree.deltas(top, tree.ratios(top, min_size))
+        cut, w, t = _cut_universes(top[n:], d_weighted, d_total, threshold)
+        if not cut.any():
+            break
+        depth += 1
+        weighted, total = weighted + w, total + t
+        undone |= cut
+        # the clusters of this cut become the universes of the next round
+        node = np.arange(n, n + T)
+        children = np.concatenate([tree.first[cut], tree.second[cut]])
+        universe = np.zeros(n + T, dtype=bool)
+        universe[children] = True
+        universe[node[undone]] = False
+        universe[:n] = False  # a state alone has nothing to split
     found = bool(undone.any())
     kept = ~undone
-    n_clusters = n - int(kept.sum())
-    # the same partition as a prefix of the merges (a level), if it is one
     k = int(kept.sum())
+    n_clusters = n - k
+    # the same partition as a prefix of the merges (a level), if it is one
     profile = door_ratio_profile(agg, min_size=min_size)
     prefix = bool(kept[:k].all())
     rng = ((float(profile.psi_low[k]), float(profile.psi_high[k]))
@@ -366,4 +400,36 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, min_size=MIN_ROOM_SIZE):
     ratio = float(_mean(np.array([weighted]), np.array([total]))[0]) if found else 1.0
     return StopChoice(rule="door-ratio", n_clusters=n_clusters, door_ratio=ratio,
                       threshold=float(threshold), found=found, psi_range=rng,
-                      n_merges=k if prefix else None, kept=kept, profile=profile)
+                      n_merges=k if prefix else None, depth=depth, kept=kept, profile=profile)
+
+
+def _cut_universes(root, d_weighted, d_total, threshold):
+    """Per universe, the prefix of its merges (latest first) to undo, if any scores low.
+
+    ``root[t]``: the universe of merge t (-1: above every universe). Returns the merges
+    to undo, and the weighted sum and volume of the cuts taken.
+    """
+    T = len(root)
+    cut = np.zeros(T, dtype=bool)
+    ids = np.flatnonzero(root >= 0)
+    if not len(ids):
+        return cut, 0.0, 0.0
+    order = ids[np.lexsort((-ids, root[ids]))]  # grouped by universe, latest merge first
+    r = root[order]
+    new_group = np.r_[True, r[1:] != r[:-1]]
+    starts = np.flatnonzero(new_group)
+    group = np.cumsum(new_group) - 1
+    cw, ct = np.cumsum(d_weighted[order]), np.cumsum(d_total[order])
+    bw = np.r_[0.0, cw][starts][group]  # the sums before each group
+    bt = np.r_[0.0, ct][starts][group]
+    score = _mean(cw - bw, ct - bt)  # score[p]: the universe's merges up to p undone
+    # each group's least score; among equals the fewest undone (the earliest p)
+    best = np.lexsort((np.arange(len(order)), score, group))
+    firsts = best[np.r_[True, group[best][1:] != group[best][:-1]]]
+    weighted = total = 0.0
+    for p in firsts.tolist():
+        if score[p] < threshold:
+            cut[order[starts[group[p]]:p + 1]] = True
+            weighted += cw[p] - bw[p]
+            total += ct[p] - bt[p]
+    return cut, weighted, total

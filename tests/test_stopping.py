@@ -177,3 +177,29 @@ def test_a_graph_without_merges():
     agg = ox.Agglomeration(G)
     assert agg.run(psi="auto") == [frozenset({0})]
     assert agg.stop_.n_clusters == 1 and not agg.stop_.found
+
+
+SMALL_FAMILIES = [
+    ("towers_of_hanoi", {"n_discs": 3}),
+    ("towers_of_hanoi", {"n_discs": 4}),
+    ("rooms_with_doors", {"n_rows": 2, "n_cols": 2, "side": 6}),
+    ("hierarchical_rooms", {"n_wings": 2, "n_rows": 2, "n_cols": 2, "side": 5}),
+    ("open_grid", {"n_rows": 10}),
+    ("open_grid", {"n_rows": 25}),
+    ("torus_walk", {"side": 10, "n_steps": 1000, "seed": 0}),
+    ("ring_of_cliques", {"n_cliques": 6, "clique_size": 8, "seed": 0}),
+    ("planted_partition_walk", {"n_blocks": 4, "block_size": 25, "seed": 0}),
+    ("cluster_grid_walk", {"chi": 0.0, "seed": 0}),
+    ("cluster_grid_walk", {"chi": 0.2, "seed": 0}),
+    ("four_room_walk", {"n_steps": 30000, "seed": 0}),
+]
+
+
+@pytest.mark.parametrize("name, kwargs", SMALL_FAMILIES,
+                         ids=[f"{n}-{'-'.join(map(str, k.values()))}" for n, k in SMALL_FAMILIES])
+def test_auto_meets_its_target_on_each_family(name, kwargs):
+    from ogahc_nx.envs import family_scores
+
+    family = getattr(ox.envs, name)(**kwargs)
+    score = family_scores.score_partition(family, ox.agglomerative_clustering(family.G, psi="auto"))
+    assert score.target_met, score  # ARI >= 0.9 at a level, or at most 2 clusters
