@@ -30,6 +30,7 @@ from .boundaries import boundary, bottlenecks
 from .skills import SkillPrototype, skill_prototypes
 from .constraints import PartitionConstraint
 from .agglomerative import Agglomeration, Merge, agglomerative_clustering
+from .refinement import refine_partition
 from .metrics import accordance, adjusted_rand_index
 from .smoothing import smooth
 from .online import OGAHC, UpdateRecord, offline_clustering, ogahc_partitions
@@ -65,6 +66,7 @@ __all__ = [
     "Agglomeration",
     "Merge",
     "PartitionConstraint",
+    "refine_partition",
     # Algorithm 2 (Section 3.4)
     "OGAHC",
     "ogahc_partitions",
