@@ -221,6 +221,8 @@ def refine_partition(G, partition, *, constraints=None, weights=None, criterion=
     structured, predicates = _split_constraints(constraints)
     model = EdgeModel(G, resolve_weights(criterion, weights))
     clusters = check_partition(partition, G, cover=True)
+    rank = model.index  # cluster ids by first state in canonical order: the tie-break
+    clusters.sort(key=lambda c: min(map(rank.__getitem__, c)))
     with gc_paused():
         label = LocalMoves(model, clusters, structured, predicates).run(max_passes, bridges)
     return partition_from_labels(model.leaves, label, len(clusters))
