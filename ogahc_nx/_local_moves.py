@@ -32,9 +32,11 @@ TOLERANCE = 1e-12
 
 
 def ncut_term(cut_out, cut_in, volume):
-    r"""One cluster's term of the k-way N̂cut: :math:`\frac{c(A, \bar A) + c(\bar A, A)}{c(A, V) + c(\bar A, A)}`.
+    r"""One cluster's term of the k-way N̂cut.
 
-    With :math:`\bar A = V \setminus A`. The one definition of the term; for a partition
+    .. math:: \frac{c(A, \bar A) + c(\bar A, A)}{c(A, V) + c(\bar A, A)}
+
+    with :math:`\bar A = V \setminus A`. The one definition of the term; for a partition
     into two clusters A and B the two terms add up to the linkage's
     :math:`\hat N_{cut}(A, B)` (:func:`ogahc_nx.linkage` is its negation). A cluster
     without cut mass has term 0 (self-loops count towards :math:`c(A, V)` only, as in
@@ -190,8 +192,14 @@ class LocalMoves:
         return label_arr
 
     def single_pass(self):
-        """Try every boundary state, in canonical order, and the neighbours of each moved
-        state after it (a first-in first-out work list); True if a state moved."""
+        """Try the boundary states in canonical order, and the neighbours of each moved
+        state after it (a first-in first-out work list); True if a state moved.
+
+        A state whose last unsuccessful try saw the current masses of its own cluster and
+        of its neighbours' clusters is skipped: nothing its move depends on has changed
+        (its masses to each cluster, those clusters' masses and members). A pass that
+        moves nothing has therefore seen every boundary state fail: a local optimum.
+        """
         label_arr = self._recount()
         I, J = self.model.I, self.model.J
         cut = label_arr[I] != label_arr[J]

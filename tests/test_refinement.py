@@ -255,8 +255,11 @@ def test_a_predicate_can_forbid_a_move():
     G = ox.transition_graph(moves + [(2, 3, 3), (3, 2, 2)])
     P = [{0, 1, 2, 3}, {4, 5}]
     assert ox.refine_partition(G, P) == [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
-    never_3 = lambda p1, p2: 3 not in p1 | p2 or 4 not in p1 | p2  # noqa: E731
-    assert ox.refine_partition(G, P, constraints=never_3) == [frozenset({0, 1, 2, 3}), frozenset({4, 5})]
+    def apart_3_4(p1, p2):
+        return 3 not in p1 | p2 or 4 not in p1 | p2
+
+    R = ox.refine_partition(G, P, constraints=apart_3_4)
+    assert R == [frozenset({0, 1, 2, 3}), frozenset({4, 5})]
 
 
 # -- determinism --------------------------------------------------------------------------
