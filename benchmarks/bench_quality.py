@@ -8,7 +8,7 @@ runs on the same sample transition graph:
 
 * ``psi=-0.075``: ``ox.agglomerative_clustering(G, psi=-0.075)``, the paper's threshold;
 * ``auto``: ``ox.agglomerative_clustering(G, psi="auto")``;
-* ``auto+refine``: ``ox.refine_partition(G, <auto partition>)`` (time includes ``auto``);
+* ``auto+refine``: ``ox.agglomerative_clustering(G, psi="auto", refine=True)``;
 * ``louvain``, ``greedy_modularity``: ``networkx.community`` on the undirected graph
   ``H`` with weight w(u, v) + w(v, u) of the off-policy weights, self-loops left out (as in
   ``bench_clustering.py``), Louvain with ``seed=0``;
@@ -116,10 +116,7 @@ def auto(G, H):
 
 
 def auto_refine(G, H):
-    refine = getattr(ox, "refine_partition", None)
-    if refine is None:
-        raise Unavailable("ox.refine_partition is not available")
-    return refine(G, auto(G, H))
+    return ox.agglomerative_clustering(G, psi="auto", refine=True)
 
 
 def louvain(G, H):

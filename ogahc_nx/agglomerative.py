@@ -698,7 +698,7 @@ class Agglomeration(KernelBridge):
 @not_implemented_for("multigraph")
 def agglomerative_clustering(
     G, *, criterion="ncut", weights=None, psi=None, n_clusters=None, constraints=None,
-    engine="auto",
+    engine="auto", refine=False,
 ):
     r"""Constrained agglomerative clustering of a sample transition graph (Algorithm 1).
 
@@ -732,6 +732,11 @@ def agglomerative_clustering(
         kernel (``pip install 'ogahc_nx[fast]'``) or the Python reference; the results
         are the same, bit for bit. ``"auto"``: Numba when installed, no predicate
         constraint is given and ``G`` has at least 20,000 states.
+    refine : bool, default False
+        Afterwards, move states across cluster boundaries while that lowers the k-way
+        N̂cut (:func:`ogahc_nx.refine_partition`; the same constraints hold). Repairs
+        states that the greedy merges put on the wrong side of a bottleneck, e.g. where
+        merges tie on symmetric graphs. N̂cut criterion only.
 
     Returns
     -------
@@ -776,8 +781,16 @@ def agglomerative_clustering(
     if psi is None and n_clusters is None and criterion == "ncut":
         psi = PAPER_PSI  # the command line's default; M's scale differs, it needs psi or k
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
+    if refine and criterion != "ncut":
+        raise ValueError(f"refine=True needs criterion='ncut', got criterion={criterion!r}")
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
-    return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+    partition = agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+    if refine:
+        from .refinement import refine_partition
+
+        partition = refine_partition(G, partition, constraints=constraints, weights=weights,
+                                     criterion=criterion)
+    return partition
 
 
 def _roots(parent):
