@@ -104,8 +104,18 @@ def _check_method(method, name="method"):
     return method
 
 
-def _check_methods(methods):
-    """The method names of ``methods`` (a sequence or a comma-separated string), checked."""
+def check_methods(methods):
+    """The method names of ``methods`` (a sequence or a comma-separated string), checked.
+
+    Raises :class:`ogahc_nx.ParameterError` for an unknown name, or for ``"leiden"``
+    without leidenalg installed.
+
+    Examples
+    --------
+    >>> from ogahc_nx.partition_baselines import check_methods
+    >>> check_methods("louvain, greedy_modularity,louvain")
+    ('louvain', 'greedy_modularity')
+    """
     if isinstance(methods, str):
         names = [m.strip() for m in methods.split(",")]
     else:
@@ -407,7 +417,7 @@ def compare_partitions(G, partition, *, methods=DEFAULT_METHODS, weights="off_po
     >>> round(rows[0].recall, 3), round(rows[0].ari, 3)
     (0.333, 0.324)
     """
-    methods = _check_methods(methods)
+    methods = check_methods(methods)
     _check_options(seed, resolution)
     ours = check_partition(partition, G)
     H, nodes = _community_graph(G, weights)

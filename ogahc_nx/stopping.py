@@ -187,6 +187,7 @@ class StopChoice:
             "door_ratio": _finite(self.door_ratio),
             "threshold": self.threshold,
             "found": self.found,
+            "depth": self.depth,
             "psi_range": None if self.psi_range is None else [_finite(x) for x in self.psi_range],
             "candidates": [
                 {**c, "psi_range": None if c["psi_range"] is None
@@ -196,12 +197,18 @@ class StopChoice:
         }
 
     def describe(self):
-        """One line for the console."""
+        """One line for the console: what the automatic stop chose, and why."""
         if self.found:
-            return (f"stop: auto (door ratio) chose {self.n_clusters} clusters: their doors are "
-                    f"{self.door_ratio:.2f} times as thin as their rooms (< {self.threshold})")
-        return (f"stop: auto (door ratio) found no door (best level {_best(self)}, threshold "
-                f"{self.threshold}): one cluster per connected part")
+            same = ""
+            if self.psi_range is not None:
+                lo, hi = self.psi_range
+                same = (f"; psi {lo:.3g} to {hi:.3g} gives the same"
+                        if math.isfinite(lo) and math.isfinite(hi) else "")
+            return (f"auto: {self.n_clusters} clusters, where the doors between them are "
+                    f"{self.door_ratio:.2f} times as thin as the cuts inside (threshold "
+                    f"{self.threshold:g}{same})")
+        return (f"auto: no door (best level: {_best(self)}, threshold {self.threshold:g}), "
+                f"one cluster per connected part")
 
 
 def _best(choice):
@@ -433,3 +440,63 @@ def _cut_universes(root, d_weighted, d_total, threshold):
             weighted += cw[p] - bw[p]
             total += ct[p] - bt[p]
     return cut, weighted, total
+
+
+def degeneracy(partition, *, crumb_share=0.9):
+    """Whether a partition looks degenerate, and how: None, or a short description.
+
+    Degenerate are one cluster (of more than 3 states), all singletons (more than 3), and
+    one giant cluster with crumbs: a cluster with at least ``crumb_share`` of the states
+    while the others are tiny (each under 5 % of the states).
+
+    Examples
+    --------
+    >>> from ogahc_nx.stopping import degeneracy
+    >>> degeneracy([set(range(10))])
+    'one cluster'
+    >>> degeneracy([{i} for i in range(10)])
+    'every state alone'
+    >>> degeneracy([set(range(95)), {95, 96}, {97}, {98}, {99}])
+    'one cluster of 95 % of the states, and 4 crumbs'
+    >>> degeneracy([set(range(5)), set(range(5, 10))]) is None
+    True
+    """
+    sizes = sorted((len(c) for c in partition), reverse=True)
+    n = sum(sizes)
+    if n <= 3:
+        return None
+    if len(sizes) == 1:
+        return "one cluster"
+    if sizes[0] == 1:
+        return "every state alone"
+    if sizes[0] >= crumb_share * n and all(s < 0.05 * n for s in sizes[1:]):
+        return (f"one cluster of {100 * sizes[0] / n:.0f} % of the states, and "
+                f"{len(sizes) - 1} crumb{'s' if len(sizes) > 2 else ''}")
+    return None
+
+
+def alternatives(choice, current, *, limit=3):
+    """The levels where the partition would change most, as short phrases.
+
+    ``choice``: the :func:`choose_stop` of the full hierarchy; ``current``: the number of
+    clusters of the result. Levels whose door ratio shows doors come first.
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.stopping import alternatives, choose_stop
+    >>> rooms = [(0, 1, 2), (3, 4, 5)]
+    >>> moves = [(u, v, v) for r in rooms for u in r for v in r if u != v]
+    >>> agg = ox.Agglomeration(ox.transition_graph(moves + [(2, 3, 3), (3, 2, 2)]))
+    >>> _ = agg.run()
+    >>> alternatives(choose_stop(agg), 1)[0]
+    'psi from -1.33 to -0.5 gives 2 clusters (door ratio 0.34)'
+    """
+    out = []
+    for c in choice.candidates(limit + 1):
+        if c["n_clusters"] == current:
+            continue
+        where = (f"n_clusters={c['n_clusters']}" if c["psi_range"] is None
+                 else f"psi from {c['psi_range'][0]:.3g} to {c['psi_range'][1]:.3g}")
+        out.append(f"{where} gives {c['n_clusters']} clusters (door ratio {c['door_ratio']:.2f})")
+    return out[:limit]

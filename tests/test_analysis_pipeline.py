@@ -45,10 +45,10 @@ def test_bad_transitions_are_parameter_errors(transitions, kwargs, match):
 
 def test_defaults_are_filled_in():
     assert check_parameters() == {
-        "criterion": "ncut", "weights": None, "psi": -0.075, "n_clusters": None, "rho": 0,
+        "criterion": "ncut", "weights": None, "psi": "auto", "n_clusters": None, "rho": 0,
         "online_every": None, "betweenness_k": None, "seed": None, "tolerance": 1,
         "terminal": "attach",
-        "engine": "auto", "nx_backend": None,
+        "engine": "auto", "nx_backend": None, "refine": False,
     }
     online = check_parameters(online_every=10, rho=0.5)
     assert (online["psi"], online["rho"]) == (-0.075, 0.5)

@@ -18,7 +18,7 @@ __all__ = ["write_outputs", "check_output_dir", "OUTPUT_FILES"]
 #: Every file :func:`write_outputs` may write; nothing else in the directory is touched.
 OUTPUT_FILES = (
     "partition.csv", "bottlenecks.csv", "betweenness.csv", "online.csv",
-    "summary.json", "partition.png", "clusters.png", "online.png",
+    "summary.json", "partition.png", "clusters.png", "online.png", "profile.png",
 )
 
 
@@ -37,8 +37,9 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     * ``online.csv`` (online analysis only): one row per OGAHC update;
     * ``summary.json``: counts, parameters, comparison, timings, package version;
     * ``partition.png``, ``clusters.png`` (the cluster graph,
-      :func:`ogahc_nx.draw.draw_cluster_graph`) and, online, ``online.png`` (unless
-      ``plot=False``).
+      :func:`ogahc_nx.draw.draw_cluster_graph`), offline ``profile.png`` (clusters and
+      door ratio against ψ with the chosen stop, :func:`ogahc_nx.draw.draw_profile`)
+      and, online, ``online.png`` (unless ``plot=False``).
 
     ``docs/outputs.md`` explains every file, column and summary field.
 
@@ -177,6 +178,9 @@ def _write_all(result, d, *, plot, title):
     notes = list(result.notes)
     if plot:
         t = time.perf_counter()
+        if result.stop is not None and result.history is None:
+            plots.plot_profile(result, d / "profile.png", title)
+            written.append("profile.png")
         skipped = plots.plot_skipped(result)
         if skipped:
             notes.append(skipped)

@@ -10,7 +10,11 @@ partition, computes the betweenness maxima of Şimşek & Barto (2009) and compar
 Defaults
 --------
 Offline analysis of a complete log uses the paper's off-policy :math:`\hat N_{cut}`
-linkage with :math:`\psi = -0.075` and **no smoothing** (:math:`\rho = 0`). SMOOTH's
+linkage, the **automatic stop** ``psi="auto"`` (:mod:`ogahc_nx.stopping`; on the paper's
+own cluster-grid MDPs it does as well as the paper's :math:`\psi = -0.075`, and unlike a
+fixed ψ it does not depend on the size of the graph) and **no smoothing**
+(:math:`\rho = 0`). Online analysis keeps the paper's :math:`\psi = -0.075` (measured:
+OGAHC with ``psi="auto"`` commits to splits of the first, thin samples). SMOOTH's
 pseudo transitions ("high connectivity in the face of uncertainty", Section 3.4) keep an
 *online* clusterer from committing to bottlenecks before the states around them are
 explored; once the whole log is in, they would only blur the estimate, and offline
@@ -35,15 +39,20 @@ from ..metrics import accordance
 from ..online import OGAHC
 from ..sample_graph import add_transitions
 from ..smoothing import smooth
-from ..validation import PAPER_PSI, check_rho, check_stop
+from ..agglomerative import Agglomeration
+from ..stopping import alternatives, choose_stop, degeneracy
+from ..validation import AUTO_PSI, PAPER_PSI, check_rho, check_stop
 from ..weights import WEIGHT_SCHEMES
 from .progress import progress_bar
 
 __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis", "DEFAULT_PSI",
+           "DEFAULT_ONLINE_PSI",
            "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K", "DEFAULT_BETWEENNESS_SEED"]
 
-#: The paper's threshold ψ (Sections 4 and 5).
-DEFAULT_PSI = PAPER_PSI
+#: The stop of an offline analysis: the door-ratio rule (:mod:`ogahc_nx.stopping`).
+DEFAULT_PSI = AUTO_PSI
+#: The stop of an online analysis: the paper's threshold ψ (Sections 4 and 5).
+DEFAULT_ONLINE_PSI = PAPER_PSI
 #: Betweenness is exact up to this many states and sampled above.
 EXACT_BETWEENNESS_LIMIT = 2000
 #: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
@@ -96,6 +105,17 @@ class AnalysisResult:
         The terminal states known (see ``terminal`` of :func:`analyse_transitions`).
     notes : list of str
         Remarks worth showing the user (sampled betweenness, skipped plots, ...).
+    stop : ogahc_nx.stopping.StopChoice or None
+        Offline: the door-ratio choice over the full hierarchy (the stop taken with
+        ``psi="auto"``, the suggestion otherwise); its ``profile`` is drawn in
+        ``profile.png``.
+    degenerate : str or None
+        Why the partition looks degenerate (one cluster, every state alone, one giant
+        cluster with crumbs), or None.
+    suggestions : list of str
+        With a degenerate partition: the levels where it would change most.
+    partition_baselines : list of PartitionComparison
+        The community methods asked for with ``compare`` (empty otherwise).
 
     Examples
     --------
@@ -123,6 +143,10 @@ class AnalysisResult:
     abstraction: object = None
     preprocessing: dict = None
     terminal_states: set = field(default_factory=set)
+    stop: object = None
+    degenerate: str = None
+    suggestions: list = field(default_factory=list)
+    partition_baselines: list = field(default_factory=list)
 
     @property
     def boundary_states(self):
@@ -149,6 +173,8 @@ def analyse_transitions(
     terminal="attach",
     engine="auto",
     nx_backend=None,
+    refine=False,
+    compare=None,
 ):
     r"""Cluster transitions, find bottlenecks and compare them with betweenness maxima.
 
@@ -161,8 +187,10 @@ def analyse_transitions(
         The linkage criterion.
     weights : {"uniform", "on_policy", "off_policy"} or None
         Edge weights; ``None`` pairs N̂cut with off-policy and M with uniform weights.
-    psi : float, optional
-        Threshold ψ; default -0.075 (the paper's value) unless ``n_clusters`` is given.
+    psi : float or "auto", optional
+        Threshold ψ, or ``"auto"`` (the door-ratio stop of :mod:`ogahc_nx.stopping`).
+        Default, unless ``n_clusters`` is given: ``"auto"`` offline, the paper's -0.075
+        with ``online_every``.
     n_clusters : int, optional
         Stop at this many clusters instead of using ψ (offline only: OGAHC's granularity
         grows with the data through ψ, Section 3.4).
@@ -206,6 +234,13 @@ def analyse_transitions(
     nx_backend : str, optional
         The NetworkX backend of the betweenness baseline (see
         :func:`ogahc_nx.baselines.betweenness_bottlenecks`), e.g. ``"parallel"``.
+    refine : bool, default False
+        Refine the offline partition (:func:`ogahc_nx.refine_partition`).
+    compare : str or sequence of str, optional
+        Community methods to run on the same graph next to the partition
+        (:func:`ogahc_nx.compare_partitions`: ``"louvain"``, ``"leiden"``,
+        ``"greedy_modularity"``, ``"label_propagation"``); the rows are in
+        ``AnalysisResult.partition_baselines``.
 
     Returns
     -------
@@ -238,7 +273,8 @@ def analyse_transitions(
     parameters = check_parameters(
         criterion=criterion, weights=weights, psi=psi, n_clusters=n_clusters, rho=rho,
         online_every=online_every, betweenness_k=betweenness_k, seed=seed, tolerance=tolerance,
-        terminal=terminal, engine=engine, nx_backend=nx_backend,
+        terminal=terminal, engine=engine, nx_backend=nx_backend, refine=refine,
+        compare=compare,
     )
     return run_analysis(transitions, parameters, actions=actions, ground_truth=ground_truth,
                         progress=progress, terminal_states=terminal_states)
@@ -284,13 +320,17 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     terminal = {s for s in terminal_states if s in G}
     handling = p.get("terminal", "attach")
     notes = []
+    stop = None
     if history is None:
         t = time.perf_counter()
         H = smooth(G, p["rho"], actions=p["actions"]) if p["rho"] > 0 else G
+        kept = {}
         partition = cluster_with_terminal_states(
-            H, terminal, terminal=handling, criterion=criterion, weights=p["weights"],
-            psi=p["psi"], n_clusters=p["n_clusters"], engine=p["engine"],
+            H, terminal, terminal=handling, cluster=_cluster, kept=kept, criterion=criterion,
+            weights=p["weights"], psi=p["psi"], n_clusters=p["n_clusters"], engine=p["engine"],
+            refine=p.get("refine", False),
         )
+        stop = kept["stop"]
     else:
         partition = history[-1].partition
         if terminal and handling != "cluster":
@@ -314,6 +354,12 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     acc = None
     if ground_truth is not None:
         acc = accordance(partition, ground_truth, nodes=G.nodes)
+    baselines = []
+    if p.get("compare"):
+        from ..partition_baselines import compare_partitions
+
+        baselines = compare_partitions(G, partition, methods=p["compare"],
+                                       weights=p["weights"] or "off_policy")
     timings["comparison"] = time.perf_counter() - t
     timings["analysis"] = time.perf_counter() - start
 
@@ -332,17 +378,45 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     }
     if terminal:
         parameters["terminal"] = handling
+    if p.get("refine"):
+        parameters["refine"] = True
+    if p.get("compare"):
+        parameters["compare"] = list(p["compare"])
+    degenerate = degeneracy(partition)
+    suggestions = alternatives(stop, len(partition)) if degenerate and stop is not None else []
     return AnalysisResult(
         graph=G, partition=partition, bottlenecks=pairs, betweenness=maxima,
         comparison=comparison, parameters=parameters, timings=timings,
         n_transitions=int(n_transitions), history=history, ground_truth_accordance=acc,
-        notes=notes, terminal_states=terminal,
+        notes=notes, terminal_states=terminal, stop=stop, degenerate=degenerate,
+        suggestions=suggestions, partition_baselines=baselines,
     )
+
+
+def _cluster(H, *, kept, criterion, weights, psi, n_clusters, engine, refine):
+    """Algorithm 1 on ``H`` with the stop asked for; the door-ratio choice in ``kept``.
+
+    With a fixed ψ or k the hierarchy is run on to the end afterwards (the merges are
+    resumable), so that the summary can say where the automatic stop would cut.
+    """
+    agg = Agglomeration(H, criterion=criterion, weights=weights)
+    partition = agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
+    if psi != AUTO_PSI:
+        agg.run(engine=engine)
+        kept["stop"] = choose_stop(agg)
+    else:
+        kept["stop"] = agg.stop_
+    if refine:
+        from ..refinement import refine_partition
+
+        partition = refine_partition(H, partition, weights=weights, criterion=criterion)
+    return partition
 
 
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
                      online_every=None, betweenness_k=None, seed=None, tolerance=1,
-                     terminal="attach", engine="auto", nx_backend=None):
+                     terminal="attach", engine="auto", nx_backend=None, refine=False,
+                     compare=None):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -351,7 +425,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
 
     Parameters
     ----------
-    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal, engine, nx_backend
+    criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal, engine, nx_backend, refine, compare
         As for :func:`analyse_transitions`.
 
     Returns
@@ -372,6 +446,8 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     >>> p = check_parameters(online_every=100)
     >>> p["psi"], p["rho"]
     (-0.075, 1)
+    >>> check_parameters()["psi"]
+    'auto'
     >>> check_parameters(psi=-0.1, n_clusters=3)
     Traceback (most recent call last):
     ...
@@ -381,7 +457,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     if weights is not None and weights not in WEIGHT_SCHEMES:
         raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
     if psi is None and n_clusters is None:
-        psi = DEFAULT_PSI
+        psi = DEFAULT_PSI if online_every is None else DEFAULT_ONLINE_PSI
     psi, n_clusters = _as_parameter_error(check_stop, psi, n_clusters, required=True)
     if online_every is not None:
         if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:
@@ -392,6 +468,16 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
                 "the threshold psi, so that clusters refine as data arrives"
             )
     rho = (0 if online_every is None else 1) if rho is None else _as_parameter_error(check_rho, rho)
+    if compare is not None:
+        from ..partition_baselines import check_methods
+
+        compare = check_methods(compare)
+    if refine not in (True, False):
+        raise ParameterError(f"refine must be True or False, got {refine!r}")
+    if refine and online_every is not None:
+        raise ParameterError("refine applies to offline clustering, not with online_every")
+    if refine and criterion != "ncut":
+        raise ParameterError(f"refine needs criterion 'ncut', got criterion {criterion!r}")
     if betweenness_k is not None and (
         isinstance(betweenness_k, bool) or not isinstance(betweenness_k, Integral) or betweenness_k < 0
     ):
@@ -411,7 +497,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
             "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
             "seed": seed, "tolerance": tolerance, "terminal": terminal, "engine": engine,
-            "nx_backend": nx_backend}
+            "nx_backend": nx_backend, "refine": bool(refine), "compare": compare}
 
 
 def _as_parameter_error(check, *args, **kwargs):

@@ -1,11 +1,12 @@
-"""The pictures of an analysis: ``partition.png`` and ``online.png``."""
+"""The pictures of an analysis: ``partition.png``, ``clusters.png``, ``profile.png``, ``online.png``."""
 from numbers import Real
 
 import networkx as nx
 
 from .summary import count
 
-__all__ = ["plot_skipped", "plot_partition", "plot_clusters", "plot_online", "PLOT_LIMIT_LAYOUT",
+__all__ = ["plot_skipped", "plot_partition", "plot_clusters", "plot_online", "plot_profile",
+           "PLOT_LIMIT_LAYOUT",
            "PLOT_LIMIT_GRID"]
 
 
@@ -178,3 +179,19 @@ def plot_online(result, path, title):
         fig.savefig(path, dpi=100, bbox_inches="tight")
     finally:
         plt.close(fig)
+
+
+def plot_profile(result, path, title):
+    """``profile.png``: clusters and door ratio against ψ, the stop taken marked."""
+    import matplotlib.pyplot as plt
+
+    from ..draw import draw_profile
+
+    p = result.parameters
+    fixed = p["psi"] if p["psi"] != "auto" and p["n_clusters"] is None else None
+    axes = draw_profile(result.stop, psi=fixed,
+                        title=None if not title else f"{title}: where to stop")
+    fig = axes[0].figure
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

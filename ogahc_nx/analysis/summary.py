@@ -58,6 +58,13 @@ def summary_dict(result):
             for i, c in enumerate(result.partition)
         ],
     }
+    stop = _stop_dict(result)
+    if stop is not None:
+        out["stop"] = stop
+    if result.partition_baselines:
+        out["partition_baselines"] = [row.to_dict() for row in result.partition_baselines]
+    out["degenerate"] = None if result.degenerate is None else {
+        "kind": result.degenerate, "suggestions": list(result.suggestions)}
     if result.preprocessing is not None:
         out["abstraction"] = jsonable(result.preprocessing)
     if result.terminal_states:
@@ -74,6 +81,34 @@ def summary_dict(result):
         }
     out["timings"] = {k: round(v, 4) for k, v in result.timings.items()}
     return out
+
+
+def _stop_dict(result):
+    """How the clustering stopped: the rule asked for, and the door-ratio analysis."""
+    p = result.parameters
+    if p.get("online_every"):
+        return {"rule": "psi", "psi": jsonable(p["psi"]), "n_clusters": len(result.partition)}
+    if result.stop is None:
+        return None
+    choice = result.stop.to_dict()
+    if p["psi"] == "auto":
+        choice["method"] = choice.pop("rule")
+        return {"rule": "auto", "psi": None, **choice, "n_clusters": len(result.partition)}
+    rule = "n_clusters" if p["n_clusters"] is not None else "psi"
+    return {"rule": rule, "psi": jsonable(p["psi"]), "n_clusters": len(result.partition),
+            "auto": choice}
+
+
+def _stop_line(result):
+    p = result.parameters
+    if result.stop is None or p.get("online_every"):
+        return None
+    if p["psi"] == "auto":
+        return result.stop.describe()
+    what = f"n_clusters {p['n_clusters']}" if p["n_clusters"] is not None else f"psi {p['psi']:g}"
+    k = result.stop.n_clusters
+    return (f"{what} (fixed); the automatic stop (--psi auto) would give "
+            f"{count(k, 'cluster')}")
 
 
 def format_summary(result, *, out_dir=None, files=None):
@@ -98,6 +133,7 @@ def format_summary(result, *, out_dir=None, files=None):
     >>> print(format_summary(analyse_transitions(moves, n_clusters=2)))  # doctest: +ELLIPSIS
     states       7 (12 transitions, 12 distinct state pairs, 2 actions)
     clusters     2 (ncut linkage, off_policy weights, n_clusters 2, offline)
+    stop         n_clusters 2 (fixed); the automatic stop (--psi auto) would give 1 cluster
     bottlenecks  2 boundary states between 1 connected cluster pair
     betweenness  1 local maximum (exact): 1 on a boundary, Jaccard 0.50, mean distance 0.0 hops
     time         ... s (cluster ..., betweenness ...)
@@ -118,12 +154,22 @@ def format_summary(result, *, out_dir=None, files=None):
                          "entered from most", "separate": "left out, one cluster each",
                "cluster": "clustered as usual"}[p.get("terminal", "cluster")]
         lines.append(f"terminal     {count(len(result.terminal_states), 'terminal state')} ({how})")
-    stop = f"n_clusters {p['n_clusters']}" if p["n_clusters"] is not None else f"psi {p['psi']:g}"
+    stop = (f"n_clusters {p['n_clusters']}" if p["n_clusters"] is not None
+            else "psi auto" if p["psi"] == "auto" else f"psi {p['psi']:g}")
+    if p.get("refine"):
+        stop += ", refined"
     mode = (f"online, re-clustered every {p['online_every']:,} transitions "
             f"({count(len(result.history), 'update')})" if p["online_every"] else "offline")
     smooth_txt = f", rho {p['rho']:g}" if p["rho"] or p["online_every"] else ""
     lines.append(f"clusters     {len(result.partition):,} ({p['criterion']} linkage, {p['weights']} weights, "
                  f"{stop}{smooth_txt}, {mode})")
+    stop_line = _stop_line(result)
+    if stop_line:
+        lines.append(f"stop         {stop_line}")
+    if result.degenerate:
+        more = ("; " + "; ".join(result.suggestions) + " (--psi PSI or --n-clusters K)"
+                if result.suggestions else "")
+        lines.append(f"degenerate   {result.degenerate}{more}")
     n_pairs = len(result.bottlenecks)
     lines.append(f"bottlenecks  {count(len(result.boundary_states), 'boundary state')} between "
                  f"{count(n_pairs, 'connected cluster pair')}")
@@ -138,6 +184,11 @@ def format_summary(result, *, out_dir=None, files=None):
             f"betweenness  {count(s['n_maxima'], 'local maximum', 'local maxima')} ({p['betweenness']}): "
             f"{s['n_overlap']} on a boundary{jac}{mean_txt}"
         )
+    if result.partition_baselines:
+        from ..partition_baselines import format_comparison
+
+        for row in result.partition_baselines:
+            lines.append(f"compare      {format_comparison(row)}")
     if result.ground_truth_accordance is not None:
         tol = p["tolerance"]
         lines.append(f"truth        accordance {result.ground_truth_accordance:.3f} with the true partition")

@@ -51,12 +51,15 @@ files written to --out:
   partition.png    the clusters, boundary states ringed, betweenness maxima starred
   clusters.png     the cluster graph: one node per cluster, lines ~ connectivity mass
   online.png       partitions over time (with --online-every)
+  profile.png      clusters and door ratio against psi, the stop taken marked (offline)
 
 The files are written to a temporary directory first and moved into --out only when all
 are complete. An existing --out may hold other files: only the files above are replaced
 (and those of them this run does not write are removed), nothing else is touched.
 
-defaults: off-policy Ncut linkage, psi {PAPER_PSI}, rho 0 for a complete log (smoothing keeps
+defaults: off-policy Ncut linkage, psi auto offline (the door-ratio stop: the level of the
+merge hierarchy whose clusters are separated by much thinner cuts than the cuts inside them;
+one cluster where there is none) and psi {PAPER_PSI} with --online-every, rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
@@ -171,8 +174,13 @@ def add_clustering_options(p):
                    help="linkage criterion (default: ncut)")
     g.add_argument("--weights", choices=WEIGHT_SCHEMES, default=None,
                    help="edge weights (default: off_policy for ncut, uniform for m)")
-    g.add_argument("--psi", type=real, metavar="PSI", default=None,
-                   help=f"merge threshold psi (default: {PAPER_PSI}, the paper's)")
+    g.add_argument("--psi", type=real_or_auto, metavar="PSI", default=None,
+                   help="merge threshold psi, or 'auto': stop where the doors between clusters "
+                        "are much thinner than the cuts inside them, whatever the graph's size "
+                        f"(default: auto offline, {PAPER_PSI}, the paper's, with --online-every)")
+    g.add_argument("--refine", action="store_true",
+                   help="afterwards move states across cluster boundaries while that lowers "
+                        "the k-way Ncut (offline, ncut only)")
     g.add_argument("--n-clusters", type=positive_int, metavar="K", default=None,
                    help="stop at K clusters instead of using psi (offline only)")
     g.add_argument("--rho", type=non_negative_real, metavar="RHO", default=None,
@@ -187,6 +195,10 @@ def add_clustering_options(p):
                    help=f"sample K source states (default: exact up to "
                         f"{EXACT_BETWEENNESS_LIMIT:,} states, {SAMPLED_BETWEENNESS_K} above; "
                         "0 skips the baseline)")
+    b.add_argument("--compare", metavar="METHODS", default=None,
+                   help="community methods to run next to the clustering, comma-separated: "
+                        "louvain, leiden (the 'leiden' extra), greedy_modularity, "
+                        "label_propagation; their clusters, ARI and boundaries against ours")
     b.add_argument("--nx-backend", metavar="NAME", default=None,
                    help="NetworkX backend computing the betweenness, e.g. parallel (nx-parallel) "
                         "or cugraph (nx-cugraph, on a GPU)")
@@ -407,7 +419,8 @@ def clustering_parameters(args):
         n_clusters=args.n_clusters, rho=args.rho, online_every=args.online_every,
         betweenness_k=args.betweenness_k, seed=args.seed,
         terminal=getattr(args, "terminal", "attach"),
-        engine=args.engine, nx_backend=args.nx_backend,
+        engine=args.engine, nx_backend=args.nx_backend, refine=args.refine,
+        compare=args.compare,
     )
 
 
@@ -455,6 +468,11 @@ def _use_agg():
 
 
 # -- argument types ------------------------------------------------------------------------
+
+
+def real_or_auto(text):
+    """``"auto"`` or a real number (see :func:`real`)."""
+    return "auto" if text.strip().lower() == "auto" else real(text)
 
 
 def real(text):
