@@ -48,7 +48,7 @@ def test_defaults_are_filled_in():
         "criterion": "ncut", "weights": None, "psi": "auto", "n_clusters": None, "rho": 0,
         "online_every": None, "betweenness_k": None, "seed": None, "tolerance": 1,
         "terminal": "attach",
-        "engine": "auto", "nx_backend": None, "refine": False,
+        "engine": "auto", "nx_backend": None, "refine": False, "compare": None,
     }
     online = check_parameters(online_every=10, rho=0.5)
     assert (online["psi"], online["rho"]) == (-0.075, 0.5)

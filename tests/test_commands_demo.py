@@ -9,7 +9,8 @@ def test_demo_end_to_end(tmp_path, capsys):
     out = tmp_path / "ogahc-demo"
     code, stdout, err = run_cli(["demo", "--out", str(out)], capsys)
     assert code == 0, err
-    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "partition.png", "clusters.png"])
+    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "partition.png", "clusters.png",
+                                             "profile.png"])
     assert (out / "partition.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     partition, summary = check_tables(out)
     assert list(partition[0]) == ["x", "y", "cluster"] and len(partition) == 400
