@@ -26,9 +26,9 @@ best level of an open grid of any size, 0.8-0.9 for long random walks over a tor
 top-level cluster takes the level of its own sub-hierarchy with the least door ratio if
 that is below ``threshold`` (:data:`DOOR_RATIO_THRESHOLD`), and otherwise stays whole: no
 door, one cluster. The clusters of a cut are then examined in the same way, as top-level
-clusters of their own sub-hierarchies, so a hierarchy of doors (rooms in wings, Hanoi's
-levels) is cut at its finest level; :attr:`StopChoice.depth` says how many levels were
-found.
+clusters of their own sub-hierarchies, with the stricter :data:`NESTED_THRESHOLD`, so a
+hierarchy of clear doors (rooms in wings, Hanoi's levels) is cut at its finest level;
+:attr:`StopChoice.depth` says how many levels were found.
 
 The rule is scale-free but not sample-size-free: a short random walk that covers a third
 of an open room leaves a trail with real narrow places in the *sample*, and the rule
@@ -53,7 +53,8 @@ import numpy as np
 from .agglomerative import _roots
 from .linkages import ncut_linkage_values
 
-__all__ = ["AUTO", "DOOR_RATIO_THRESHOLD", "StopChoice", "choose_stop", "door_ratio_profile"]
+__all__ = ["AUTO", "DOOR_RATIO_THRESHOLD", "NESTED_THRESHOLD", "StopChoice", "choose_stop",
+           "door_ratio_profile", "degeneracy", "alternatives"]
 
 #: The value of ``psi`` that asks for the automatic stop.
 AUTO = "auto"
@@ -63,6 +64,13 @@ AUTO = "auto"
 #: 0.04-0.35, planted partitions 0.41-0.43; open grids 0.69 at any size, long random walks
 #: on a torus 0.8-0.9, and walks that cover a third of it 0.5-0.6.
 DOOR_RATIO_THRESHOLD = 0.45
+
+#: A cluster that was itself cut out by doors is cut again only below this door ratio: its
+#: sample is a part of the data, and an under-explored room is a thin trail with narrow
+#: places of its own (measured: the clusters inside the paper's cluster-grid regions and
+#: the rooms of mazes score 0.5-0.8; the sparsely visited fourth room of MiniGrid's four
+#: rooms 0.41; nested doors of the paper's MDPs 0.30).
+NESTED_THRESHOLD = 0.4
 
 #: Clusters with fewer states have no room inside them to compare a door with.
 MIN_ROOM_SIZE = 3
@@ -338,7 +346,8 @@ def door_ratio_profile(agg, *, min_size=MIN_ROOM_SIZE):
                         psi_high=high)
 
 
-def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, min_size=MIN_ROOM_SIZE):
+def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, nested_threshold=NESTED_THRESHOLD,
+                min_size=MIN_ROOM_SIZE):
     """Choose where to cut an agglomeration's hierarchy by the door-ratio rule.
 
     Each top-level cluster (the clusters Algorithm 1 ends with when it runs to the end:
@@ -353,7 +362,9 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, min_size=MIN_ROOM_SIZE):
     agg : ogahc_nx.Agglomeration
         An agglomeration run to the end (``agg.run()``: the whole hierarchy).
     threshold : float, default :data:`DOOR_RATIO_THRESHOLD`
-        A level has doors if its door ratio is below this.
+        A level of a top-level cluster has doors if its door ratio is below this.
+    nested_threshold : float, default :data:`NESTED_THRESHOLD`
+        The same for a cluster that a cut with doors has made (a hierarchy of doors).
     min_size : int, default 3
         Smallest cluster whose room is judged.
 
@@ -382,7 +393,8 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, min_size=MIN_ROOM_SIZE):
     while universe[n:].any():
         top = tree.tops(universe)
         d_weighted, d_total = tree.deltas(top, tree.ratios(top, min_size))
-        cut, w, t = _cut_universes(top[n:], d_weighted, d_total, threshold)
+        cut, w, t = _cut_universes(top[n:], d_weighted, d_total,
+                                   threshold if depth == 0 else nested_threshold)
         if not cut.any():
             break
         depth += 1

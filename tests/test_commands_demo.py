@@ -15,11 +15,13 @@ def test_demo_end_to_end(tmp_path, capsys):
     partition, summary = check_tables(out)
     assert list(partition[0]) == ["x", "y", "cluster"] and len(partition) == 400
     assert summary["counts"]["transitions"] == 20000
-    assert summary["parameters"]["psi"] == -0.075 and summary["parameters"]["rho"] == 0
+    assert summary["parameters"]["psi"] == "auto" and summary["parameters"]["rho"] == 0
+    assert summary["stop"]["rule"] == "auto" and summary["stop"]["n_clusters"] == 7
     assert summary["parameters"]["betweenness"] == "exact"
     assert summary["ground_truth"]["accordance"] > 0.95
     assert summary["ground_truth"]["recall_boundary"] > 0.9
-    assert summary["files"] == TABLES + ["partition.png", "clusters.png", "summary.json"]
+    assert summary["files"] == TABLES + ["profile.png", "partition.png", "clusters.png",
+                                         "summary.json"]
     assert summary["ogahc_nx_version"]
     # printed: the equivalent command, the summary, clusters and their boundaries
     assert "--state x y --next-state next_x next_y" in stdout

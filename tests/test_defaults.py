@@ -1,4 +1,5 @@
-"""The API's default psi for the Ncut criterion is the command line's (the paper's -0.075)."""
+"""The defaults of psi: the paper's -0.075 for the API's Algorithm 1 and OGAHC and for an
+online analysis; the automatic stop for an offline analysis (the command line's default)."""
 import pytest
 
 import ogahc_nx as ox
@@ -6,11 +7,18 @@ from ogahc_nx.analysis import analyse_transitions, pipeline
 from reference import grid_rooms
 
 
-def test_ncut_default_psi_is_the_cli_default():
-    assert pipeline.DEFAULT_PSI == -0.075 == ox.OGAHC().psi
+def test_ncut_default_psi_of_the_api_is_the_papers():
+    assert pipeline.DEFAULT_ONLINE_PSI == -0.075 == ox.OGAHC().psi
     G = ox.transition_graph(grid_rooms()[0])
     assert ox.agglomerative_clustering(G) == ox.agglomerative_clustering(G, psi=-0.075)
-    assert ox.agglomerative_clustering(G) == analyse_transitions(G, betweenness_k=0).partition
+
+
+def test_offline_analysis_stops_automatically_by_default():
+    assert pipeline.DEFAULT_PSI == "auto"
+    G = ox.transition_graph(grid_rooms()[0])
+    result = analyse_transitions(G, betweenness_k=0)
+    assert result.parameters["psi"] == "auto"
+    assert result.partition == ox.agglomerative_clustering(G, psi="auto")
 
 
 def test_m_criterion_still_needs_psi_or_n_clusters():
