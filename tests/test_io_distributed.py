@@ -68,3 +68,21 @@ def test_argument_errors(tmp_path, scheduler):
 def test_local_cluster(tmp_path):
     folder = write_dataset(tmp_path / "walk", random_walk(200, seed=4), 2)
     assert_same_graph(read_transitions(folder, scheduler="local"), read_transitions(folder))
+
+
+def test_a_bad_file_on_a_local_cluster_prints_no_worker_traceback(tmp_path, capfd):
+    folder = write_dataset(tmp_path / "bad", random_walk(100, seed=2), 2)
+    write_parquet(folder / "part-001.parquet", HEADER, [(0, 1, None)])
+    with pytest.raises(TransitionFileError, match="part-001.parquet, row 0"):
+        read_transitions(folder, scheduler="local")
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Compute Failed" not in err
+
+
+def test_files_of_different_column_types_are_refused_on_a_cluster(tmp_path, scheduler):
+    folder = tmp_path / "mix"
+    folder.mkdir()
+    write_parquet(folder / "part-1.parquet", HEADER, [(1.5, 0, 2.5)])
+    write_parquet(folder / "part-2.parquet", HEADER, [(True, 0, False)])
+    with pytest.raises(TransitionFileError, match="part-2.parquet, column 'state': holds booleans"):
+        read_transitions(folder, scheduler=scheduler)

@@ -60,3 +60,49 @@ def test_parquet_needs_the_io_extra(tmp_path, monkeypatch):
     # formats of the core need no extra
     npz = write_npz(tmp_path / "t.npz", HEADER, [(0, 1, 1)])
     assert triple_counts(read_transitions(npz)) == {(0, 1, 1): 1}
+
+
+def test_dataset_files_are_read_in_natural_order(tmp_path):
+    # part-2 before part-10: in text order episodes would run 19 -> 100 and 119 -> 20.
+    folder = tmp_path / "steps"
+    folder.mkdir()
+    for k in range(12):
+        pq.write_table(pa.table({"episode": [0] * 10, "state": list(range(10 * k, 10 * k + 10)),
+                                 "action": [0] * 10}), folder / f"part-{k}.parquet")
+    pq.write_metadata(pa.schema([("episode", pa.int64())]), folder / "_common_metadata")
+    G = read_transitions(folder, episode="episode")
+    assert sorted(G.edges) == [(s, s + 1) for s in range(119)]
+
+
+def test_natural_key_orders_digit_runs_as_numbers():
+    from ogahc_nx.io.parquet import natural_key
+
+    names = ["p10/a.pq", "p2/a10.pq", "p2/a9.pq", "p1.pq", "p01.pq"]
+    assert sorted(names, key=natural_key) == ["p01.pq", "p1.pq", "p2/a9.pq", "p2/a10.pq",
+                                              "p10/a.pq"]
+
+
+@pytest.mark.parametrize("first, second, kinds", [
+    ([1, 2], ["007", "2"], "strings .* integers"),
+    ([1.5, 2.5], [True, False], "booleans .* floats"),
+])
+def test_dataset_files_of_different_column_types_are_refused(tmp_path, first, second, kinds):
+    folder = tmp_path / "mix"
+    folder.mkdir()
+    pq.write_table(pa.table({"state": first, "action": [0, 0], "next_state": first[::-1]}),
+                   folder / "a.parquet")
+    pq.write_table(pa.table({"state": second, "action": [0, 0], "next_state": second[::-1]}),
+                   folder / "b.parquet")
+    with pytest.raises(TransitionFileError, match=f"b.parquet, column 'state': holds {kinds}"):
+        read_transitions(folder)
+
+
+def test_dataset_files_of_int32_and_int64_are_read_exactly(tmp_path):
+    folder = tmp_path / "widths"
+    folder.mkdir()
+    pq.write_table(pa.table({"state": pa.array([1, 2], pa.int32()), "action": [0, 0],
+                             "next_state": pa.array([2, 3], pa.int32())}), folder / "a.parquet")
+    pq.write_table(pa.table({"state": [3, 2**40], "action": [0, 0], "next_state": [2**40, 1]}),
+                   folder / "b.parquet")
+    G = read_transitions(folder)
+    assert triple_counts(G) == {(1, 0, 2): 1, (2, 0, 3): 1, (3, 0, 2**40): 1, (2**40, 0, 1): 1}

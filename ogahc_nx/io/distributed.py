@@ -12,25 +12,29 @@ import os
 
 import numpy as np
 
-from ..errors import ParameterError, TransitionFileError
+from ..errors import InputError, ParameterError, TransitionFileError
+from .parquet import check_file_kinds, natural_key
 from .reader import TransitionReader
 
 __all__ = ["distributed_counts", "dataset_files"]
 
 
 def dataset_files(path):
-    """The Parquet files of a data set given as a directory, a glob or one file (sorted)."""
+    """The Parquet files of a data set given as a directory, a glob or one file.
+
+    In natural order of their paths (see :func:`~ogahc_nx.io.parquet.natural_key`), the
+    order the local reader reads them in.
+    """
     path = os.fspath(path)
     if any(ch in path for ch in "*?["):
-        files = sorted(glob.glob(path, recursive=True))
+        files = sorted(glob.glob(path, recursive=True), key=natural_key)
         if not files:
             raise FileNotFoundError(2, "no file matches the pattern", path)
     elif os.path.isdir(path):
-        files = sorted(
-            os.path.join(root, name)
-            for root, _, names in os.walk(path) for name in names
-            if name.endswith((".parquet", ".pq")) and not name.startswith((".", "_"))
-        )
+        files = sorted((os.path.join(root, name)
+                        for root, _, names in os.walk(path) for name in names
+                        if name.endswith((".parquet", ".pq")) and not name.startswith((".", "_"))),
+                       key=natural_key)
         if not files:
             raise TransitionFileError(path, "the Parquet data set has no files")
     elif os.path.exists(path):
@@ -44,8 +48,17 @@ def _count_file(path, options):
     """Worker side: the distinct decoded triples of one file and their counts.
 
     Returns ``(kind, s, a, t, counts)``: with ``kind == "codes"`` integer states and
-    actions as int64 arrays, else lists of the decoded values.
+    actions as int64 arrays, else lists of the decoded values; ``("error", err)`` for an
+    :class:`~ogahc_nx.InputError` (a bad file), returned rather than raised so that the
+    worker does not log it with a traceback: the client raises it, as one line.
     """
+    try:
+        return _counts_of_file(path, options)
+    except InputError as err:
+        return "error", err
+
+
+def _counts_of_file(path, options):
     from .transitions import TripleCounts
 
     reader = TransitionReader(path, "parquet", *options)
@@ -100,7 +113,8 @@ def distributed_counts(path, scheduler, options, *, progress=False):
             "next file); read them without scheduler="
         )
     files = dataset_files(path)
-    TransitionReader(files[0], "parquet", *options)  # the column arguments, checked here
+    needed = TransitionReader(files[0], "parquet", *options).needed  # arguments checked here
+    check_file_kinds(files, needed)  # a worker sees one file: the kinds across files here
     cluster = None
     try:
         if scheduler == "local":
@@ -117,7 +131,10 @@ def distributed_counts(path, scheduler, options, *, progress=False):
             bar = tqdm(total=len(files), desc="counting", unit="file", disable=not progress)
             try:
                 for fut in as_completed(futures):
-                    kind, s, a, t, w = fut.result()
+                    result = fut.result()
+                    if result[0] == "error":
+                        raise result[1]
+                    kind, s, a, t, w = result
                     if kind == "codes":  # the client keeps about the distinct triples
                         codes.add(np.column_stack([s, a, t]), w)
                     else:
