@@ -1,9 +1,12 @@
 """Helpers of the tests of ogahc_nx.io: writing transition files, comparing graphs."""
 import json
+import sys
 
 import numpy as np
+import pytest
 
-__all__ = ["triple_counts", "node_counts", "assert_same_graph", "write_csv", "write_jsonl", "write_parquet", "write_npz", "WRITERS", "random_walk", "random_episodes", "HEADER"]
+__all__ = ["triple_counts", "node_counts", "assert_same_graph", "write_csv", "write_jsonl", "write_parquet", "write_npz", "WRITERS", "random_walk", "random_episodes", "HEADER",
+           "csv_reader"]
 
 
 def triple_counts(G):
@@ -87,3 +90,12 @@ def random_episodes(seed, n_episodes=6, max_len=9):
 
 
 HEADER = ["state", "action", "next_state"]
+
+
+@pytest.fixture(params=["pyarrow", "stdlib"])
+def csv_reader(request, monkeypatch):
+    """Run a test with pyarrow's CSV reader and with the standard library's (a fixture)."""
+    if request.param == "stdlib":
+        monkeypatch.setitem(sys.modules, "pyarrow", None)
+        monkeypatch.setitem(sys.modules, "pyarrow.csv", None)
+    return request.param

@@ -21,22 +21,13 @@ from ogahc_nx.errors import InputError, ParameterError, TransitionFileError
 from ogahc_nx.analysis import analyse_transitions
 from ogahc_nx.io import from_episodes, iter_transition_chunks, read_transitions
 from ogahc_nx.io.textcolumns import MISSING_TEXT, TYPE_SAMPLE
-from io_files import HEADER, triple_counts
+from io_files import HEADER, csv_reader, triple_counts  # noqa: F401 (a fixture)
 
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
 BIG = [2**64 - 1, 2**64 - 2, 2**64 - 3]  # 64-bit hashes: floats would merge them
 BETWEEN = [2**53 + 1, 2**53 + 2, 2**63 - 1]  # beyond float precision, within int64
-
-
-@pytest.fixture(params=["pyarrow", "stdlib"])
-def csv_reader(request, monkeypatch):
-    """Run a test with pyarrow's CSV reader and with the standard library's."""
-    if request.param == "stdlib":
-        monkeypatch.setitem(sys.modules, "pyarrow", None)
-        monkeypatch.setitem(sys.modules, "pyarrow.csv", None)
-    return request.param
 
 
 def write_text(path, text, *, opener=open):

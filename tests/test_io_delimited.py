@@ -9,8 +9,10 @@ from ogahc_nx.io import (
 )
 from ogahc_nx.sample_graph import transition_graph
 
-from io_files import (
+from io_files import (  # noqa: F401 (csv_reader is a fixture)
     assert_same_graph,
+    csv_reader,
+    triple_counts,
     write_csv,
     WRITERS,
     random_walk,
@@ -107,3 +109,65 @@ def test_csv_without_pyarrow_errors(tmp_path, no_pyarrow):
     with pytest.raises(TransitionFileError) as info:
         read_transitions(path, chunk_size=1)
     assert (info.value.location, info.value.column) == ("line 1002", "action")
+
+
+HEADER_LINE = "state,action,next_state\n"
+
+
+@pytest.mark.parametrize("before", [3, 998, 999, 1000, 2000])
+@pytest.mark.parametrize("chunk_size", [1, 7, 1 << 18])
+def test_a_row_repeating_the_header_is_refused_with_its_line(tmp_path, csv_reader, before,
+                                                              chunk_size):
+    # Two files concatenated: within the first 1,000 rows the columns became strings and
+    # "state" a state; after them, a type error that did not say why.
+    path = tmp_path / "cat.csv"
+    path.write_text(HEADER_LINE + "1,0,2\n" * before + HEADER_LINE + "2,0,3\n" * 5)
+    with pytest.raises(TransitionFileError, match=rf"cat.csv, line {before + 2}: this row "
+                       "repeats the header"):
+        read_transitions(path, chunk_size=chunk_size)
+
+
+@pytest.mark.parametrize("header, repeat", [
+    ("state,action,next_state", "\ufeffstate,action,next_state"),  # a second file's BOM
+    ("state,action,next_state", '"state","action","next_state"'),  # quoted
+    ("x,state,action,next_state", "y,state,action,next_state"),  # columns not read
+])
+def test_repeated_headers_with_a_bom_quotes_or_other_columns(tmp_path, csv_reader, header,
+                                                             repeat):
+    path = tmp_path / "cat.tsv"
+    first = "a,1,0,2" if header.startswith("x") else "1,0,2"
+    text = "\n".join([header, first, repeat, first]) + "\n"
+    path.write_text(text.replace(",", "\t"), encoding="utf-8")
+    with pytest.raises(TransitionFileError, match="line 3: this row repeats the header"):
+        read_transitions(path)
+
+
+def test_a_state_named_like_its_column_is_not_a_header(tmp_path, csv_reader):
+    path = tmp_path / "t.csv"
+    path.write_text(HEADER_LINE + "state,0,next\nnext,0,state\n")
+    assert triple_counts(read_transitions(path)) == {("state", 0, "next"): 1,
+                                                   ("next", 0, "state"): 1}
+
+
+@pytest.mark.parametrize("chunk_size", [1, 1 << 18])
+def test_a_header_over_64_kib_is_read_whole(tmp_path, csv_reader, chunk_size):
+    path = tmp_path / "wide.csv"
+    path.write_text("x" * 150_000 + ",state,action,next_state\n1,5,0,6\n")
+    assert triple_counts(read_transitions(path, chunk_size=chunk_size)) == {(5, 0, 6): 1}
+
+
+def test_a_header_with_a_unicode_line_separator_is_one_line(tmp_path, csv_reader):
+    path = tmp_path / "t.csv"
+    path.write_text("a\u2028b,state,action,next_state\n1,5,0,6\n", encoding="utf-8")
+    assert triple_counts(read_transitions(path)) == {(5, 0, 6): 1}
+
+
+def test_messages_quoting_long_file_content_are_cut(tmp_path, csv_reader):
+    wide = tmp_path / "wide.csv"
+    wide.write_text(",".join(f"c{i}" + "x" * 5000 for i in range(30)) + "\n1\n")
+    long_value = tmp_path / "long.csv"
+    long_value.write_text(HEADER_LINE + "1,0,2\n" * 1000 + "y" * 100_000 + ",0,1\n")
+    for path, match in ((wide, "no column 'state'"), (long_value, "line 1002")):
+        with pytest.raises(TransitionFileError, match=match) as info:
+            read_transitions(path)
+        assert len(str(info.value)) < 3000, str(info.value)[:300]

@@ -7,7 +7,30 @@ or row of each of its rows in an error.
 """
 from ..errors import TransitionFileError
 
-__all__ = ["Chunk", "CodedChunk", "check_columns", "require_pyarrow"]
+__all__ = ["Chunk", "CodedChunk", "check_columns", "require_pyarrow", "shown", "SHOWN_CHARS"]
+
+#: Characters of a value from a file quoted in an error message, at most.
+SHOWN_CHARS = 60
+
+
+def shown(value, limit=SHOWN_CHARS):
+    """``repr(value)`` for an error message: cut to about ``limit`` characters.
+
+    A value read from a file (a column name, a field) may be megabytes long; a message
+    quotes its start and says how long it is.
+
+    Examples
+    --------
+    >>> from ogahc_nx.io.chunks import shown
+    >>> shown("state"), shown("x" * 1000, limit=10)
+    ("'state'", "'xxxxxxxxxx'... (1000 characters)")
+    """
+    if isinstance(value, str) and len(value) > limit:
+        return f"{value[:limit]!r}... ({len(value)} characters)"
+    text = repr(value)
+    if len(text) > limit + 2:
+        return f"{text[:limit]}... ({len(text)} characters)"
+    return text
 
 
 class Chunk:
@@ -69,9 +92,15 @@ def check_columns(path, available, needed, where="the header"):
     """Raise :class:`TransitionFileError` naming the first column of ``needed`` missing."""
     missing = [c for c in needed if c not in available]
     if missing:
+        names = [str(n) for n in available]
+        listed = [n if n.isprintable() and len(n) <= SHOWN_CHARS else shown(n)
+                  for n in names[:_LISTED_COLUMNS]]
+        if len(names) > _LISTED_COLUMNS:
+            listed.append(f"and {len(names) - _LISTED_COLUMNS} more")
         raise TransitionFileError(
-            path,
-            f"{where} has no column {missing[0]!r} (columns: "
-            f"{', '.join(n if str(n).isprintable() else repr(n) for n in map(str, available))})",
+            path, f"{where} has no column {missing[0]!r} (columns: {', '.join(listed)})",
             column=missing[0],
         )
+
+
+_LISTED_COLUMNS = 30

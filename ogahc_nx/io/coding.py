@@ -10,6 +10,8 @@ scalars, arrays, lists) become states and actions, for the episode readers and
 """
 import numpy as np
 
+from .chunks import shown
+
 __all__ = ["hashable", "to_numpy", "describe", "arrow_kind", "ValueCoder", "StateCoder",
            "KIND_NAMES"]
 
@@ -166,7 +168,7 @@ def _object_kind(chunk, column, values):
     for i, v in enumerate(values):
         if not isinstance(v, want) or isinstance(v, bool):
             what = "a string" if want is str else "an integer"
-            raise chunk.error(i, column, f"{v!r} is not {what} like the rest")
+            raise chunk.error(i, column, f"{shown(v)} is not {what} like the rest")
     return "str" if want is str else "int"
 
 

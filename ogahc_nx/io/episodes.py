@@ -17,6 +17,7 @@ import numpy as np
 
 from ..sample_graph import _add_counts, add_transitions
 from ..errors import ParameterError
+from .chunks import shown
 from .coding import hashable
 
 __all__ = ["episode_transitions", "from_episodes"]
@@ -107,7 +108,7 @@ class EpisodeRows:
                 value = self.episode_coder.decode(code)
                 raise chunk.error(
                     i, self.episode,
-                    f"episode {value!r} appears again after other episodes; the rows of an "
+                    f"episode {shown(value)} appears again after other episodes; the rows of an "
                     "episode must be contiguous and in time order",
                 )
             seen.add(code)

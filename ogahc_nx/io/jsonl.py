@@ -12,7 +12,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from ..errors import TransitionFileError
-from .chunks import Chunk
+from .chunks import SHOWN_CHARS, Chunk, shown
 from .coding import KIND_NAMES
 from .textfile import check_text, open_binary
 
@@ -59,14 +59,14 @@ def jsonl_chunks(path, needed, chunk_size):
             for name in needed:
                 if name not in obj:
                     raise TransitionFileError(
-                        path, f"no column {name!r} (keys: {', '.join(obj)})",
+                        path, f"no column {name!r} (keys: {_keys(obj)})",
                         location=f"line {line_no}", column=name,
                     )
                 v = obj[name]
                 if v is not None and not isinstance(v, (str, Real)):
                     raise TransitionFileError(
                         path,
-                        f"{json.dumps(v)} is a JSON {type(v).__name__}: expected a number, "
+                        f"{shown(json.dumps(v))} is a JSON {type(v).__name__}: expected a number, "
                         "a string or a boolean",
                         location=f"line {line_no}", column=name,
                     )
@@ -121,7 +121,7 @@ def _json_column(path, name, vals, lines):
         i = next(j for j, k in enumerate(kinds) if k and k != first and {k, first} != {"i", "f"})
         _error_json(
             path, lines[i], name,
-            f"{json.dumps(vals[i])} is not of the type of the values before it "
+            f"{shown(json.dumps(vals[i]))} is not of the type of the values before it "
             f"({KIND_NAMES[first]}); a column must keep one type",
         )
     kind = found.pop() if found else "O"
@@ -139,7 +139,7 @@ def _json_column(path, name, vals, lines):
         for i, v in enumerate(vals):
             if isinstance(v, Integral) and not -(2**53) <= v <= 2**53 and not _exact_float(v):
                 _error_json(path, lines[i], name,
-                            f"the integer {v} cannot be kept exactly in a column of floats")
+                            f"the integer {shown(v)} cannot be kept exactly in a column of floats")
         return np.array(vals, dtype=np.float64), mask
     if kind == "b":
         return np.array(vals, dtype=bool), mask
@@ -153,6 +153,12 @@ def _exact_float(v):
         return float(v) == v
     except OverflowError:
         return False
+
+
+def _keys(obj, limit=30):
+    """The keys of a JSON object for a message, long ones cut, at most ``limit`` of them."""
+    keys = [k if k.isprintable() and len(k) <= SHOWN_CHARS else shown(k) for k in list(obj)[:limit]]
+    return ", ".join(keys + ([f"and {len(obj) - limit} more"] if len(obj) > limit else []))
 
 
 def _error_json(path, line, column, problem):

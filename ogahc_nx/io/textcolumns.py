@@ -19,6 +19,8 @@ import re
 
 import numpy as np
 
+from .chunks import SHOWN_CHARS, shown
+
 __all__ = ["MISSING_TEXT", "TYPE_SAMPLE", "TextColumnTypes"]
 
 #: Number of values of a column (or group of columns) its type is decided on.
@@ -101,7 +103,7 @@ class TextColumnTypes:
         if not fits.all():
             i = int(np.flatnonzero(~fits)[0])
             what = "an integer" if kind == "int" else "a number"
-            raise chunk.error(i, name, f"{_text(texts, i, arrow)!r} is not {what} like the values "
+            raise chunk.error(i, name, f"{shown(_text(texts, i, arrow))} is not {what} like the values "
                               "before it; a column must keep one type")
         cleaned = None if arrow else [None if m else t.strip(" \t")
                                       for t, m in zip(texts.tolist(), missing.tolist())]
@@ -112,6 +114,11 @@ class TextColumnTypes:
         chunk.columns[name] = values
         if missing.any():
             chunk.missing[name] = missing
+
+
+def _number(text):
+    """A number's text for a message, cut if long."""
+    return text if len(text) <= SHOWN_CHARS else shown(text)
 
 
 def _fast_ints(chunk, name, texts, missing):
@@ -204,6 +211,6 @@ def _floats(chunk, name, texts, missing, arrow, cleaned):
     for i in np.flatnonzero(long_int & ~missing).tolist():
         text = _text(texts, i, arrow).strip(" \t")
         if not np.isfinite(values[i]) or len(text) > 4000 or int(text) != int(values[i]):
-            raise chunk.error(i, name, f"the integer {text} cannot be kept exactly in a "
+            raise chunk.error(i, name, f"the integer {_number(text)} cannot be kept exactly in a "
                               "column of floats")
     return values
