@@ -242,14 +242,14 @@ def test_wrong_type_deep_in_a_file_is_reported_at_its_line(tmp_path, csv_reader,
 
 
 def test_text_columns_typed_the_same_by_both_readers(tmp_path, csv_reader):
-    rows = [("007", " 5", "+3", "true", "1e3", "2020-01-01"),
-            ("7", "6 ", "-3", "false", ".5", "2020-01-02")]
-    header = ["a", "b", "c", "d", "e", "f"]
+    rows = [("007", " 5", "+3", "true", "1e3", "2020-01-01", "2020-01-02"),
+            ("7", "6 ", "-3", "false", ".5", "2020-01-02", "2020-01-01")]
+    header = ["a", "b", "c", "d", "e", "f", "g"]
     path = write_text(tmp_path / "t.csv", csv_text(rows, header=header))
     chunks = list(iter_transition_chunks(path, state=["a", "b"], action="d",
                                          next_state=["c", "e"]))
     assert chunks[0] == [((7, 5), "true", (3, 1000.0)), ((7, 6), "false", (-3, 0.5))]
-    G = read_transitions(path, state="f", action="d", next_state="f")
+    G = read_transitions(path, state="f", action="d", next_state="g")
     assert set(G) == {"2020-01-01", "2020-01-02"}
 
 

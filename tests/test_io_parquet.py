@@ -106,3 +106,15 @@ def test_dataset_files_of_int32_and_int64_are_read_exactly(tmp_path):
                    folder / "b.parquet")
     G = read_transitions(folder)
     assert triple_counts(G) == {(1, 0, 2): 1, (2, 0, 3): 1, (3, 0, 2**40): 1, (2**40, 0, 1): 1}
+
+
+def test_float32_and_float64_files_of_one_data_set(tmp_path):
+    folder = tmp_path / "floats"
+    folder.mkdir()
+    pq.write_table(pa.table({"state": [0.5], "action": [0], "next_state": [0.1]}),
+                   folder / "part-1.parquet")
+    pq.write_table(pa.table({"state": pa.array([0.1], pa.float32()), "action": [0],
+                             "next_state": pa.array([0.5], pa.float32())}), folder / "part-2.parquet")
+    with pytest.raises(TransitionFileError, match="part-2.parquet, row 0, column 'state': holds "
+                       "float32 values but column 'state' held the float64 value 0.1"):
+        read_transitions(folder)

@@ -36,10 +36,14 @@ def shown(value, limit=SHOWN_CHARS):
 class Chunk:
     """Columns of a run of rows: ``columns[name]`` is a numpy or pyarrow array."""
 
-    __slots__ = ("path", "columns", "first_row", "lines", "unit", "missing")
+    __slots__ = ("path", "columns", "first_row", "lines", "unit", "missing", "numbers_mix")
 
-    def __init__(self, path, columns, first_row, *, lines=None, unit="row", missing=None):
+    def __init__(self, path, columns, first_row, *, lines=None, unit="row", missing=None,
+                 numbers_mix=False):
         self.path = path
+        # Integers may mix with floats in a column (JSON Lines): the column is then of
+        # floats, wherever its first float is.
+        self.numbers_mix = numbers_mix
         self.columns = columns
         self.missing = missing or {}
         self.first_row = first_row

@@ -202,19 +202,59 @@ def local_codes(values):
 
 
 _CODER_KIND_NAMES = {"int": "integers", "float": "floats", "bool": "booleans", "str": "strings"}
+_EXACT_FLOAT_INT = 2**53  # every integer up to this size is a float exactly
+
+
+def float_type(arr):
+    """The float dtype of a numpy or pyarrow column (None if not of floats)."""
+    if isinstance(arr, np.ndarray):
+        return arr.dtype if arr.dtype.kind == "f" else None
+    import pyarrow as pa
+
+    typ = arr.type.value_type if pa.types.is_dictionary(arr.type) else arr.type
+    if not pa.types.is_floating(typ):
+        return None
+    return np.dtype(typ.to_pandas_dtype())
+
+
+def _inexact_int(values):
+    """The first integer of ``values`` that a float cannot hold exactly, or None."""
+    if values.dtype == object:
+        big = [v for v in values.tolist() if not -_EXACT_FLOAT_INT <= v <= _EXACT_FLOAT_INT]
+    else:
+        big = values[(values > _EXACT_FLOAT_INT) | (values < -_EXACT_FLOAT_INT)].tolist()
+    return next((v for v in big if not _float_holds(v)), None)
+
+
+def _float_holds(v):
+    try:
+        return int(float(v)) == v
+    except OverflowError:
+        return False
 
 
 class ValueCoder:
-    """Codes one column to int64: integers are their own codes, other values get ids."""
+    """Codes one column to int64: integers are their own codes, other values get ids.
+
+    Floats are coded by value, so the same number must be the same float in every
+    column of the coder: floats of different precisions (``float32`` and ``float64``)
+    are read only while every value is exact in the narrowest precision met (a
+    ``float64`` 0.1 is not the ``float32`` 0.1), else an error names the value.
+    In chunks whose integers may mix with floats (:attr:`Chunk.numbers_mix`), integers
+    met before or after a float are coded as floats.
+    """
 
     def __init__(self):
         self.kind = None  # "int", "float", "bool", "str"
         self.column = None
         self.values = []  # code -> value (not for identity-coded integers)
         self.index = {}  # value -> code
-        # Integers are their own codes until one does not fit int64: from then on
-        # ("wide") they are coded by the table like other values.
+        # Integers are their own codes until one does not fit int64 or, where integers
+        # mix with floats, a float comes: from then on ("wide") they are coded by the
+        # table like other values.
         self.wide = False
+        self.float_type = None  # the narrowest float dtype met
+        self.inexact = None  # an integer met that a float cannot hold (where numbers mix)
 
     @property
     def identity(self):
@@ -237,7 +277,10 @@ class ValueCoder:
         uniques, inverse = np.unique(codes, return_inverse=True)
         index, table = self.index, self.values
         local_to_global = np.empty(len(uniques), dtype=np.int64)
+        as_float = self.kind == "float"  # integers met before the first float
         for j, v in enumerate(uniques.tolist()):
+            if as_float:
+                v = float(v)
             code = index.get(v)
             if code is None:
                 code = index[v] = len(table)
@@ -246,6 +289,7 @@ class ValueCoder:
         return local_to_global[inverse.reshape(-1)]
 
     def encode(self, chunk, column, *, allow_missing=False):
+        precision = float_type(chunk.columns[column])
         values, missing = to_numpy(chunk, column, allow_missing=allow_missing)
         if missing is not None and missing.all():
             # Only missing values (allowed where they are dropped): no type to check.
@@ -253,14 +297,22 @@ class ValueCoder:
         kind = {"i": "int", "u": "int", "f": "float", "b": "bool", "O": "str"}[values.dtype.kind]
         if kind == "str" and not isinstance(values, StringColumn):
             kind = _object_kind(chunk, column, values)
+        if kind == "int" and chunk.numbers_mix and self.inexact is None:
+            self.inexact = _inexact_int(values if missing is None else values[~missing])
         if self.kind is None:
             self.kind, self.column = kind, column
         elif kind != self.kind:
-            raise chunk.error(
-                0, column,
-                f"holds {_CODER_KIND_NAMES[kind]} but column {self.column!r} holds "
-                f"{_CODER_KIND_NAMES[self.kind]} up to here; a column must keep one type",
-            )
+            if not (chunk.numbers_mix and {kind, self.kind} == {"int", "float"}):
+                raise chunk.error(
+                    0, column,
+                    f"holds {_CODER_KIND_NAMES[kind]} but column {self.column!r} holds "
+                    f"{_CODER_KIND_NAMES[self.kind]} up to here; a column must keep one type",
+                )
+            self._become_floats(chunk, column, values, missing)
+            if kind == "int":
+                values, kind = values.astype(np.float64), "float"
+        if kind == "float":
+            self._check_precision(chunk, column, values, missing, precision or np.dtype(np.float64))
         if kind == "int" and not self.wide and _needs_table(values):
             self.wide = True
         if kind == "int" and not self.wide:
@@ -279,6 +331,55 @@ class ValueCoder:
                 local_to_global[j] = code
             codes = local_to_global[inverse]
         return codes, missing
+
+    def _become_floats(self, chunk, column, values, missing):
+        """Integers and floats in one coder where they may mix: all are coded as floats."""
+        if self.inexact is not None:
+            where = 0 if missing is None else int(np.flatnonzero(~missing)[0])
+            raise chunk.error(
+                where, column,
+                f"integers and floats make a column of floats, but the integer "
+                f"{shown(self.inexact)} cannot be kept exactly as a float")
+        if self.kind == "int":
+            # Integers so far (their own codes, or a table of ints) become floats.
+            self.kind = "float"
+            self.values = [float(v) for v in self.values]
+            self.index = {v: i for i, v in enumerate(self.values)}
+            self.wide = True
+
+    def _check_precision(self, chunk, column, values, missing, precision):
+        """Raise unless the floats are exact in the narrowest float precision met."""
+        known = self.float_type
+        if known is None or precision == known:
+            self.float_type = precision if known is None else known
+            return
+        if precision.itemsize < known.itemsize:  # the floats so far must fit the new one
+            earlier = np.asarray(self.values, dtype=np.float64)
+            bad = np.flatnonzero(_rounded(earlier, precision) != earlier)
+            if len(bad):
+                raise chunk.error(
+                    0, column,
+                    f"holds {precision} values but column {self.column!r} held the {known} "
+                    f"value {float(earlier[bad[0]])!r}, which {precision} cannot hold: the same number "
+                    "would be two states; save the columns with one float type")
+            self.float_type = precision
+            return
+        narrow = _rounded(values, known) != values
+        if missing is not None:
+            narrow &= ~missing
+        if narrow.any():
+            i = int(np.flatnonzero(narrow)[0])
+            raise chunk.error(
+                i, column,
+                f"the {precision} value {float(values[i])!r} cannot be held by {known}, the type of "
+                f"column {self.column!r}: the same number would be two states; save the "
+                "columns with one float type")
+
+
+def _rounded(values, precision):
+    """``values`` rounded to the float ``precision`` (inf where beyond its range), as float64."""
+    with np.errstate(over="ignore"):
+        return values.astype(precision).astype(np.float64)
 
 
 class StateCoder:
@@ -314,7 +415,14 @@ class StateCoder:
     def encode(self, chunk, columns):
         if not self.as_tuple:
             return self.parts[0].encode(chunk, columns[0])[0]
+        kinds = [p.kind for p in self.parts]
         sub = np.column_stack([p.encode(chunk, c)[0] for p, c in zip(self.parts, columns)])
+        floated = {j for j, (k, p) in enumerate(zip(kinds, self.parts))
+                   if k == "int" and p.kind == "float"}
+        if floated and self.values:  # components met as integers are floats from now on
+            self.values = [tuple(float(x) if j in floated else x for j, x in enumerate(key))
+                           for key in self.values]
+            self.index = {key: code for code, key in enumerate(self.values)}
         rows, inverse = np.unique(sub, axis=0, return_inverse=True)
         inverse = inverse.reshape(-1)
         local_to_global = np.empty(len(rows), dtype=np.int64)

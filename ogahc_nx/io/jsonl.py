@@ -1,7 +1,10 @@
 """JSON Lines files: one JSON object per line, with the standard library only.
 
 Internal to :mod:`ogahc_nx.io`. Blank lines are skipped; ``null``, ``""`` and non-finite
-numbers are missing values; a column keeps one type (integers may mix with floats).
+numbers are missing values; a column keeps one type, except that integers may mix with
+floats: a column (or the ``state`` and ``next_state`` columns together) holding a float
+anywhere is a column of floats, its integers read as floats (an integer a float cannot
+hold exactly is an error), whatever line the first float is on.
 Integers are kept exactly whatever their size; a UTF-8 byte order mark is skipped; the
 file may be compressed (see :mod:`~ogahc_nx.io.textfile`).
 """
@@ -88,7 +91,7 @@ def _json_chunk(path, values, lines):
         cols[name], mask = _json_column(path, name, vals, lines)
         if mask is not None:
             missing[name] = mask
-    return Chunk(path, cols, 0, lines=lines, missing=missing)
+    return Chunk(path, cols, 0, lines=lines, missing=missing, numbers_mix=True)
 
 
 def _json_kind(v):

@@ -81,6 +81,10 @@ def split_state_members(path, arrays, needed, state, next_state):
         for name in group:
             if arrays[name].ndim == 2:
                 widths[name] = arrays[name].shape[1]
+                if not widths[name]:
+                    raise TransitionFileError(
+                        path, f"a 2-D state member needs at least one column, got shape "
+                        f"{arrays[name].shape}", column=name)
     for name in needed:
         if arrays[name].ndim == 2 and name not in widths:
             raise TransitionFileError(

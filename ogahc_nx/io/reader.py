@@ -112,6 +112,12 @@ class TransitionReader:
                 raise ParameterError(
                     f"next_state={next_state!r} must have as many columns as state={state!r}"
                 )
+            if self.next_state == self.state:
+                raise ParameterError(
+                    f"next_state={next_state!r} names the same column(s) as state: every "
+                    "transition would stay in its state; for successors in the next row of "
+                    "an episode give episode= instead"
+                )
         needed = list(self.state) + [action]
         if self.next_state:
             needed += self.next_state
@@ -212,7 +218,7 @@ class TransitionReader:
         kind = rewards.dtype.kind
         if self.reward_kind is None:
             self.reward_kind = kind
-        elif kind != self.reward_kind and not (kind in "iu" and self.reward_kind == "f"):
+        elif kind != self.reward_kind and not {kind, self.reward_kind} <= set("iuf"):
             raise chunk.error(0, self.reward, "the reward column changes type here")
         return rewards
 
