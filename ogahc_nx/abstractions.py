@@ -89,7 +89,11 @@ class GridAbstraction:
     r"""Abstract states as the cells of a regular grid.
 
     An observation :math:`x \in \mathbb{R}^d` becomes the tuple
-    :math:`(\lfloor (x_i - o_i) / h_i \rfloor)_i` of Python ints.
+    :math:`(\lfloor (x_i - o_i) / h_i \rfloor)_i` of Python ints, computed in floats.
+    A cell index of :data:`MAX_CELL` (:math:`2^{53}`) or more in absolute value is an
+    error naming the observation: there floats no longer tell neighbouring cells apart
+    (a tiny cell size, or an origin far from the data, would put distinct observations
+    into one cell, and int64 cell indices would overflow).
 
     Parameters
     ----------
@@ -110,8 +114,9 @@ class GridAbstraction:
     Raises
     ------
     ValueError
-        If a cell size is not positive and finite, an origin not finite, or an
-        observation's dimension does not match ``cell_size``/``origin``.
+        If a cell size is not positive and finite, an origin not finite, an
+        observation's dimension does not match ``cell_size``/``origin``, or a cell index
+        is beyond :data:`MAX_CELL` (the message names the row and component).
 
     Examples
     --------
@@ -155,12 +160,28 @@ class GridAbstraction:
         """The cells of the rows of ``X``: an int array of shape (n, d)."""
         A = _as_matrix(X)
         self._dims(A.shape[1])
-        return np.floor((A - self.origin) / self.cell_size).astype(np.int64)
+        return self._cells(A, "row {} of X")
 
     def __call__(self, obs):
         x = _as_vector(obs)
         self._dims(x.size)
-        return tuple(int(c) for c in np.floor((x - self.origin) / self.cell_size))
+        return tuple(self._cells(x[None, :], "the observation").tolist()[0])
+
+    def _cells(self, A, where):
+        """The cells of the rows of ``A`` as int64, or an error naming a row beyond range."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            q = np.floor((A - self.origin) / self.cell_size)
+        bad = ~(np.abs(q) < MAX_CELL)  # also inf (overflow) and NaN
+        if not bad.any():
+            return q.astype(np.int64)
+        row, j = (int(v[0]) for v in np.nonzero(bad))
+        h = float(self.cell_size[j if self.cell_size.size > 1 else 0])
+        o = float(self.origin[j if self.origin.size > 1 else 0])
+        raise _CellRangeError(
+            row, f" ({_short(A[row])}): component {j} = {float(A[row, j])!r} lies "
+            f"{float(q[row, j]):.3g} cells of size {h!r} from the origin {o!r}, beyond the "
+            f"2**53 cells a grid numbers exactly; choose a larger cell_size or an origin "
+            f"nearer the data", where.format(row))
 
     def center(self, state):
         """The centre of cell ``state``, a float array."""
@@ -177,6 +198,23 @@ class GridAbstraction:
         o = self.origin.tolist()
         return (f"GridAbstraction({h[0] if len(h) == 1 else h}"
                 f"{'' if o == [0.0] else f', origin={o[0] if len(o) == 1 else o}'})")
+
+
+#: Cell indices of a :class:`GridAbstraction` must stay below this in absolute value.
+MAX_CELL = 2**53
+
+
+class _CellRangeError(ParameterError):
+    """An observation beyond the cells a grid numbers exactly; ``row`` is its row."""
+
+    def __init__(self, row, detail, where):
+        super().__init__(where + detail)
+        self.row, self.detail = row, detail
+
+
+def _short(x, n=6):
+    values = x.tolist()
+    return f"[{', '.join(map(repr, values[:n]))}{', ...' if len(values) > n else ''}]"
 
 
 class KMeansAbstraction:
@@ -432,7 +470,12 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
         raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
-    states = _state_map([x for s, _, t in transitions for x in (s, t)], abstraction)
+    try:
+        states = _state_map([x for s, _, t in transitions for x in (s, t)], abstraction)
+    except _CellRangeError as err:  # the rows were the states of the transitions
+        i = err.row
+        raise ParameterError(f"transition {i // 2}, its {'state' if i % 2 == 0 else 'next state'}"
+                             f"{err.detail}") from None
     out = []
     for s, a, t in transitions:
         s, t = states[_key(s)], states[_key(t)]

@@ -153,3 +153,36 @@ def test_read_transitions_with_an_abstraction_equals_abstracting_the_rows(tmp_pa
     def counts(K):
         return {(s, t): dict(ac) for s, t, ac in K.edges(data="action_counts")}
     assert counts(G) == counts(H) and G.graph["actions"] == {0}
+
+
+@pytest.mark.parametrize("h, o, x", [
+    (1.0, 0.0, 1e20),  # cell -9223372036854775808 for both signs, with a NumPy warning
+    (1e-320, 0.0, 0.5),  # the quotient overflows to inf
+    (1.0, 1e17, 3.0),  # x - origin rounds: every small x fell into one cell
+    (1.0, 0.0, -(2.0**53)),
+])
+def test_grid_cells_beyond_exact_numbering_are_refused(h, o, x):
+    g = ox.GridAbstraction(h, origin=o)
+    with pytest.raises(ValueError, match=r"row 1 of X \(\[.*\]\): component 0 = .* beyond the "
+                       r"2\*\*53 cells"):
+        g.transform([[o], [x]])
+    with pytest.raises(ValueError, match="the observation .*component 0"):
+        g((x,))
+    G = ox.GridAbstraction(1.0)
+    assert G.transform([[2.0**53 - 1], [-(2.0**53) + 1]]).tolist() == [[2**53 - 1], [-(2**53) + 1]]
+
+
+def test_grid_range_errors_name_the_transition():
+    raw = [((0.0,), 0, (1.0,)), ((1.0,), 0, (1e20,))]
+    with pytest.raises(ValueError, match=r"^transition 1, its next state \(\[1e\+20\]\)"):
+        abstract_transitions(raw, abstraction=ox.GridAbstraction(1.0))
+
+
+def test_cli_grid_out_of_range_is_one_line_exit_2(tmp_path, capsys):
+    from cli_helpers import run_cli
+
+    path = tmp_path / "far.csv"
+    path.write_text("x,action,next_x\n1e20,0,-1e20\n-1e20,0,1e20\n")
+    code, _, err = run_cli(["analyse", str(path), "--state", "x", "--next-state", "next_x",
+                            "--cell-size", "1", "--out", str(tmp_path / "o"), "--no-plot"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "transition 0, its state ([1e+20])" in err, err
