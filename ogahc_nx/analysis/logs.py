@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import ParameterError, TransitionFileError
 from ..sample_graph import add_transitions
+from ..io.streams import STDIN
 from .progress import progress_bar
 
 __all__ = ["read_log", "PROGRESS_BYTES"]
@@ -24,7 +25,8 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
     Parameters
     ----------
     path : str or os.PathLike
-        The log; format and column options as for :func:`ogahc_nx.io.read_transitions`.
+        The log (``"-"`` for standard input, with ``format``); format and column options
+        as for :func:`ogahc_nx.io.read_transitions`.
     ordered : bool, default False
         Return the transitions in file order (needed for online analysis) instead of
         the sample transition graph.
@@ -69,7 +71,7 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
                        episode=episode)
         source.update({k: v for k, v in options.items() if v is not None})
         return read_transitions(path, **options, scheduler=scheduler), source
-    if not p.exists():
+    if os.fspath(path) != STDIN and not p.exists():
         raise FileNotFoundError(f"{path}: no such file or directory")
     if progress is None:
         progress = p.is_file() and p.stat().st_size > PROGRESS_BYTES

@@ -40,6 +40,8 @@ textfile
     Opening text logs: decompression, binary data and invalid UTF-8 (internal).
 textcolumns
     Typing CSV/TSV text columns, the same with and without pyarrow (internal).
+streams
+    Standard input (``-``) and FIFOs, read once into a temporary copy (internal).
 delimited, jsonl, npz, parquet
     One module per file format (internal).
 """

@@ -18,6 +18,7 @@ from .episodes import EpisodeRows
 from .jsonl import jsonl_chunks
 from .npz import load_npz, npz_chunks, split_state_members
 from .parquet import parquet_chunks
+from .streams import STDIN, STDIN_NAME, StreamCopy, is_stream
 from .textfile import COMPRESSIONS, compression_of, strip_suffix
 
 __all__ = ["FORMATS", "FORMAT_NAMES", "TransitionReader", "resolve_format"]
@@ -42,6 +43,9 @@ def resolve_format(path, format):
         if not isinstance(format, str) or format.lower() not in FORMAT_NAMES:
             raise ParameterError(f"format must be one of {FORMAT_NAMES}, got {format!r}")
         fmt = format.lower()
+    elif path == STDIN:
+        raise ParameterError(f"standard input ({STDIN!r}) has no file name to tell its format "
+                             f"from: pass format= one of {FORMAT_NAMES}")
     elif os.path.isdir(path):
         return "parquet"
     else:
@@ -75,8 +79,11 @@ class TransitionReader:
 
     def __init__(self, path, format, state, action, next_state, reward, episode, chunk_size):
         path = os.fspath(path)
-        self.path = path
-        if not os.path.exists(path):
+        self.path = STDIN_NAME if path == STDIN else path  # named in messages
+        self.source = path  # the file read: a copy of a stream (see streams)
+        self._copy = None
+        stream = is_stream(path)
+        if not stream and not os.path.exists(path):
             raise FileNotFoundError(2, "no such transition file", path)
         self.format = resolve_format(path, format)
         if isinstance(chunk_size, bool) or not isinstance(chunk_size, Integral) or chunk_size < 1:
@@ -127,11 +134,19 @@ class TransitionReader:
             needed.append(episode)
         self.needed = list(dict.fromkeys(needed))
         as_tuple = not isinstance(state, str)
+        if stream:  # read once, after the arguments are checked
+            self._copy = StreamCopy(path, text=self.format in ("csv", "tsv", "jsonl"))
+            self.source = self._copy.path
         self._npz = None
         if self.format == "npz":
-            self._npz = load_npz(self.path, self.needed)
-            if split_state_members(self.path, self._npz, self.needed, self.state, self.next_state):
-                as_tuple = True
+            try:
+                self._npz = load_npz(self.source, self.needed)
+                if split_state_members(self.source, self._npz, self.needed, self.state,
+                                       self.next_state):
+                    as_tuple = True
+            except TransitionFileError as err:
+                self.close()
+                raise self._named(err) from None
         self.state_coder = StateCoder(len(self.state), as_tuple)
         self.action_coder = ValueCoder()
         self.episode_coder = ValueCoder()
@@ -140,15 +155,26 @@ class TransitionReader:
     # -- raw chunks per format ---------------------------------------------------------
 
     def _raw_chunks(self):
-        fmt = self.format
+        fmt, source = self.format, self.source
         if fmt in ("csv", "tsv"):
-            return csv_chunks(self.path, "\t" if fmt == "tsv" else ",", self.needed,
+            return csv_chunks(source, "\t" if fmt == "tsv" else ",", self.needed,
                               self.chunk_size, self._groups())
         if fmt == "parquet":
-            return parquet_chunks(self.path, self.needed, self.chunk_size)
+            return parquet_chunks(source, self.needed, self.chunk_size)
         if fmt == "jsonl":
-            return jsonl_chunks(self.path, self.needed, self.chunk_size)
-        return npz_chunks(self.path, self._npz, self.chunk_size)
+            return jsonl_chunks(source, self.needed, self.chunk_size)
+        return npz_chunks(source, self._npz, self.chunk_size)
+
+    def close(self):
+        """Remove the copy of a stream (nothing to do for a file)."""
+        if self._copy is not None:
+            self._copy.remove()
+
+    def _named(self, err):
+        """``err`` naming the stream instead of its copy."""
+        if self._copy is None or err.path != self.source:
+            return err
+        return TransitionFileError(self.path, err.problem, location=err.location, column=err.column)
 
     def _groups(self):
         """Columns coded by one coder: their values must be of one kind."""
@@ -167,6 +193,14 @@ class TransitionReader:
 
     def chunks(self):
         """Yield a :class:`CodedChunk` per chunk of the file (possibly with no triple)."""
+        try:
+            yield from self._coded_chunks()
+        except TransitionFileError as err:
+            raise self._named(err) from None
+        finally:
+            self.close()
+
+    def _coded_chunks(self):
         rows = None if self.episode is None else EpisodeRows(self.episode_coder, self.action, self.episode)
         any_rows = False
         for chunk in self._raw_chunks():
@@ -178,7 +212,8 @@ class TransitionReader:
             coded = self._encode(chunk, rows is not None)
             widened = tuple(n and not b for b, n in zip(before, self._wide()))
             if any(widened):
-                # An integer beyond int64: the coder now codes by table. Code the chunk
+                # An integer beyond int64, or a float where integers mix with floats: the
+                # coder now codes by table. Code the chunk
                 # again (its first columns may have been coded before the switch) and
                 # recode what was kept from earlier chunks.
                 coded = self._encode(chunk, rows is not None)

@@ -49,9 +49,12 @@ def read_transitions(
     ----------
     path : str or os.PathLike
         A CSV, TSV, JSON Lines, ``.npz`` or Parquet file, or a directory of Parquet files
-        (read as one data set, files in the order of their paths). CSV, TSV and JSON
-        Lines files may be compressed (``.gz``, ``.bz2``, ``.xz``; ``.zst`` with the
-        ``io`` extra) and may start with a UTF-8 byte order mark.
+        (read as one data set, files in natural order of their paths: ``part-2`` before
+        ``part-10``; every file with the same kind of values per column). CSV, TSV and
+        JSON Lines files may be compressed (``.gz``, ``.bz2``, ``.xz``; ``.zst`` with the
+        ``io`` extra) and may start with a UTF-8 byte order mark. ``"-"`` is standard
+        input (with ``format``); standard input and FIFOs are read once, into a temporary
+        copy.
     format : {"csv", "tsv", "jsonl", "npz", "parquet"}, optional
         By default from the file's extension (``.csv``, ``.tsv``/``.tab``,
         ``.jsonl``/``.ndjson``, ``.npz``, ``.parquet``/``.pq``; a directory is Parquet).
@@ -155,7 +158,11 @@ def read_transitions(
     ``NULL``, ``None``, ``NaN``, ``nan`` are missing values. In every format a missing
     or non-finite value (``inf``) is an error (except the action of an episode's last
     row); an integer that a float column cannot hold exactly is an error, and so is text
-    that is not valid UTF-8.
+    that is not valid UTF-8. A CSV row that repeats the header is an error naming its line.
+    In JSON Lines, integers may mix with floats: a column holding a float on any line
+    is a column of floats. Floats of different precisions (``float32`` and ``float64``
+    in ``.npz`` or Parquet) are read only while every value is exact in the narrowest
+    one, so that one number is one state.
 
     Examples
     --------
