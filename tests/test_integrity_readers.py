@@ -428,6 +428,85 @@ def test_random_valid_tables_read_back_exactly(tmp_path, csv_reader, kinds, n, c
         assert type(s) is {"int": int, "float": float, "str": str}[state_kind]
 
 
+# -- fuzzing the classes of the second round: repeated headers, mixed types, huge headers ------
+
+_small_int = st.integers(-1000, 1000)
+_value = st.one_of(_small_int, _finite, _word.filter(lambda w: w not in HEADER))
+
+
+def _csv_reference(rows):
+    """The graph of small CSV tables by the documented typing rules, computed apart."""
+    def typed(texts):
+        if all(_numeric(t) and t.lstrip("+-").isdigit() for t in texts):
+            return [int(t) for t in texts]
+        if all(_numeric(t) for t in texts):
+            return [float(t) for t in texts]
+        return list(texts)
+
+    n = len(rows)
+    states = typed([r[0] for r in rows] + [r[2] for r in rows])
+    actions = typed([r[1] for r in rows])
+    return expected(list(zip(states[:n], actions, states[n:])))
+
+
+@FUZZ
+@given(rows=st.lists(st.tuples(_value, _value, _value), min_size=1, max_size=12),
+       repeats=st.lists(st.integers(0, 12), max_size=2), wide=st.sampled_from([0, 70_000]),
+       separator=st.sampled_from(["", "\u2028", "\u0085"]), chunk_size=st.integers(1, 5))
+def test_fuzz_csv_repeated_and_huge_headers(tmp_path, csv_reader, rows, repeats, wide,
+                                            separator, chunk_size):
+    texts = [tuple(repr(v) if isinstance(v, float) else str(v) for v in r) for r in rows]
+    extra = "x" * wide + separator + "y"
+    lines = [",".join(("0",) + r) for r in texts]
+    for k in sorted(repeats, reverse=True):
+        lines.insert(min(k, len(lines)), ",".join([extra] + HEADER))
+    path = tmp_path / "t.csv"
+    path.write_text("\n".join([",".join([extra] + HEADER)] + lines) + "\n", encoding="utf-8")
+    try:
+        G = read_transitions(path, chunk_size=chunk_size)
+    except TransitionFileError as err:
+        first = min(k + i for i, k in enumerate(sorted(min(k, len(rows)) for k in repeats)))
+        assert repeats and err.location == f"line {first + 2}", str(err)[:300]
+        assert "repeats the header" in str(err) and len(str(err)) < 1000
+    else:
+        assert not repeats
+        assert triple_counts(G) == _csv_reference(texts)
+
+
+_json_value = st.one_of(_small_int, _finite, st.booleans(), _word)
+
+
+def _json_kind(v):
+    return "b" if isinstance(v, bool) else "n" if isinstance(v, (int, float)) else "s"
+
+
+@FUZZ
+@given(rows=st.lists(st.tuples(_json_value, _json_value, _json_value), min_size=1, max_size=12),
+       chunk_size=st.integers(1, 5))
+def test_fuzz_jsonl_mixed_types(tmp_path, rows, chunk_size):
+    path = write_text(tmp_path / "t.jsonl", jsonl_text(rows))
+    groups = ([r[0] for r in rows] + [r[2] for r in rows], [r[1] for r in rows])
+    kinds = [{_json_kind(v) for v in g} for g in groups]
+    try:
+        G = read_transitions(path, chunk_size=chunk_size)
+    except TransitionFileError as err:
+        assert any(len(k) > 1 for k in kinds), str(err)
+        assert err.location is not None and err.location.startswith("line ")
+    else:
+        assert all(len(k) == 1 for k in kinds)
+
+        def typed(values):  # integers mix with floats: any float makes all floats
+            if any(isinstance(v, float) for v in values):
+                return [float(v) for v in values]
+            return list(values)
+
+        n = len(rows)
+        states = typed(groups[0])
+        want = expected(list(zip(states[:n], typed(groups[1]), states[n:])))
+        assert triple_counts(G) == want
+        assert {type(s) for s in G} == {type(states[0])}
+
+
 # -- the command line: one line, exit code 2 ----------------------------------------------------
 
 BAD_FILES = {
