@@ -360,8 +360,8 @@ class ValueCoder:
                 raise chunk.error(
                     0, column,
                     f"holds {precision} values but column {self.column!r} held the {known} "
-                    f"value {float(earlier[bad[0]])!r}, which {precision} cannot hold: the same number "
-                    "would be two states; save the columns with one float type")
+                    f"value {float(earlier[bad[0]])!r}, which {precision} cannot hold: the "
+                    "same number would be two states; save the columns with one float type")
             self.float_type = precision
             return
         narrow = _rounded(values, known) != values
@@ -371,9 +371,9 @@ class ValueCoder:
             i = int(np.flatnonzero(narrow)[0])
             raise chunk.error(
                 i, column,
-                f"the {precision} value {float(values[i])!r} cannot be held by {known}, the type of "
-                f"column {self.column!r}: the same number would be two states; save the "
-                "columns with one float type")
+                f"the {precision} value {float(values[i])!r} cannot be held by {known}, the "
+                f"type of column {self.column!r}: the same number would be two states; save "
+                "the columns with one float type")
 
 
 def _rounded(values, precision):

@@ -227,4 +227,5 @@ def _diagnose_csv(path, delimiter, header, needed, exc):
         except csv.Error as err:
             return TransitionFileError(path, f"not a valid CSV record: {err}",
                                        location=f"line {reader.line_num + 1}")
-    return TransitionFileError(path, f"cannot parse the file: {shown(' '.join(str(exc).split()), 200)}")
+    problem = shown(" ".join(str(exc).split()), 200)
+    return TransitionFileError(path, f"cannot parse the file: {problem}")

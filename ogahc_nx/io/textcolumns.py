@@ -103,8 +103,8 @@ class TextColumnTypes:
         if not fits.all():
             i = int(np.flatnonzero(~fits)[0])
             what = "an integer" if kind == "int" else "a number"
-            raise chunk.error(i, name, f"{shown(_text(texts, i, arrow))} is not {what} like the values "
-                              "before it; a column must keep one type")
+            raise chunk.error(i, name, f"{shown(_text(texts, i, arrow))} is not {what} like the "
+                              "values before it; a column must keep one type")
         cleaned = None if arrow else [None if m else t.strip(" \t")
                                       for t, m in zip(texts.tolist(), missing.tolist())]
         if kind == "int":
