@@ -60,3 +60,32 @@ def exact_row_sums(I, W, n):
         Wl = Ws.tolist()
         volume[rows[rest]] = [fsum(Wl[bounds[g]:bounds[g + 1]]) for g in rest]
     return volume
+
+
+def sum_repeated_edges(I, J, W, n):
+    """Repeated edges ``(I[k], J[k])`` merged into one, weighing their exactly rounded sum.
+
+    ``I, J`` are positions in ``0 .. n-1``. Edges keep the order of their first
+    occurrence; without repeats the arrays are returned as they are. The sums are those
+    of :func:`exact_row_sums` (as :func:`math.fsum`), so a list with repeats clusters as
+    the same list with each edge's weights summed beforehand, whatever their order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx._exact_sums import sum_repeated_edges
+    >>> I, J, W = sum_repeated_edges(np.array([0, 1, 0]), np.array([1, 0, 1]),
+    ...                              np.array([0.1, 1.0, 0.2]), 2)
+    >>> I.tolist(), J.tolist(), W.tolist()
+    ([0, 1], [1, 0], [0.30000000000000004, 1.0])
+    """
+    key = I * n + J
+    if len(key) < 2 or (key[1:] > key[:-1]).all():  # sorted without repeats: nothing to do
+        return I, J, W
+    ordered = np.sort(key)  # a plain sort finds out cheaply (a tenth of np.unique's time)
+    if (ordered[1:] != ordered[:-1]).all():
+        return I, J, W
+    unique, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    keep = first[order]
+    return I[keep], J[keep], exact_row_sums(inverse.ravel(), W, len(unique))[order]

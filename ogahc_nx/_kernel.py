@@ -175,9 +175,8 @@ def _columns(R, r, x):
 def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     """The cluster graph of the singletons, each slot's best pair and the heap of slots.
 
-    ``I, J, W``: the edges without self-loops, in the order the Python engine reads them
-    (a repeated ``(i, j)`` keeps its last weight in the cluster graph, while the initial
-    linkage sums all of them, as the Python engine's vectorised first pass does).
+    ``I, J, W``: the edges without self-loops, each ``(i, j)`` once (``Agglomeration``
+    sums repeated edges before either engine sees them, ``_exact_sums.sum_repeated_edges``).
     ``pair``: each edge's undirected pair ``min * n + max``; ``order``: the edges sorted
     by it, stably (each pair's edges in input order).
     """
@@ -465,7 +464,7 @@ class Kernel:
     n : int
         Number of singletons.
     I, J, W : ndarray
-        Edges between distinct singletons (int64, int64, float64).
+        Edges between distinct singletons (int64, int64, float64), no ``(i, j)`` twice.
     volume : ndarray
         :math:`c(i, V)` per singleton, float64.
     criterion : {"ncut", "m"}

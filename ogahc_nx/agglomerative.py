@@ -31,7 +31,7 @@ from networkx.utils import not_implemented_for
 from ._engine import resolve_engine
 from ._gc import gc_paused
 from ._kernel_bridge import KernelBridge
-from ._exact_sums import exact_row_sums
+from ._exact_sums import exact_row_sums, sum_repeated_edges
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
@@ -142,7 +142,9 @@ class Agglomeration(KernelBridge):
             All nodes (isolated ones included).
         edges : iterable of (u, v, w)
             Directed edges with non-negative weights w(u, v); self-loops count towards
-            :math:`c(A, V)` only.
+            :math:`c(A, V)` only. A repeated ``(u, v)`` is one edge whose weight is the
+            sum of its repeats (exactly rounded, as :func:`math.fsum`): the result is
+            that of the list with the repeats summed beforehand.
         criterion, constraints :
             As for :class:`Agglomeration`.
 
@@ -175,7 +177,8 @@ class Agglomeration(KernelBridge):
         I, J : array of int
             Tail and head of each edge, as positions in ``leaves``.
         W : array of float
-            Non-negative weights w(I, J).
+            Non-negative weights w(I, J); a repeated ``(I, J)`` is summed, as in
+            :meth:`from_weighted_edges`.
         criterion, constraints :
             As for :class:`Agglomeration`.
 
@@ -201,6 +204,7 @@ class Agglomeration(KernelBridge):
             raise ValueError("edge weights must be finite and non-negative")
         self = cls.__new__(cls)
         self.weights = None
+        I, J, W = sum_repeated_edges(I, J, W, len(leaves))
         with gc_paused():
             self._setup_arrays(leaves, I, J, W, criterion, constraints)
         return self
@@ -254,8 +258,10 @@ class Agglomeration(KernelBridge):
         except KeyError as err:
             raise ValueError(f"edge endpoint {err.args[0]!r} is not among the nodes") from None
         W = np.asarray(masses, dtype=np.float64)
-        if check and not (np.isfinite(W).all() and (W >= 0).all()):
-            raise ValueError("edge weights must be finite and non-negative")
+        if check:  # edges from the caller (a graph's edges are unique, its weights checked)
+            if not (np.isfinite(W).all() and (W >= 0).all()):
+                raise ValueError("edge weights must be finite and non-negative")
+            I, J, W = sum_repeated_edges(I, J, W, len(leaves))
         self._setup_arrays(leaves, I, J, W, criterion, constraints)
 
     def _setup_arrays(self, leaves, I, J, W, criterion, constraints):

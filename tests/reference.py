@@ -11,12 +11,47 @@ def literal_algorithm_1(G, constraints=(), *, criterion="ncut", weights=None, ps
     Ties are broken as documented for the fast implementation: by the canonical ranks of
     the two clusters' first nodes.
     """
-    rank = {v: i for i, v in enumerate(canonical_order(G))}
-    P = [frozenset([v]) for v in G]
-
     def connected(p1, p2):
         return any(G.has_edge(u, v) or G.has_edge(v, u) for u in p1 for v in p2)
 
+    def link(p1, p2):
+        return ox.linkage(G, p1, p2, criterion=criterion, weights=weights)
+
+    return _literal_loop(canonical_order(G), connected, link, constraints, psi, n_clusters)
+
+
+def literal_algorithm_1_on_edges(nodes, edges, constraints=(), *, criterion="ncut", psi=None,
+                                 n_clusters=None):
+    r"""Algorithm 1 on a list of weighted edges ``(u, v, w)``, repeats allowed, literally.
+
+    The connectivity mass is the sum over the listed edges, each occurrence counted:
+    :math:`c(A, B) = \sum_{(u, v, w),\, u \in A,\, v \in B} w` (math.fsum); two
+    clusters are connected when a listed edge joins them (whatever its weight).
+    """
+    import math
+
+    from ogahc_nx.linkages import m_linkage_value, ncut_linkage_value
+
+    def mass(A, B):
+        return math.fsum(w for u, v, w in edges if u in A and v in B)
+
+    def connected(p1, p2):
+        return any((u in p1 and v in p2) or (u in p2 and v in p1) for u, v, _ in edges)
+
+    everything = frozenset(nodes)
+
+    def link(p1, p2):
+        if criterion == "m":
+            return m_linkage_value(len(p1), len(p2), mass(p1, p2), mass(p2, p1))
+        return ncut_linkage_value(mass(p1, p2), mass(p2, p1), mass(p1, everything),
+                                  mass(p2, everything))
+
+    return _literal_loop(canonical_order(set(nodes)), connected, link, constraints, psi, n_clusters)
+
+
+def _literal_loop(order, connected, link, constraints, psi, n_clusters):
+    rank = {v: i for i, v in enumerate(order)}
+    P = [frozenset([v]) for v in order]
     C = list(constraints) + [connected]
     while True:
         if n_clusters is not None and len(P) <= n_clusters:
@@ -27,7 +62,7 @@ def literal_algorithm_1(G, constraints=(), *, criterion="ncut", weights=None, ps
 
         def key(pair):
             k1, k2 = sorted(min(rank[v] for v in p) for p in pair)
-            return (ox.linkage(G, pair[0], pair[1], criterion=criterion, weights=weights), k1, k2)
+            return (link(pair[0], pair[1]), k1, k2)
 
         best = min(M, key=key)
         if psi is not None and key(best)[0] > psi:
@@ -172,3 +207,22 @@ def literal_algorithm_2(chunks, *, psi, rho, metric="hops", actions=None, weight
         ]
         partitions.append(P)
     return partitions
+
+
+def random_weighted_edges(rng, n, *, dyadic=True):
+    """A random list of weighted edges ``(u, v, w)`` on nodes ``0 .. n-1`` with repeats.
+
+    About a third of the entries repeat an earlier ``(u, v)`` with another weight;
+    self-loops and zero weights occur. ``dyadic``: weights are multiples of 1/4 (every
+    sum exact, so exact ties stay ties whatever the order of summation); otherwise
+    exponential reals.
+    """
+    edges = []
+    for _ in range(int(rng.integers(1, 4 * n))):
+        if edges and rng.random() < 0.35:
+            u, v, _ = edges[int(rng.integers(len(edges)))]
+        else:
+            u, v = int(rng.integers(n)), int(rng.integers(n))
+        w = int(rng.integers(0, 9)) / 4 if dyadic else float(rng.exponential())
+        edges.append((u, v, w))
+    return edges

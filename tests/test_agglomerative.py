@@ -9,7 +9,8 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
-from reference import grid_rooms, literal_algorithm_1, random_transitions
+from reference import (grid_rooms, literal_algorithm_1, literal_algorithm_1_on_edges,
+                       random_transitions, random_weighted_edges)
 
 seeds = st.integers(0, 2**32 - 1)
 
@@ -271,3 +272,56 @@ def test_exact_row_sums_are_fsum(rows):
     W = np.array([w for _, w in rows], dtype=np.float64)
     expected = [math.fsum(w for i, w in rows if i == r) for r in range(8)]
     assert exact_row_sums(I, W, 8).tolist() == expected
+
+
+def summed(edges):
+    """The edge list with each (u, v)'s weights summed (math.fsum), in first-seen order."""
+    groups = {}
+    for u, v, w in edges:
+        groups.setdefault((u, v), []).append(w)
+    return [(u, v, math.fsum(ws)) for (u, v), ws in groups.items()]
+
+
+@settings(max_examples=80, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.integers(1, 4), st.booleans())
+def test_repeated_weighted_edges_are_summed_as_the_literal_algorithm_sums_them(
+        seed, criterion, k, by_psi):
+    # Before: the first linkages summed a repeated (u, v), the cluster graph kept its
+    # last weight; the merges then differed from the literal algorithm's.
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 10))
+    edges = random_weighted_edges(rng, n)
+    stop = {"psi": -0.4 if criterion == "ncut" else 1.0} if by_psi else {"n_clusters": k}
+    expected = literal_algorithm_1_on_edges(range(n), edges, criterion=criterion, **stop)
+    agg = ox.Agglomeration.from_weighted_edges(range(n), edges, criterion=criterion)
+    assert agg.run(engine="python", **stop) == expected
+    I, J, W = (np.array(c) for c in zip(*edges))
+    arrays = ox.Agglomeration.from_edge_arrays(list(range(n)), I, J, W, criterion=criterion)
+    assert arrays.run(engine="python", **stop) == expected
+    assert arrays.merges == agg.merges
+
+
+@settings(max_examples=60, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]))
+def test_repeated_edges_cluster_as_their_sums_bit_for_bit(seed, criterion):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 30))
+    edges = random_weighted_edges(rng, n, dyadic=False)
+    shuffled = list(edges)
+    random.Random(seed).shuffle(shuffled)
+    runs = []
+    for edge_list in (edges, summed(edges), shuffled):
+        agg = ox.Agglomeration.from_weighted_edges(range(n), edge_list, criterion=criterion)
+        agg.run(engine="python")
+        runs.append(agg)
+    for agg in runs[1:]:
+        assert agg.merges == runs[0].merges
+        assert agg.linkage_matrix().tobytes() == runs[0].linkage_matrix().tobytes()
+        assert sorted(agg.cluster_graph.edges(data="mass")) == \
+            sorted(runs[0].cluster_graph.edges(data="mass"))
+
+
+def test_repeated_edges_are_summed_in_the_cluster_graph():
+    agg = ox.Agglomeration.from_weighted_edges("ab", [("a", "b", 1.0), ("a", "b", 2.0)])
+    assert agg.cluster_graph.edges[0, 1]["mass"] == 3.0
+    assert agg.cluster_graph.nodes[0]["volume"] == 3.0

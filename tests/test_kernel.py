@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 import ogahc_nx as ox
 from ogahc_nx import _engine
-from reference import grid_rooms, random_transitions
+from reference import (grid_rooms, literal_algorithm_1_on_edges, random_transitions,
+                       random_weighted_edges)
 
 pytest.importorskip("numba")
 
@@ -246,3 +247,21 @@ def test_empty_and_single_state_graphs(engine):
     agg = ox.Agglomeration(G)
     assert agg.run(n_clusters=1, engine=engine) == [frozenset({0})]
     assert agg.linkage_matrix().shape == (0, 4)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seeds, st.sampled_from(["ncut", "m"]), st.integers(1, 4), st.booleans())
+def test_kernel_sums_repeated_edges_as_the_literal_algorithm(seed, criterion, k, by_psi):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 10))
+    edges = random_weighted_edges(rng, n)
+    stop = {"psi": -0.4 if criterion == "ncut" else 1.0} if by_psi else {"n_clusters": k}
+    expected = literal_algorithm_1_on_edges(range(n), edges, criterion=criterion, **stop)
+    I, J, W = (np.array(c) for c in zip(*edges))
+    for agg in (ox.Agglomeration.from_weighted_edges(range(n), edges, criterion=criterion),
+                ox.Agglomeration.from_edge_arrays(list(range(n)), I, J, W, criterion=criterion)):
+        assert agg.run(engine="numba", **stop) == expected
+        # continued by the Python engine from the kernel's masses (_kernel_bridge)
+        list(agg.steps(n_clusters=1))
+        assert agg.partition() == literal_algorithm_1_on_edges(
+            range(n), edges, criterion=criterion, n_clusters=1)
