@@ -25,7 +25,7 @@ from .constraints import PartitionConstraint
 from .history import StateIndex, UpdateRecord, check_history, check_history_limit
 from .persistence import (
     StateFileError,
-    check_partition,
+    check_saved_partition,
     decode_value,
     encode_value,
     graph_from_json,
@@ -353,7 +353,7 @@ class OGAHC:
             raise StateFileError(f"n_transitions is {n!r}, not a non-negative integer")
         self.n_transitions = n
         self.partition = [_decode_cluster(c) for c in payload["partition"]]
-        check_partition(self.partition, self.graph)
+        check_saved_partition(self.partition, self.graph)
         history = payload["history"]
         if isinstance(history, list):  # the first format: every record's full partition
             self._index = StateIndex(self.graph)
@@ -376,7 +376,7 @@ class OGAHC:
 
 
 def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1,
-                     neighbors="auto", actions=None):
+                     neighbors="auto", actions=None, history=None, engine="auto"):
     r"""Generate the partition of every OGAHC update (Algorithm 2), as a stream.
 
     The transitions are fed to one :class:`OGAHC` in chunks of ``every``; after each chunk
@@ -391,8 +391,10 @@ def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=
         Consumed lazily, one chunk at a time (a generator of transitions works).
     every : int
         Transitions per update (the paper re-clusters every 500 steps).
-    criterion, weights, psi, rho, neighbors, actions :
-        As for :class:`OGAHC`; ``psi`` defaults to the paper's ψ = -0.075.
+    criterion, weights, psi, rho, neighbors, actions, history, engine :
+        As for :class:`OGAHC`; ``psi`` defaults to the paper's ψ = -0.075. The update
+        records are not yielded: ``history`` only bounds the memory they take in a
+        long stream (``0`` keeps none).
 
     Yields
     ------
@@ -422,7 +424,7 @@ def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=
     """
     every = check_positive_int(every, "every")
     clusterer = OGAHC(criterion=criterion, weights=weights, psi=psi, rho=rho,
-                      neighbors=neighbors, actions=actions)
+                      neighbors=neighbors, actions=actions, history=history, engine=engine)
     return _partitions(clusterer, transitions, every)
 
 

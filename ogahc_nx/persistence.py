@@ -18,7 +18,7 @@ from .atomic import atomic_path
 from .errors import StateFileError
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
-           "write_json_atomic", "read_checked_json", "jsonable", "check_partition",
+           "write_json_atomic", "read_checked_json", "jsonable", "check_saved_partition",
            "MAX_STATE_BYTES"]
 
 
@@ -192,7 +192,7 @@ def graph_from_json(data):
     return G
 
 
-def check_partition(partition, G, *, what="the saved partition"):
+def check_saved_partition(partition, G, *, what="the saved partition"):
     """Raise :class:`StateFileError` unless ``partition`` covers exactly the states of ``G``.
 
     Each state must be in exactly one cluster, and no cluster may be empty.
@@ -200,11 +200,11 @@ def check_partition(partition, G, *, what="the saved partition"):
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> from ogahc_nx.persistence import check_partition
+    >>> from ogahc_nx.persistence import check_saved_partition
     >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2)])
-    >>> check_partition([frozenset({0, 1}), frozenset({2})], G)
+    >>> check_saved_partition([frozenset({0, 1}), frozenset({2})], G)
     >>> try:
-    ...     check_partition([frozenset({0, 1})], G)
+    ...     check_saved_partition([frozenset({0, 1})], G)
     ... except ox.StateFileError as err:
     ...     print(err)
     the saved partition has no cluster for state 2

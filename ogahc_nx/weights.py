@@ -24,6 +24,7 @@ References
 """
 import math
 import operator
+import warnings
 from collections.abc import Mapping
 from itertools import chain, repeat
 from numbers import Integral
@@ -100,22 +101,27 @@ def off_policy_weight(edge_counts, node_counts):
 
 
 #: Scheme name -> its weight function ``f(edge_counts, node_counts)``.
+_UNSET = object()  # edge_weights' deprecated scheme= not given
+
 SCHEME_WEIGHTS = {"uniform": uniform_weight, "on_policy": on_policy_weight,
                   "off_policy": off_policy_weight}
 
 
 @not_implemented_for("undirected")
 @not_implemented_for("multigraph")
-def edge_weights(G, scheme="off_policy"):
+def edge_weights(G, weights="off_policy", *, scheme=_UNSET):
     r"""Edge weights ``{(s, s'): w}`` of a sample transition graph.
 
     Parameters
     ----------
     G : networkx.DiGraph
         A sample transition graph (see :func:`ogahc_nx.transition_graph`).
-    scheme : {"uniform", "on_policy", "off_policy"} or mapping
-        The weighting of Section 3.1. A mapping ``{(s, s'): w}`` is validated and returned
-        as a dict (weights chosen by the caller).
+    weights : {"uniform", "on_policy", "off_policy"} or mapping, default "off_policy"
+        The weighting of Section 3.1 (named ``weights=`` as everywhere in the package).
+        A mapping ``{(s, s'): w}`` is validated and returned as a dict (weights chosen by
+        the caller).
+    scheme :
+        Deprecated alias of ``weights`` (removed in 0.3).
 
     Returns
     -------
@@ -151,9 +157,16 @@ def edge_weights(G, scheme="off_policy"):
     >>> ox.edge_weights(G, "uniform")
     {(0, 1): 1, (0, 2): 1}
     """
-    if isinstance(scheme, Mapping):
-        return _check_weight_mapping(G, scheme)
-    return {(u, v): w for u, v, w in weighted_edges(G, scheme)}
+    if scheme is not _UNSET:
+        if weights != "off_policy":
+            raise TypeError("edge_weights() takes weights= or its deprecated alias scheme=, "
+                            "not both")
+        warnings.warn("edge_weights(G, scheme=...) is deprecated and will be removed in 0.3; "
+                      "use weights=...", DeprecationWarning, stacklevel=3)
+        weights = scheme
+    if isinstance(weights, Mapping):
+        return _check_weight_mapping(G, weights)
+    return {(u, v): w for u, v, w in weighted_edges(G, weights)}
 
 
 def weighted_edges(G, scheme="off_policy"):

@@ -258,7 +258,7 @@ def test_experiment_outputs_are_replaced_all_or_none(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ogahc_nx.experiments.runner import write_outputs as write_experiment
+    from ogahc_nx.experiments.runner import write_experiment_outputs as write_experiment
 
     out = tmp_path / "exp"
     write_experiment(out, "run", {"a": 1}, tables=[("t.csv", [{"x": 1}])])

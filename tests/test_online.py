@@ -220,6 +220,33 @@ def test_ogahc_partitions_checks_arguments_before_reading():
         ox.ogahc_partitions(never(), every=0)
     with pytest.raises(ValueError, match="rho must be"):
         ox.ogahc_partitions(never(), every=5, rho=-1)
+    with pytest.raises(ValueError, match="unknown engine 'gpu'"):
+        ox.ogahc_partitions(never(), every=5, engine="gpu")
+    with pytest.raises(ValueError, match="history must be"):
+        ox.ogahc_partitions(never(), every=5, history=-1)
+
+
+@pytest.mark.parametrize("engine", ["python", "numba"])
+def test_ogahc_partitions_takes_the_engine_and_history_of_ogahc(engine, monkeypatch):
+    if engine == "numba":
+        pytest.importorskip("numba")
+    rng = np.random.default_rng(7)
+    T = random_transitions(rng, 30, n_transitions=240)
+    expected = []
+    c = ox.OGAHC(psi=-0.3, engine="python")
+    for i in range(0, len(T), 80):
+        expected.append(c.update(T[i:i + 80]))
+    made = []
+    real = ox.OGAHC.__init__
+
+    def spy(self, **kwargs):
+        real(self, **kwargs)
+        made.append(self)
+
+    monkeypatch.setattr(ox.OGAHC, "__init__", spy)
+    assert list(ox.ogahc_partitions(T, every=80, psi=-0.3, engine=engine, history=1)) == expected
+    (clusterer,) = made
+    assert clusterer.engine == engine and len(clusterer.history) == 1
 
 
 @settings(max_examples=25, deadline=None)

@@ -54,3 +54,25 @@ def test_random_partitions_are_accepted():
     rnd.shuffle(nodes)
     P = [set(nodes[i:i + 7]) for i in range(0, 50, 7)]
     assert [set(c) for c in check_partition(P)] == P
+
+
+def test_no_function_is_defined_and_exported_by_two_modules():
+    # persistence's check_partition and the experiments' write_outputs shadowed
+    # partitions.check_partition and analysis.write_outputs under the same names.
+    import ast
+    import pathlib
+
+    import ogahc_nx
+
+    root = pathlib.Path(ogahc_nx.__file__).parent
+    where = {}
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        defined = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        exported = {c.value for n in tree.body if isinstance(n, ast.Assign)
+                    and any(getattr(t, "id", None) == "__all__" for t in n.targets)
+                    for c in ast.walk(n.value) if isinstance(c, ast.Constant)}
+        for name in exported & defined:
+            where.setdefault(name, []).append(str(path.relative_to(root)))
+    twice = {name: paths for name, paths in where.items() if len(paths) > 1}
+    assert set(twice) <= {"plot_online"}, twice  # plot_online: not renamed yet (two figures)

@@ -197,3 +197,12 @@ def test_bulk_weights_int_actions_without_a_tail_count(action):
     G.edges[1, 0]["action_counts"][action] = 2  # node 1 has no N(1, action)
     with pytest.raises(ValueError, match="node counts must cover edge counts"):
         edge_weight_arrays(G, "off_policy", {0: 0, 1: 1})
+
+
+def test_edge_weights_takes_weights_and_the_deprecated_scheme():
+    G = ox.transition_graph([(0, "a", 1)] * 9 + [(0, "b", 2)])
+    assert ox.edge_weights(G, weights="on_policy") == {(0, 1): 9, (0, 2): 1}
+    with pytest.warns(DeprecationWarning, match="use weights="):
+        assert ox.edge_weights(G, scheme="on_policy") == {(0, 1): 9, (0, 2): 1}
+    with pytest.raises(TypeError, match="not both"):
+        ox.edge_weights(G, weights="uniform", scheme="on_policy")

@@ -40,7 +40,7 @@ from .runner import (
     task_seeds,
     task_store,
     ttest_pvalue,
-    write_outputs,
+    write_experiment_outputs,
 )
 
 __all__ = ["linkage_experiment", "plot_linkage", "CRITERIA", "EPSILON_DECAYS", "CHIS", "PAPER"]
@@ -219,7 +219,7 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     summary["timing"] = {"wall_seconds": wall, "task_seconds_total": sum(res["seconds"] for res in results),
                          "workers": workers, "scheduler": scheduler}
     if out is not None:
-        write_outputs(out, "linkage", summary, tables=[("linkage.csv", rows)],
+        write_experiment_outputs(out, "linkage", summary, tables=[("linkage.csv", rows)],
                       figures=[("figure1.png", plot_linkage(summary))], seed=seed)
     summary["seed"] = seed
     return summary

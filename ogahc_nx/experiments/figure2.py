@@ -37,7 +37,7 @@ from .runner import (
     task_seeds,
     task_store,
     ttest_pvalue,
-    write_outputs,
+    write_experiment_outputs,
 )
 
 __all__ = ["online_experiment", "plot_online", "RHOS", "PAPER"]
@@ -206,7 +206,7 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     summary["timing"] = {"wall_seconds": wall, "task_seconds_total": sum(task_seconds.values()),
                          "task_seconds_by_part": task_seconds, "workers": workers, "scheduler": scheduler}
     if out is not None:
-        write_outputs(out, "online", summary, tables=[("online.csv", rows)],
+        write_experiment_outputs(out, "online", summary, tables=[("online.csv", rows)],
                       figures=[("figure2.png", plot_online(summary))], seed=seed)
     summary["seed"] = seed
     return summary

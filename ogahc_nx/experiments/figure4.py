@@ -63,7 +63,7 @@ from .runner import (
     task_seeds,
     task_store,
     ttest_pvalue,
-    write_outputs,
+    write_experiment_outputs,
 )
 
 __all__ = [
@@ -330,7 +330,7 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
                          "task_seconds_by_strategy": _seconds_by_strategy(results),
                          "workers": workers, "scheduler": scheduler}
     if out is not None:
-        write_outputs(out, "multitask", summary,
+        write_experiment_outputs(out, "multitask", summary,
                       tables=[("multitask_runs.csv", [r["row"] for r in results]),
                               ("multitask_episodes.csv", _episode_rows(results))],
                       figures=_figures(summary), seed=seed)
@@ -445,7 +445,7 @@ def _replot(out, seed):
     summary = summarize_multitask(results, params)
     if "timing" in old:
         summary["timing"] = old["timing"]
-    return write_outputs(out, "multitask", summary, kept=["multitask_runs.csv", "multitask_episodes.csv"],
+    return write_experiment_outputs(out, "multitask", summary, kept=["multitask_runs.csv", "multitask_episodes.csv"],
                          figures=_figures(summary), seed=old.get("seed", seed))
 
 

@@ -45,7 +45,7 @@ __all__ = [
     "derive_seed",
     "write_csv",
     "write_summary",
-    "write_outputs",
+    "write_experiment_outputs",
     "save_figure",
     "add_runner_arguments",
     "task_store",
@@ -437,7 +437,7 @@ def write_summary(path, summary, *, parameters=None, seed=None):
     return doc
 
 
-def write_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=None):
+def write_experiment_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=None):
     """Write an experiment's outputs into ``out`` and its summary as ``{name}.json``.
 
     Parameters

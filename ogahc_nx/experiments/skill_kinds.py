@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from .figure4 import multitask_task
-from .runner import add_runner_arguments, mean_sem, new_figure, run_tasks, task_seeds, task_store, write_outputs
+from .runner import add_runner_arguments, mean_sem, new_figure, run_tasks, task_seeds, task_store, write_experiment_outputs
 
 __all__ = ["skill_kinds_experiment", "SETTINGS"]
 
@@ -92,7 +92,7 @@ def skill_kinds_experiment(*, runs=15, episodes=1000, t_o=20, slips=(0.0, 0.175)
                "timing": {"wall_seconds": wall, "task_seconds_total": sum(r["seconds"] for r in rows),
                           "workers": workers, "scheduler": scheduler}}
     if out is not None:
-        write_outputs(out, "skill_kinds", summary, tables=[("skill_kinds_runs.csv", rows)],
+        write_experiment_outputs(out, "skill_kinds", summary, tables=[("skill_kinds_runs.csv", rows)],
                       figures=[("skill_kinds.png", plot_skill_kinds(summary))], seed=seed)
     return summary
 
