@@ -4,10 +4,12 @@ The Python engine (:class:`ogahc_nx.Agglomeration`'s own loop) is the readable r
 ``"numba"`` is the compiled kernel of :mod:`ogahc_nx._kernel` (the ``fast`` extra),
 bit for bit the same results. Finding out whether Numba is installed does not import it.
 """
+import contextlib
+import importlib
 import importlib.util
 
-__all__ = ["ENGINES", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "resolve_engine",
-           "numba_available"]
+__all__ = ["ENGINES", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "KERNEL_COMPILE_SECONDS",
+           "resolve_engine", "numba_available", "kernel_cache_is_cold", "compile_notice"]
 
 ENGINES = ("auto", "python", "numba")
 
@@ -19,6 +21,12 @@ AUTO_KERNEL_MIN_STATES = 20_000
 #: The kernel orders pairs by ``min key * n + max key`` in float64, exact while n**2 is
 #: below 2**53: up to this many states (``"auto"`` uses the Python engine beyond).
 KERNEL_MAX_STATES = 94_906_265
+
+#: About how long the clustering kernel takes to compile on its first call with an empty
+#: Numba cache, on two cores (``benchmarks/bench_compile.py``: 12-27 s, by load).
+KERNEL_COMPILE_SECONDS = 20
+
+_notice = None  # compile_notice's callback, None outside it (the library says nothing)
 
 
 def numba_available():
@@ -60,8 +68,76 @@ def resolve_engine(engine, *, predicates=False, n_states=None):
                 f"are exact in float64 up to there); this graph has {n_states:,}: use "
                 "engine='python'"
             )
-        return "numba"
+        return _announced("numba", n_states)
     if predicates or (n_states is not None and not
                       AUTO_KERNEL_MIN_STATES <= n_states <= KERNEL_MAX_STATES):
         return "python"
-    return "numba" if numba_available() else "python"
+    return _announced("numba", n_states) if numba_available() else "python"
+
+
+#: The compiled functions that a first call compiles (their callees compile with them),
+#: per kernel: the contraction loop, and OGAHC's SMOOTH.
+KERNEL_ENTRY_POINTS = {
+    "cluster": ("ogahc_nx._kernel", ("_initial_state", "_contract", "_leaf_clusters")),
+    "smooth": ("ogahc_nx._smooth_kernel", ("hop_neighbors", "smoothed_edges")),
+}
+
+
+def kernel_cache_is_cold(kernel="cluster"):
+    """True if the next call of the compiled ``kernel`` compiles it (nothing in the cache).
+
+    ``kernel``: a key of :data:`KERNEL_ENTRY_POINTS`. Imports Numba and the kernel module
+    (nothing is compiled) and reads the index files of Numba's on-disk cache: an entry
+    point is cold when it is not yet compiled in this process and the cache holds no
+    version of it for the current source file and CPU. Reads Numba internals; where they
+    are not as expected, answers False (no announcement rather than a wrong one).
+    """
+    module, names = KERNEL_ENTRY_POINTS[kernel]
+    module = importlib.import_module(module)
+    for name in names:
+        dispatcher = getattr(module, name)
+        if dispatcher.overloads:
+            continue  # compiled or loaded in this process already
+        try:
+            magic = dispatcher.targetctx.codegen().magic_tuple()
+            index = dispatcher._cache._cache_file._load_index()
+            if not any(key[1] == magic for key in index):
+                return True
+        except Exception:  # a Numba whose cache is laid out otherwise
+            return False
+    return False
+
+
+@contextlib.contextmanager
+def compile_notice(callback):
+    """Within the block, call ``callback(line)`` once before the clustering kernel compiles.
+
+    The command line's way to say why its first run with the compiled engine pauses:
+    ``callback`` gets ``"compiling the clustering kernel, once, about N s"`` when an
+    engine resolves to ``"numba"`` for a run (``n_states`` known) while the kernel's
+    cache is cold (:func:`kernel_cache_is_cold`), at most once per block. Outside such a
+    block the library prints nothing.
+
+    Examples
+    --------
+    >>> from ogahc_nx._engine import compile_notice, resolve_engine
+    >>> with compile_notice(print):
+    ...     resolve_engine("python", n_states=10**6)  # no kernel, no line
+    'python'
+    """
+    global _notice
+    previous, _notice = _notice, [callback]
+    try:
+        yield
+    finally:
+        _notice = previous
+
+
+def _announced(engine, n_states):
+    """``engine``, after the :func:`compile_notice` line if the kernel is about to compile."""
+    notice = _notice
+    if notice and n_states is not None:
+        callback = notice.pop()  # checked once per block: the cache only warms up
+        if kernel_cache_is_cold("cluster"):
+            callback(f"compiling the clustering kernel, once, about {KERNEL_COMPILE_SECONDS} s")
+    return engine

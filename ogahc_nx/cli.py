@@ -19,6 +19,7 @@ import sys
 import traceback
 
 from . import __version__
+from ._engine import compile_notice
 from .errors import InputError
 
 #: Subcommand name -> module under ogahc_nx.commands.
@@ -175,7 +176,8 @@ def main(argv=None):
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with compile_notice(lambda line: print(f"ogahc-nx: {line}", file=sys.stderr, flush=True)):
+            return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("ogahc-nx: interrupted", file=sys.stderr)
         return 130

@@ -1,4 +1,5 @@
 """The compiled engine (``engine="numba"``) against the Python engine, bit for bit."""
+import os
 import random
 import subprocess
 import sys
@@ -265,3 +266,35 @@ def test_kernel_sums_repeated_edges_as_the_literal_algorithm(seed, criterion, k,
         list(agg.steps(n_clusters=1))
         assert agg.partition() == literal_algorithm_1_on_edges(
             range(n), edges, criterion=criterion, n_clusters=1)
+
+
+def test_the_kernel_cache_check_sees_a_cold_and_a_warm_cache(tmp_path):
+    # In a fresh process with an empty cache directory nothing is cached; once the kernel
+    # ran in this process it is not cold (compiled or loaded here).
+    code = ("import sys; from ogahc_nx._engine import kernel_cache_is_cold; "
+            "print(kernel_cache_is_cold('cluster'), kernel_cache_is_cold('smooth'))")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env=env)
+    assert out.stdout.split() == ["True", "True"]
+    ox.agglomerative_clustering(ox.transition_graph([(0, 0, 1)]), psi=0, engine="numba")
+    assert _engine.kernel_cache_is_cold("cluster") is False
+
+
+def test_the_command_line_says_once_that_the_kernel_compiles(monkeypatch, tmp_path, capsys):
+    from cli_helpers import run_cli
+    from ogahc_nx.analysis import demo_log_path
+
+    checked = []
+    monkeypatch.setattr(_engine, "kernel_cache_is_cold", lambda kernel: checked.append(kernel) or True)
+    base = ["analyse", demo_log_path(), "--state", "x", "y", "--next-state", "next_x", "next_y",
+            "--no-plot", "--betweenness-k", "0"]
+    code, out, err = run_cli(base + ["--engine", "numba", "--out", str(tmp_path / "a")], capsys)
+    assert code == 0, err
+    assert err.count("compiling the clustering kernel, once, about") == 1
+    assert "compiling" not in out and checked == ["cluster"]
+    code, _, err = run_cli(base + ["--engine", "python", "--out", str(tmp_path / "b")], capsys)
+    assert code == 0 and "compiling" not in err
+    # the library itself says nothing
+    ox.agglomerative_clustering(ox.transition_graph([(0, 0, 1)]), psi=0, engine="numba")
+    assert capsys.readouterr() == ("", "") and checked == ["cluster"]
