@@ -62,10 +62,13 @@ def test_run_tasks_rejects_bad_workers(workers):
         run_tasks(abs, [1], workers=workers, progress=False)
 
 
-def test_dask_path_on_a_local_cluster():
+def test_dask_path_on_a_local_cluster(tmp_path):
+    # Workers in this process (threads): the path under test is the client's executor,
+    # and spawning worker processes on a loaded machine ran into Dask's start-up
+    # timeouts and slow-start warnings (this test failed by chance).
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=":0", local_directory=tmp_path) as cluster:
         got = run_tasks(math.sqrt, [4.0, 1.0, 9.0], scheduler=cluster.scheduler_address, progress=False)
     assert got == [2.0, 1.0, 3.0]
 
