@@ -209,6 +209,28 @@ def table(rows):
     return markdown_table(COLUMNS, cells, align="lrl" + "r" * (len(COLUMNS) - 3))
 
 
+def grid(rows):
+    """One row per family, one column per method: ``clusters / ARI`` (clusters alone for a
+    family without levels), ``**`` marking a missed target."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    out = []
+    for fam in dict.fromkeys(r["family"] for r in rows):
+        mine = {r["method"]: r for r in rows if r["family"] == fam}
+        first = next(iter(mine.values()))
+        line = [fam, str(first["states"])]
+        for name in methods:
+            r = mine.get(name)
+            if r is None or "unavailable" in r:
+                line.append("n/a")
+                continue
+            text = str(r["clusters"])
+            if r["level k"] is not None and not math.isnan(r["ARI"]):
+                text += f" / {r['ARI']:.2f}"
+            line.append(f"**{text}**" if r["target"] is False else text)
+        out.append(line)
+    return markdown_table(["family", "states"] + methods, out)
+
+
 def summary(rows):
     """One row per method: mean ARI and targets met over the structured families, and how
     many structureless families got at most 2 clusters."""
@@ -220,17 +242,24 @@ def summary(rows):
         aris = [r["ARI"] for r in mine if not math.isnan(r["ARI"])]
         structured = [r for r in mine if r["level k"] is not None]
         flat = [r for r in mine if r["level k"] is None and r["target"] is not None]
+        louvain = {r["family"]: r["ARI"] for r in rows
+                   if r["method"] == "louvain" and "unavailable" not in r}
+        gaps = [louvain[r["family"]] - r["ARI"] for r in structured
+                if r["family"] in louvain and not math.isnan(r["ARI"])]
+        worst = max(gaps, default=float("nan"))
         out.append([name, f"{sum(aris) / len(aris):.3f}" if aris else "–",
                     f"{sum(bool(r['target']) for r in structured)} / {len(structured)}",
-                    f"{sum(bool(r['target']) for r in flat)} / {len(flat)}"])
-    headers = ["method", "mean ARI (structured)", "ARI >= 0.9", "<= 2 clusters (structureless)"]
+                    f"{sum(bool(r['target']) for r in flat)} / {len(flat)}",
+                    "–" if math.isnan(worst) else f"{worst:+.3f}"])
+    headers = ["method", "mean ARI (structured)", "ARI >= 0.9", "<= 2 clusters (structureless)",
+               "most below Louvain"]
     return markdown_table(headers, out)
 
 
 def write(rows, folder):
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "bench_quality.md"), "w", encoding="utf-8") as f:
-        f.write(table(rows) + "\n\n" + summary(rows) + "\n")
+        f.write(grid(rows) + "\n\n" + summary(rows) + "\n\n" + table(rows) + "\n")
     with open(os.path.join(folder, "bench_quality.csv"), "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS + ["unavailable"], extrasaction="ignore")
         w.writeheader()
@@ -286,6 +315,8 @@ def main(argv=None):
             bar.update()
     bar.close()
     print(table(rows))
+    print()
+    print(grid(rows))
     print()
     print(summary(rows))
     missing = {r["method"]: r["unavailable"] for r in rows if "unavailable" in r}
