@@ -266,35 +266,45 @@ def test_unreachable_scheduler_is_a_user_error(monkeypatch):
 
 
 # -- resumable sweeps ----------------------------------------------------------------------
+#: Runs the command line in a process that dies (``os._exit``, no clean-up, like a kill)
+#: right after the first task result is stored: an interruption at a known point.
+KILL_AFTER_FIRST_RESULT = """
+import os, sys
+from ogahc_nx.experiments import checkpoint
+keep = checkpoint.TaskStore.put
+def keep_then_die(self, key, result):
+    keep(self, key, result)
+    os._exit(137)
+checkpoint.TaskStore.put = keep_then_die
+from ogahc_nx.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_killed_sweep_resumes_to_the_same_outputs(quick_runs, tmp_path):
-    import signal
     import subprocess
     import sys
-    import time
 
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "ogahc_nx.cli", "experiment", "online", "--quick", "--workers", "1",
-           "--no-progress", "--out", str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    cmd = [sys.executable, "-c", KILL_AFTER_FIRST_RESULT, "experiment", "online", "--quick",
+           "--workers", "1", "--no-progress", "--out", str(out)]
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          timeout=600)
+    assert proc.returncode == 137, proc.stderr
     store = out / ".tasks" / "online"
-    deadline = time.monotonic() + 300
-    try:
-        while not list(store.glob("*.pkl")) and proc.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.05)
-    finally:
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-    kept = {p.name: p.stat().st_mtime_ns for p in store.glob("*.pkl")}
+    kept = {p.name: p.stat().st_mtime_ns for p in store.glob("*.json") if p.name != "sweep.json"}
     n_tasks = json.loads((quick_runs["online"] / "online.json").read_text())["parameters"]["n_mdps"]
-    assert 1 <= len(kept) < n_tasks, "the sweep was not interrupted part-way"
+    assert len(kept) == 1 < n_tasks
     assert not (out / "online.csv").exists()
     assert not list(out.glob(".*.tmp")) and not list(store.glob(".*.tmp"))
+    assert not list(store.glob("*.pkl"))
 
     assert _cli("online", "--quick", "--workers", "1", "--resume", "--out", str(out)) == 0
     # the kept results were reused, not recomputed
     assert all(store.joinpath(k).stat().st_mtime_ns == t for k, t in kept.items())
-    assert len(list(store.glob("*.pkl"))) == n_tasks
+    assert len([p for p in store.glob("*.json") if p.name != "sweep.json"]) == n_tasks
     assert (out / "online.csv").read_bytes() == (quick_runs["online"] / "online.csv").read_bytes()
+    assert (out / "figure2.png").read_bytes() == (quick_runs["online"] / "figure2.png").read_bytes()
     a = json.loads((out / "online.json").read_text())
     b = json.loads((quick_runs["online"] / "online.json").read_text())
     for doc in (a, b):
@@ -320,7 +330,7 @@ def test_damaged_task_result_is_a_clear_error(tmp_path):
 
     store = TaskStore(tmp_path, {"sweep": 1})
     assert run_tasks(abs, [-1, -2], workers=1, progress=False, store=store) == [1, 2]
-    (tmp_path / f"{task_key(abs, -2)}.pkl").write_bytes(b"\x80\x05garbage")
+    (tmp_path / f"{task_key(abs, -2)}.json").write_bytes(b"\x80\x05garbage")
     with pytest.raises(ResumeError, match="damaged task result"):
         run_tasks(abs, [-1, -2], workers=1, progress=False, store=TaskStore(tmp_path, {"sweep": 1}, resume=True))
     # without resume the old results are discarded and the sweep starts afresh

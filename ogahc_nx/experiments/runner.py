@@ -254,7 +254,9 @@ def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progr
         Label of the progress bar.
     store : ogahc_nx.experiments.checkpoint.TaskStore, optional
         Keep each task's result as it completes, and take the results of tasks already
-        in the store instead of running them again (a resumed sweep).
+        in the store instead of running them again (a resumed sweep). The results must
+        then be data (see :func:`~ogahc_nx.experiments.checkpoint.encode_result`): the
+        store keeps JSON, never pickles.
 
     Returns
     -------
