@@ -18,9 +18,12 @@ def test_out_directory_keeps_other_files(tmp_path, capsys):
     (out / "notes.txt").write_text("mine")
     (out / "online.csv").write_text("stale")
     (out / "partition.png").write_text("stale")
+    (out / "clusters.png").write_text("mine, with the name of an output")
+    (out / "summary.json").write_text('{"files": ["online.csv", "partition.png", "summary.json"]}')
     code, _, err = run_cli(["demo", "--no-plot", "--out", str(out)], capsys)
     assert code == 0, err
-    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "notes.txt"])
+    # the files of the earlier run (by its summary.json) are removed, no others
+    assert sorted(os.listdir(out)) == sorted(TABLES + ["summary.json", "notes.txt", "clusters.png"])
     assert (out / "notes.txt").read_text() == "mine"
     assert os.listdir(tmp_path) == ["out"]  # no temporary directory left
 

@@ -47,11 +47,11 @@ def test_failure_while_swapping_in_keeps_the_previous_results(tmp_path, monkeypa
 def test_a_directory_in_the_way_changes_nothing(tmp_path):
     out = tmp_path / "out"
     write_outputs(analyse_transitions(MOVES, n_clusters=2), out, plot=False)
-    (out / "online.csv").mkdir()
-    before = contents(out / "online.csv"), {p: (out / p).read_bytes() for p in TABLES}
+    (out / "partition.png").mkdir()
+    before = contents(out / "partition.png"), {p: (out / p).read_bytes() for p in TABLES}
     with pytest.raises(IsADirectoryError):
-        write_outputs(analyse_transitions(MOVES, n_clusters=3), out, plot=False)
-    assert (contents(out / "online.csv"), {p: (out / p).read_bytes() for p in TABLES}) == before
+        write_outputs(analyse_transitions(MOVES, n_clusters=3), out, plot=True)
+    assert (contents(out / "partition.png"), {p: (out / p).read_bytes() for p in TABLES}) == before
     assert sorted(p for p in os.listdir(out) if p.startswith(".")) == []
 
 

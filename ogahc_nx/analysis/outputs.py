@@ -1,12 +1,13 @@
 """Writing an analysis: CSV tables, ``summary.json`` and plots, all or nothing."""
 import csv
+import glob
 import json
 import math
 import os
 import time
 from pathlib import Path
 
-from ..atomic import staged_files
+from ..atomic import check_inputs_kept, staged_files
 from ..errors import ParameterError
 from ..partitions import canonical_order
 from . import plots
@@ -45,10 +46,14 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     The files are first written to a staging directory inside ``out_dir`` and only
     moved into place once all of them are complete; if moving them fails, the files of
     the previous run are put back, so an error never leaves half-written or mixed
-    outputs. An existing ``out_dir`` may hold other files (``out_dir`` may be ``"."``):
-    only the files above are replaced, and those of them this run does not write (e.g.
-    ``online.csv`` of an earlier online run, or the plots with ``plot=False``) are
-    removed, so the directory always describes one run.
+    outputs, and a kill during the move is completed by the next run
+    (:func:`ogahc_nx.atomic.staged_files`; ``summary.json`` is moved last, so when it is
+    there, the files beside it are its run's). An existing ``out_dir`` may hold other
+    files (``out_dir`` may be ``"."``): only the files above are replaced, and those of
+    them this run does not write (e.g. ``online.csv`` of an earlier online run, or the
+    plots with ``plot=False``) are removed if the earlier ``summary.json`` lists them, so
+    the directory always describes one run. The input file (``result.source["path"]``)
+    is never replaced or removed.
 
     Parameters
     ----------
@@ -74,6 +79,10 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
         If ``out_dir`` may not be written to.
     IsADirectoryError
         If a directory is in the way of one of the output files (nothing is changed).
+    ogahc_nx.atomic.InputOverwriteError
+        If an output would replace or remove the input file (nothing is changed).
+    ogahc_nx.atomic.OutputWriteError
+        If the disk is full (the previous outputs are kept).
 
     Examples
     --------
@@ -85,16 +94,55 @@ def write_outputs(result, out_dir, *, plot=True, title=None):
     ['partition.csv', 'bottlenecks.csv', 'betweenness.csv', 'summary.json']
     """
     out = Path(out_dir)
-    check_output_dir(out)
-    with staged_files(out, replaces=OUTPUT_FILES) as stage:
+    reads = _input_paths([(getattr(result, "source", None) or {}).get("path")])
+    check_output_dir(out, reads=reads)
+    with staged_files(out, replaces=_previous_outputs, manifest="summary.json",
+                      keep=reads) as stage:
         written = _write_all(result, stage, plot=plot, title=title)
     return written
 
 
-def check_output_dir(out_dir):
+def _previous_outputs(out):
+    """The files of the run in ``out`` by its ``summary.json`` (none without one).
+
+    Only these are removed when a run does not write them again: a file that merely has
+    the name of an output (say, a log named ``online.csv``) is not an earlier run's.
+    """
+    try:
+        with open(Path(out) / "summary.json", encoding="utf-8") as f:
+            files = json.load(f).get("files")
+    except (OSError, ValueError, AttributeError, RecursionError):
+        return []
+    if not isinstance(files, list):
+        return []
+    return [name for name in OUTPUT_FILES if name in files]
+
+
+def _input_paths(paths):
+    """The files and directories that ``paths`` (files, directories, globs) name."""
+    out = []
+    for path in paths:
+        if path is None:
+            continue
+        path = os.fspath(path)
+        if not os.path.exists(path) and any(c in path for c in "*?["):
+            out.extend(glob.glob(path, recursive=True))
+        else:
+            out.append(path)
+    return out
+
+
+def check_output_dir(out_dir, *, reads=()):
     """Raise unless ``out_dir`` can be written to (or created); writes nothing.
 
     Called before an analysis starts, so that a bad ``--out`` fails at once.
+
+    Parameters
+    ----------
+    out_dir : path-like
+    reads : iterable of path-like
+        The inputs of the command (files, Parquet directories, globs): an output of
+        :data:`OUTPUT_FILES` may not be one of them.
 
     Raises
     ------
@@ -102,6 +150,9 @@ def check_output_dir(out_dir):
         If ``out_dir`` (or the nearest existing directory above it) is not a directory.
     PermissionError
         If that directory may not be written to.
+    ogahc_nx.atomic.InputOverwriteError
+        If an output would replace or remove an input (e.g. ``analyse dl/online.csv
+        --out dl``).
 
     Examples
     --------
@@ -127,6 +178,8 @@ def check_output_dir(out_dir):
         raise ParameterError(f"{what} {os.fspath(existing)!r} exists and is not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise PermissionError(13, "cannot write the outputs in this directory", os.fspath(existing))
+    if existing == out.absolute():
+        check_inputs_kept(out, OUTPUT_FILES, _input_paths(reads))
 
 
 def _write_all(result, d, *, plot, title):

@@ -198,7 +198,7 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
-    check_output_dir(args.out)  # before a long analysis, not after it
+    check_output_dir(args.out, reads=[args.path])  # before a long analysis, not after it
     sources = [x for x in (args.path, args.env, args.minari) if x is not None]
     if len(sources) != 1:
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")

@@ -459,7 +459,7 @@ def write_outputs(out, name, summary, *, tables=(), figures=(), kept=(), seed=No
     seed : int, optional
     """
     out = Path(out)
-    with staged_files(out) as stage:  # all files or none replace the previous ones
+    with staged_files(out, manifest=f"{name}.json") as stage:  # all or none replace the old
         names = [write_csv(stage / file, rows).name for file, rows in tables]
         names += list(kept)
         names += [save_figure(fig, stage / file).name for file, fig in figures]
