@@ -5,7 +5,6 @@ import os
 import subprocess
 import sys
 import threading
-from pathlib import Path
 
 import pytest
 
@@ -17,50 +16,64 @@ from ogahc_nx.errors import InputError, StateFileError
 
 PACKAGE = os.path.dirname(ogahc_nx.__file__)
 
-#: A process that updates (or recovers) a directory with ``staged_files`` and dies, as a
-#: kill would (``os._exit``: no clean-up), on its K-th call of ``os.replace``/``os.rename``.
-#: Only ``ogahc_nx.atomic`` and what it imports are loaded, not the package: fast.
+#: Runs jobs, each a list of steps, each step in a forked process that updates (or, without
+#: files, recovers) a directory with ``staged_files`` and dies, as a kill would
+#: (``os._exit``: no clean-up), on its K-th call of ``os.replace``/``os.rename``. Prints,
+#: per job, the exit codes of its steps (9: killed) and, for a step that completed, the
+#: number of calls it made. Only ``ogahc_nx.atomic`` and what it imports are loaded.
 DYING = """
 import json, os, sys, types
-args = json.loads(sys.argv[1])
 package = types.ModuleType("ogahc_nx")
-package.__path__ = [args["package"]]
+package.__path__ = [sys.argv[1]]
 sys.modules["ogahc_nx"] = package
 from pathlib import Path
 import ogahc_nx.atomic as atomic
-calls = [0]
-real = os.replace
-def dying(src, dst):
-    calls[0] += 1
-    if calls[0] == args["kill_at"]:
-        os._exit(9)
-    return real(src, dst)
-os.replace = os.rename = dying
-out = Path(args["out"])
-if args["files"] is None:
-    atomic.recover_outputs(out)
-else:
-    with atomic.staged_files(out, replaces=args["replaces"], manifest="summary.json") as stage:
-        for name, text in args["files"].items():
-            (stage / name).write_text(text)
-print(calls[0])
+import ogahc_nx.persistence
+replaces = json.loads(sys.argv[2])
+report = []
+for job in json.loads(sys.argv[3]):
+    codes = []
+    for step in job["steps"]:
+        pid = os.fork()
+        if pid == 0:
+            calls, real = [0], os.replace
+            def dying(src, dst):
+                calls[0] += 1
+                if calls[0] == step["kill_at"]:
+                    os._exit(9)
+                return real(src, dst)
+            os.replace = os.rename = dying
+            out = Path(job["out"])
+            if step["files"] is None:
+                atomic.recover_outputs(out)
+            else:
+                with atomic.staged_files(out, replaces=replaces, manifest="summary.json") as stage:
+                    for name, text in step["files"].items():
+                        (stage / name).write_text(text)
+            os._exit(100 + min(calls[0], 99))
+        codes.append(os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]))
+    report.append(codes)
+print(json.dumps(report))
 """
+
+
+def run_jobs(jobs):
+    """Run DYING on ``[(out, [(kill_at, files or None), ...]), ...]``; the exit codes."""
+    if not hasattr(os, "fork"):
+        pytest.skip("needs os.fork")
+    arg = [{"out": str(out), "steps": [{"kill_at": k, "files": f} for k, f in steps]}
+           for out, steps in jobs]
+    proc = subprocess.run([sys.executable, "-c", DYING, PACKAGE, json.dumps(REPLACES),
+                           json.dumps(arg)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
 
 REPLACES = ["a.csv", "b.csv", "online.csv", "summary.json"]
 OLD = {"a.csv": "old a", "online.csv": "old online",
        "summary.json": json.dumps({"files": ["a.csv", "online.csv", "summary.json"]})}
 NEW = {"a.csv": "new a", "b.csv": "new b",
        "summary.json": json.dumps({"files": ["a.csv", "b.csv", "summary.json"]})}
-
-
-def dying(out, kill_at, files=None):
-    """Run DYING; return (killed, number of calls made)."""
-    arg = json.dumps({"package": PACKAGE, "out": str(out), "kill_at": kill_at, "files": files,
-                      "replaces": REPLACES})
-    proc = subprocess.run([sys.executable, "-c", DYING, arg], capture_output=True, text=True,
-                          timeout=120)
-    assert proc.returncode in (0, 9), proc.stderr
-    return proc.returncode == 9, (int(proc.stdout) if proc.returncode == 0 else None)
 
 
 def outputs(out):
@@ -88,14 +101,13 @@ def check_manifest(out):
 
 
 def test_a_kill_at_any_rename_leaves_the_old_or_the_new_set(tmp_path):
-    out = with_old_outputs(tmp_path / "count")
-    killed, n_calls = dying(out, 0, NEW)
-    assert not killed and outputs(out) == NEW and hidden(out) == []
-    assert n_calls == 7  # the journal, three old files aside, three new ones in
-    for k in range(1, n_calls + 1):
-        out = with_old_outputs(tmp_path / f"k{k}")
-        killed, _ = dying(out, k, NEW)
-        assert killed
+    n_calls = 7  # the journal, three old files aside, three new ones in
+    outs = [with_old_outputs(tmp_path / f"k{k}") for k in range(n_calls + 2)]
+    codes = run_jobs([(out, [(k, NEW)]) for k, out in enumerate(outs)])
+    assert codes[0] == codes[-1] == [100 + n_calls]  # never killed: completed
+    assert codes[1:-1] == [[9]] * n_calls
+    assert outputs(outs[0]) == NEW and hidden(outs[0]) == []
+    for k, out in enumerate(outs[1:-1], start=1):
         check_manifest(out)
         assert (out / JOURNAL).exists() == (k > 1)  # decided once the journal is in place
         assert recover_outputs(out)  # the next run: finish, remove the staging folder
@@ -105,18 +117,15 @@ def test_a_kill_at_any_rename_leaves_the_old_or_the_new_set(tmp_path):
 
 @pytest.mark.parametrize("first_kill", [3, 6])
 def test_a_kill_while_recovering_is_recovered_too(tmp_path, first_kill):
-    k2 = 1
-    while True:
-        out = with_old_outputs(tmp_path / f"k{k2}")
-        assert dying(out, first_kill, NEW)[0]
-        killed, _ = dying(out, k2)  # the recovery dies too
+    outs = [with_old_outputs(tmp_path / f"k{k}") for k in range(1, 9)]
+    codes = run_jobs([(out, [(first_kill, NEW), (k, None)]) for k, out in enumerate(outs, 1)])
+    assert [c[0] for c in codes] == [9] * len(outs)
+    killed = [c[1] == 9 for c in codes]
+    assert any(killed) and not all(killed)  # killed while recovering, and (later K) not
+    for out in outs:
         check_manifest(out)
         recover_outputs(out)
         assert outputs(out) == NEW and hidden(out) == []
-        if not killed:
-            break
-        k2 += 1
-    assert k2 > 1
 
 
 class Failure(Exception):

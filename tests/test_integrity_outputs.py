@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import ogahc_nx as ox
-from ogahc_nx import persistence
+from ogahc_nx import atomic, persistence
 from ogahc_nx.analysis import (EXACT_BETWEENNESS_LIMIT, analyse_transitions, check_output_dir,
                                write_outputs)
 from ogahc_nx.analysis import outputs as outputs_module
@@ -84,6 +84,218 @@ def test_out_is_checked_before_the_analysis(tmp_path, capsys, monkeypatch):
     assert code == 2 and "not a directory" in err and not called
     code, _, err = run_cli(["demo", "--out", str(blocker)], capsys)
     assert code == 2 and "not a directory" in err and err.count("\n") == 1
+
+
+#: Runs ``ogahc-nx ARGV --out BASE/kK`` for K = FIRST, FIRST + 1, ... up to LAST or until a
+#: run completes, each in a forked process that dies (``os._exit``, like a kill) on its
+#: K-th rename, into a copy of the directory OLD; prints "K exit-code" per run (100 + the
+#: command's exit code for a run that completed). One interpreter start for all K.
+DYING_CLI = """
+import os, shutil, sys
+from ogahc_nx.cli import main
+old, base, first, last, argv = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), sys.argv[5:]
+stdout, sys.stdout = sys.stdout, open(os.devnull, "w")
+main(argv + ["--out", os.path.join(base, "warm")])  # the lazy imports, once
+shutil.rmtree(os.path.join(base, "warm"))
+sys.stdout = stdout
+for k in range(first, last + 1):
+    out = os.path.join(base, f"k{k}")
+    shutil.copytree(old, out)
+    pid = os.fork()
+    if pid == 0:
+        calls, real = [0], os.replace
+        def dying(src, dst):
+            calls[0] += 1
+            if calls[0] == k:
+                os._exit(9)
+            return real(src, dst)
+        os.replace = os.rename = dying
+        sys.stdout = open(os.devnull, "w")
+        os._exit(100 + main(argv + ["--out", out]))
+    code = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+    print(k, code, flush=True)
+    if code != 9:
+        break
+"""
+
+
+def kill_runs(old, base, argv, first=1, last=100):
+    """``{K: exit code}`` of DYING_CLI (9: killed)."""
+    import subprocess
+    import sys
+
+    if not hasattr(os, "fork"):
+        pytest.skip("needs os.fork")
+    proc = subprocess.run([sys.executable, "-c", DYING_CLI, str(old), str(base), str(first),
+                           str(last), *argv], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return {int(k): int(code) for k, code in (line.split() for line in proc.stdout.splitlines())}
+
+
+def write_log(path, n=7):
+    rows = [(s, d, s + d) for s in range(n) for d in (-1, 1) if 0 <= s + d < n]
+    path.write_text("state,action,next_state\n" + "".join(f"{a},{b},{c}\n" for a, b, c in rows))
+    return path
+
+
+def outputs_of(out):
+    """The output files in ``out`` (summary.json without its timings)."""
+    files = {}
+    for name in outputs_module.OUTPUT_FILES:
+        if (out / name).exists():
+            data = (out / name).read_bytes()
+            if name == "summary.json":
+                doc = json.loads(data)
+                doc.pop("timings")
+                data = doc
+            elif name == "online.csv":  # without the seconds of each update
+                data = [line.rsplit(b",", 1)[0] for line in data.splitlines()]
+            files[name] = data
+    return files
+
+
+def hidden(out):
+    return sorted(n for n in os.listdir(out) if n.startswith("."))
+
+
+def test_a_killed_analyse_leaves_one_complete_set(tmp_path, capsys):
+    log = write_log(tmp_path / "log.csv")
+    old = ["analyse", str(log), "--no-plot", "--online-every", "4"]
+    new = ["analyse", str(log), "--no-plot", "--n-clusters", "2"]
+    sets = {}
+    for name, argv in (("old", old), ("new", new)):
+        assert run_cli(argv + ["--out", str(tmp_path / name)], capsys)[0] == 0
+        sets[name] = outputs_of(tmp_path / name)
+    assert "online.csv" in sets["old"] and "online.csv" not in sets["new"]
+    codes = kill_runs(tmp_path / "old", tmp_path, new)
+    *killed, last = sorted(codes)
+    assert codes[last] == 100 and all(codes[k] == 9 for k in killed)
+    assert len(killed) > 5  # the journal, the old files aside, the new ones in
+    for k in codes:
+        out = tmp_path / f"k{k}"
+        if (out / "summary.json").exists():  # the manifest lies beside its own set
+            assert outputs_of(out) in (sets["old"], sets["new"]), k
+        # the next run completes the interrupted one, then writes its own set
+        assert run_cli(old + ["--out", str(out)], capsys)[0] == 0
+        assert outputs_of(out) == sets["old"] and hidden(out) == [], k
+
+
+def test_an_interrupted_analyse_is_completed_before_anything_else(tmp_path, capsys):
+    log = write_log(tmp_path / "log.csv")
+    new = ["analyse", str(log), "--no-plot", "--n-clusters", "2"]
+    assert run_cli(new + ["--out", str(tmp_path / "new")], capsys)[0] == 0
+    old = tmp_path / "old"
+    assert run_cli(["analyse", str(log), "--no-plot", "--online-every", "4", "--out", str(old)],
+                   capsys)[0] == 0
+    assert kill_runs(old, tmp_path, new, first=4, last=4) == {4: 9}
+    out = tmp_path / "k4"
+    assert not (out / "summary.json").exists() and (out / atomic.JOURNAL).exists()
+    assert atomic.recover_outputs(out) == ["completed an interrupted update of the outputs",
+                                           "removed 1 staging folder of killed runs"]
+    assert outputs_of(out) == outputs_of(tmp_path / "new") and hidden(out) == []
+
+
+@pytest.mark.parametrize("name", outputs_module.OUTPUT_FILES)
+def test_an_input_named_like_an_output_is_never_replaced(tmp_path, capsys, name):
+    out = tmp_path / "dl"
+    out.mkdir()
+    log = write_log(out / name)
+    before = log.read_bytes()
+    code, _, err = run_cli(["analyse", str(log), "--format", "csv", "--no-plot",
+                            "--out", str(out)], capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert f"will not replace {str(log)!r}: it is an input of this command" in err
+    assert log.read_bytes() == before and sorted(os.listdir(out)) == [name]
+
+
+def test_links_and_data_sets_count_as_inputs(tmp_path, capsys):
+    out = tmp_path / "dl"
+    log = write_log(tmp_path / "log.csv")
+    assert run_cli(["analyse", str(log), "--no-plot", "--out", str(out)], capsys)[0] == 0
+    before = contents(out)
+    (out / "partition.csv").unlink()
+    os.link(log, out / "partition.csv")  # the input under an output's name
+    code, _, err = run_cli(["analyse", str(log), "--no-plot", "--out", str(out)], capsys)
+    assert code == 2 and "will not replace" in err and err.count("\n") == 1
+    (out / "partition.csv").unlink()
+    (out / "partition.csv").symlink_to(log)
+    code, _, err = run_cli(["analyse", str(log), "--no-plot", "--out", str(out)], capsys)
+    assert code == 2 and "will not replace" in err
+    assert log.read_text().startswith("state,action,next_state")
+    # the library refuses too, whoever calls it
+    result = ox.analysis.analyse_transitions(MOVES)
+    result.source = {"path": str(log)}
+    with pytest.raises(atomic.InputOverwriteError):
+        write_outputs(result, out, plot=False)
+    assert (out / "partition.csv").is_symlink()
+    (out / "partition.csv").unlink()
+    # a directory of files read as one data set, and --out inside it
+    data = tmp_path / "data"
+    data.mkdir()
+    write_log(data / "part-0.csv")
+    for target in (data, data / "results"):
+        with pytest.raises(atomic.InputOverwriteError, match="inside"):
+            check_output_dir(target, reads=[data])
+    check_output_dir(tmp_path / "elsewhere", reads=[data])
+    assert before
+
+
+def test_a_full_disk_is_one_line_and_keeps_the_old_outputs(tmp_path, capsys, monkeypatch):
+    import errno
+
+    log = write_log(tmp_path / "log.csv")
+    out = tmp_path / "out"
+    assert run_cli(["analyse", str(log), "--no-plot", "--out", str(out)], capsys)[0] == 0
+    before = contents(out)
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(outputs_module.json, "dump", full)
+    code, _, err = run_cli(["analyse", str(log), "--no-plot", "--n-clusters", "2",
+                            "--out", str(out)], capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert "No space left on device; the previous outputs are unchanged" in err
+    assert contents(out) == before
+
+
+def test_concurrent_runs_into_one_out_take_turns(tmp_path, monkeypatch):
+    import threading
+
+    out = tmp_path / "out"
+    write_outputs(analyse_transitions(MOVES, n_clusters=1), out, plot=False)
+    real = os.replace
+    a_swapping, b_swapping, waited = threading.Event(), threading.Event(), []
+
+    def replace(src, dst):  # run A pauses at its first rename until run B renames too
+        if threading.current_thread().name == "B":
+            b_swapping.set()
+        elif not waited:
+            waited.append(True)
+            a_swapping.set()
+            b_swapping.wait(1.0)  # B waits for its turn (the lock): A goes on after 1 s
+        return real(src, dst)
+
+    errors = []
+
+    def run(k):
+        try:
+            write_outputs(analyse_transitions(MOVES, n_clusters=k), out, plot=False)
+        except Exception as err:  # noqa: BLE001 - reported below
+            errors.append(err)
+
+    monkeypatch.setattr(os, "replace", replace)
+    a = threading.Thread(target=run, args=(2,), name="A")
+    a.start()
+    assert a_swapping.wait(30)
+    b = threading.Thread(target=run, args=(3,), name="B")
+    b.start()
+    a.join(), b.join()
+    monkeypatch.undo()
+    assert errors == []
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["counts"]["clusters"] == 3  # the run that swapped last
+    assert sorted(summary["files"]) == sorted(os.listdir(out))
 
 
 # -- 8. state files ----------------------------------------------------------------------------

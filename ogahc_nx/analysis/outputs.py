@@ -178,8 +178,7 @@ def check_output_dir(out_dir, *, reads=()):
         raise ParameterError(f"{what} {os.fspath(existing)!r} exists and is not a directory")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise PermissionError(13, "cannot write the outputs in this directory", os.fspath(existing))
-    if existing == out.absolute():
-        check_inputs_kept(out, OUTPUT_FILES, _input_paths(reads))
+    check_inputs_kept(out, OUTPUT_FILES, _input_paths(reads))
 
 
 def _write_all(result, d, *, plot, title):
