@@ -54,7 +54,8 @@ files written to --out:
 
 The files are written to a temporary directory first and moved into --out only when all
 are complete. An existing --out may hold other files: only the files above are replaced
-(and those of them this run does not write are removed), nothing else is touched.
+(and those of them an earlier run wrote and this run does not are removed), nothing else
+is touched, and an input file is never replaced.
 
 defaults: off-policy Ncut linkage, psi {PAPER_PSI}, rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
