@@ -266,3 +266,22 @@ def test_an_input_with_an_output_name_is_never_replaced(tmp_path):
         with staged_files(out, replaces=REPLACES, keep=[elsewhere]) as stage:
             (stage / "a.csv").write_text("new")
     assert (out / "online.csv").read_bytes() == before
+
+
+def test_a_full_disk_while_replacing_one_file_keeps_it(tmp_path, monkeypatch):
+    import ogahc_nx as ox
+
+    path = tmp_path / "state.json"
+    c = ox.OGAHC(every=None)
+    c.observe(0, 1, 1)
+    c.save(path)
+    before = path.read_bytes()
+
+    def full(self, *args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(type(path), "write_text", full)
+    with pytest.raises(OutputWriteError, match=r"state.json': No space left on device; the "
+                                                "file there is unchanged"):
+        c.save(path)
+    assert path.read_bytes() == before and sorted(os.listdir(tmp_path)) == ["state.json"]
