@@ -55,7 +55,8 @@ files written to --out:
 
 The files are written to a temporary directory first and moved into --out only when all
 are complete. An existing --out may hold other files: only the files above are replaced
-(and those of them this run does not write are removed), nothing else is touched.
+(and those of them an earlier run wrote and this run does not are removed), nothing else
+is touched, and an input file is never replaced.
 
 defaults: off-policy Ncut linkage, psi auto offline (the door-ratio stop: the level of the
 merge hierarchy whose clusters are separated by much thinner cuts than the cuts inside them;
@@ -210,7 +211,7 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
-    check_output_dir(args.out)  # before a long analysis, not after it
+    check_output_dir(args.out, reads=[args.path])  # before a long analysis, not after it
     sources = [x for x in (args.path, args.env, args.minari) if x is not None]
     if len(sources) != 1:
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")

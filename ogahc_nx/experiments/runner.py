@@ -254,7 +254,9 @@ def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progr
         Label of the progress bar.
     store : ogahc_nx.experiments.checkpoint.TaskStore, optional
         Keep each task's result as it completes, and take the results of tasks already
-        in the store instead of running them again (a resumed sweep).
+        in the store instead of running them again (a resumed sweep). The results must
+        then be data (see :func:`~ogahc_nx.experiments.checkpoint.encode_result`): the
+        store keeps JSON, never pickles.
 
     Returns
     -------
@@ -457,7 +459,7 @@ def write_experiment_outputs(out, name, summary, *, tables=(), figures=(), kept=
     seed : int, optional
     """
     out = Path(out)
-    with staged_files(out) as stage:  # all files or none replace the previous ones
+    with staged_files(out, manifest=f"{name}.json") as stage:  # all or none replace the old
         names = [write_csv(stage / file, rows).name for file, rows in tables]
         names += list(kept)
         names += [save_figure(fig, stage / file).name for file, fig in figures]
