@@ -12,6 +12,7 @@ import numpy as np
 
 from ._gc import gc_paused
 from .linkages import m_linkage_value, ncut_linkage_value
+from .merge_tree import Merge
 
 __all__ = ["KernelBridge"]
 
@@ -64,8 +65,6 @@ class KernelBridge:
 
     def _materialise(self):
         """The kernel's merges as :class:`Merge` tuples (built when first asked for)."""
-        from .agglomerative import Merge  # the public tuple type, defined with the class
-
         ids, values, sizes = self._kernel.merges()
         start = len(self._merge_list)
         self._merge_mass.extend(map(tuple, self._kernel.merge_masses()[start:].tolist()))

@@ -31,6 +31,7 @@ from numbers import Integral
 import numpy as np
 
 from .errors import ParameterError
+from .observations import hashable
 
 __all__ = [
     "GridAbstraction",
@@ -424,9 +425,7 @@ def _is_continuous(a):
 def _auto_label(action):
     if _is_continuous(action):
         return 0
-    from .io.coding import hashable as _hashable
-
-    return _hashable(action)
+    return hashable(action)
 
 
 def abstract_transitions(transitions, *, abstraction=None, actions=None, self_loops=None):
@@ -518,15 +517,11 @@ def _key(x):
     """A dict key for an observation (numpy arrays are not hashable)."""
     if isinstance(x, np.ndarray):
         return x.tobytes() + str(x.shape).encode()
-    from .io.coding import hashable
-
     return hashable(x)
 
 
 def _state_map(observations, abstraction):
     """``{key(obs): state}`` for the observations (fitting an unfitted k-means on all of them)."""
-    from .io.coding import hashable
-
     if abstraction is None:
         return {_key(o): hashable(o) for o in observations}
     if not callable(abstraction):

@@ -23,7 +23,6 @@ References
 import heapq
 import math
 import warnings
-from collections import namedtuple
 from numbers import Integral
 import networkx as nx
 import numpy as np
@@ -33,31 +32,14 @@ from ._engine import resolve_engine
 from ._gc import gc_paused
 from ._kernel_bridge import KernelBridge
 from ._exact_sums import exact_row_sums, sum_repeated_edges
-from .constraints import PartitionConstraint
+from .constraints import split_constraints
+from .merge_tree import Merge, roots
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
 from .validation import AUTO_PSI, PAPER_PSI, check_criterion, check_stop, check_transition_graph
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
 __all__ = ["Agglomeration", "Merge", "agglomerative_clustering"]
-
-Merge = namedtuple("Merge", ["first", "second", "new", "linkage", "size"])
-Merge.__doc__ = """One contraction: clusters ``first`` and ``second`` merged into ``new``.
-
-Cluster ids follow SciPy: ids ``0 .. n-1`` are the nodes in canonical order
-(``Agglomeration.leaves``), the k-th merge creates id ``n + k``. ``linkage`` is the raw
-linkage value l(first, second); ``size`` is the number of nodes of ``new``.
-
-Examples
---------
->>> import ogahc_nx as ox
->>> agg = ox.Agglomeration(ox.transition_graph([(0, 0, 1), (1, 0, 0)]))
->>> agg.run(n_clusters=1)
-[frozenset({0, 1})]
->>> agg.merges
-[Merge(first=0, second=1, new=2, linkage=-2.0, size=2)]
-"""
-
 
 class Agglomeration(KernelBridge):
     r"""Algorithm 1 on the cluster graph of a sample transition graph, step by step.
@@ -269,7 +251,7 @@ class Agglomeration(KernelBridge):
         self.criterion = criterion
         self.leaves = leaves
         self.n = n = len(self.leaves)
-        self._structured, self._predicates = _split_constraints(constraints)
+        self._structured, self._predicates = split_constraints(constraints)
         # c(i, V) exactly rounded (math.fsum), as ogahc_nx.connectivity_mass sums it: the
         # same value whatever the order of G's edges, and exact ties between linkages
         # stay ties (a rounded running sum broke one the wrong way).
@@ -639,7 +621,7 @@ class Agglomeration(KernelBridge):
         parent = np.arange(n + T)
         kept = np.flatnonzero(keep)
         parent[first[kept]] = parent[second[kept]] = n + kept
-        label = _roots(parent)[:n]
+        label = roots(parent)[:n]
         order = np.argsort(label, kind="stable")  # leaves are in canonical order
         ids = label[order]
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [n]
@@ -797,36 +779,3 @@ def agglomerative_clustering(
         partition = refine_partition(G, partition, constraints=constraints, weights=weights,
                                      criterion=criterion)
     return partition
-
-
-def _roots(parent):
-    """Each node's topmost ancestor, for a forest whose parents have larger ids."""
-    top = parent
-    while True:  # pointer jumping: O(log depth) vectorised passes
-        up = top[top]
-        if np.array_equal(up, top):
-            return top
-        top = up
-
-
-def _split_constraints(constraints):
-    if constraints is None:
-        return [], []
-    if isinstance(constraints, PartitionConstraint) or callable(constraints):
-        constraints = [constraints]
-    structured, predicates = [], []
-    try:
-        items = list(constraints)
-    except TypeError:
-        raise TypeError(
-            "constraints must be a callable (p1, p2) -> bool, a PartitionConstraint, "
-            f"or a list of them; got {type(constraints).__name__}"
-        ) from None
-    for c in items:
-        if isinstance(c, PartitionConstraint):
-            structured.append(c)
-        elif callable(c):
-            predicates.append(c)
-        else:
-            raise TypeError(f"constraint {c!r} is neither callable nor a PartitionConstraint")
-    return structured, predicates

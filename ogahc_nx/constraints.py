@@ -6,6 +6,8 @@ clusters (pA, pB) of the previous partition, the predicate "the merged cluster d
 meet both pA and pB". Written as |P|² closures this is slow; :class:`PartitionConstraint`
 is the same rule in structured form: each cluster remembers the one earlier cluster it
 meets, and a pair is admissible iff the two remembered clusters agree (or one is unset).
+:func:`split_constraints` sorts a constraint set into the two forms, for
+:class:`~ogahc_nx.Agglomeration` and :func:`~ogahc_nx.refine_partition`.
 
 References
 ----------
@@ -14,7 +16,7 @@ References
 """
 from .partitions import check_partition
 
-__all__ = ["PartitionConstraint"]
+__all__ = ["PartitionConstraint", "split_constraints"]
 
 
 class PartitionConstraint:
@@ -53,3 +55,53 @@ class PartitionConstraint:
 
     def __repr__(self):
         return f"PartitionConstraint({len(self.partition)} clusters, {len(self.labels)} nodes)"
+
+
+def split_constraints(constraints):
+    """A constraint set as its structured part and its predicates.
+
+    Parameters
+    ----------
+    constraints : callable, PartitionConstraint, list of them, or None
+        The ``constraints`` argument of :func:`ogahc_nx.agglomerative_clustering`.
+
+    Returns
+    -------
+    structured : list of PartitionConstraint
+    predicates : list of callable
+        The other callables ``c(p1, p2) -> bool``, in their order.
+
+    Raises
+    ------
+    TypeError
+        If ``constraints`` is not iterable or holds something that is not callable.
+
+    Examples
+    --------
+    >>> from ogahc_nx.constraints import PartitionConstraint, split_constraints
+    >>> keep = PartitionConstraint([{0, 1}, {2}])
+    >>> split_constraints([keep, max])
+    ([PartitionConstraint(2 clusters, 3 nodes)], [<built-in function max>])
+    >>> split_constraints(None)
+    ([], [])
+    """
+    if constraints is None:
+        return [], []
+    if isinstance(constraints, PartitionConstraint) or callable(constraints):
+        constraints = [constraints]
+    structured, predicates = [], []
+    try:
+        items = list(constraints)
+    except TypeError:
+        raise TypeError(
+            "constraints must be a callable (p1, p2) -> bool, a PartitionConstraint, "
+            f"or a list of them; got {type(constraints).__name__}"
+        ) from None
+    for c in items:
+        if isinstance(c, PartitionConstraint):
+            structured.append(c)
+        elif callable(c):
+            predicates.append(c)
+        else:
+            raise TypeError(f"constraint {c!r} is neither callable nor a PartitionConstraint")
+    return structured, predicates

@@ -9,7 +9,7 @@ command line share, in this order:
 3. ``state_fn``: any function of what is left;
 4. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
    :class:`~ogahc_nx.KMeansAbstraction` or any callable; without one the value is only
-   made hashable (numpy scalars -> Python numbers, arrays -> tuples).
+   made hashable (:func:`hashable`: numpy scalars -> Python numbers, arrays -> tuples).
 
 :func:`check_observation_space` validates ``state_key`` and ``dims`` against a Gymnasium
 space up front, so that a wrong option fails with a message naming it, not at the first
@@ -30,7 +30,39 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["state_extractor", "check_observation_space", "check_dims"]
+__all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable"]
+
+
+def hashable(x):
+    """A logged value as a hashable state or action.
+
+    numpy scalars become Python scalars, arrays and lists (nested) tuples; anything else
+    is returned as it is (and may still be unhashable, e.g. a dict: callers check).
+
+    Parameters
+    ----------
+    x : object
+        An observation or action as an environment or a log gives it.
+
+    Returns
+    -------
+    object
+        ``x`` as a Python scalar or (nested) tuple.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx.observations import hashable
+    >>> hashable(np.int64(3)), hashable(np.array([[0, 1], [2, 3]])), hashable([1, [2]])
+    (3, ((0, 1), (2, 3)), (1, (2,)))
+    """
+    if isinstance(x, np.ndarray):
+        x = x.tolist()
+    elif isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, list):
+        return tuple(hashable(v) for v in x)
+    return x
 
 
 def check_dims(dims, name="dims"):
@@ -69,8 +101,6 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         (a dict without ``state_key``, a dict with no ``state_key`` or ``state_fn``,
         ``dims`` out of range, an unhashable state).
     """
-    from .io.coding import hashable as _hashable
-
     dims = check_dims(dims)
     if state_fn is not None and not callable(state_fn):
         raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
@@ -123,9 +153,9 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
             if not isinstance(s, Hashable):
                 raise ParameterError(f"state_fn must return a hashable state, got {s!r}")
         else:
-            s = _hashable(value)
+            s = hashable(value)
             if isinstance(s, tuple):  # e.g. a tuple of numpy ints read with state_attr
-                s = tuple(_hashable(x) for x in s)
+                s = tuple(hashable(x) for x in s)
         if not isinstance(s, Hashable):
             raise ParameterError(f"the state {s!r} is not hashable; pass state_fn or an abstraction")
         return s

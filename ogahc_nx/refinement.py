@@ -26,7 +26,7 @@ from networkx.utils import not_implemented_for
 
 from ._gc import gc_paused
 from ._local_moves import TOLERANCE, EdgeModel, LocalMoves, ncut_term, partition_from_labels
-from .agglomerative import _split_constraints
+from .constraints import split_constraints
 from .errors import ParameterError
 from .partitions import check_partition
 from .validation import check_criterion, check_positive_int, check_transition_graph
@@ -218,7 +218,7 @@ def refine_partition(G, partition, *, constraints=None, weights=None, criterion=
     max_passes = check_positive_int(max_passes, "max_passes", allow_none=True)
     if not isinstance(bridges, bool):
         raise ParameterError(f"bridges must be True or False, got {bridges!r}")
-    structured, predicates = _split_constraints(constraints)
+    structured, predicates = split_constraints(constraints)
     model = EdgeModel(G, resolve_weights(criterion, weights))
     clusters = check_partition(partition, G, cover=True)
     rank = model.index  # cluster ids by first state in canonical order: the tie-break

@@ -50,8 +50,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .agglomerative import _roots
 from .linkages import ncut_linkage_values
+from .merge_tree import roots
 
 __all__ = ["AUTO", "DOOR_RATIO_THRESHOLD", "StopChoice", "choose_stop", "door_ratio_profile"]
 
@@ -246,7 +246,7 @@ class _Tree:
         """Each node's nearest ancestor-or-self in the boolean mask ``universe`` (or -1)."""
         p = self.parent.copy()
         p[universe] = np.flatnonzero(universe)
-        top = _roots(p)
+        top = roots(p)
         return np.where(universe[top], top, -1)
 
     def ratios(self, top, min_size):

@@ -28,12 +28,14 @@ disappear.
 Terminal states (for the terminal-state skills of Section 3.5) are the states in which an
 episode ended (``done``), in order of first encounter.
 """
-from numbers import Integral, Real
+from numbers import Integral
 
 from ..online import OGAHC
 from ..skills import SkillPrototype, skill_prototypes
 from ..sample_graph import transition_graph
 from ..validation import PAPER_PSI
+from .lgp_discovery import LGPDiscovery
+from .strategy import SkillDiscovery, check_real
 
 __all__ = [
     "SkillDiscovery",
@@ -51,73 +53,6 @@ STRATEGIES = ("none", "predefined", "ogahc", "offline", "lgp")
 
 #: Default M-linkage threshold of the offline strategy (see :class:`OfflineClustering`).
 OFFLINE_M_PSI = 50.0
-
-
-class SkillDiscovery:
-    """The strategy interface: fed transitions, it maintains ``skills``.
-
-    A strategy subclasses this class, sets ``name`` and overrides :meth:`observe`
-    (counting ``n_steps`` and calling ``self._changed()`` when ``skills`` changed). The
-    base class itself discovers nothing.
-
-    Attributes
-    ----------
-    skills : dict
-        ``{key: SkillPrototype}`` in order of first appearance.
-    n_steps : int
-        Transitions observed.
-    events : list of (int, int)
-        ``(step, number of skills)`` after every change of ``skills``.
-
-    See Also
-    --------
-    make_discovery : A strategy by name.
-
-    Examples
-    --------
-    Every strategy is fed the same way, one transition at a time:
-
-    >>> from ogahc_nx.agents import SkillDiscovery, make_discovery
-    >>> d = make_discovery("none")
-    >>> isinstance(d, SkillDiscovery)
-    True
-    >>> [d.observe(s, 0, s + 1, done=s == 2) for s in range(3)]
-    [False, False, False]
-    >>> d.n_steps, d.skills, d.events
-    (3, {}, [])
-    """
-
-    name = None
-
-    def __init__(self):
-        self.skills = {}
-        self.n_steps = 0
-        self.events = []
-
-    def observe(self, s, a, s_next, done=False):
-        """Record a transition; return True if ``skills`` changed.
-
-        Parameters
-        ----------
-        s, a, s_next : hashable
-            State, action and successor state of the transition.
-        done : bool, default False
-            Whether the episode ended in ``s_next`` (a terminal state).
-
-        Returns
-        -------
-        bool
-            True if ``skills`` has new or changed entries.
-        """
-        self.n_steps += 1
-        return False
-
-    def _changed(self):
-        self.events.append((self.n_steps, len(self.skills)))
-        return True
-
-    def __repr__(self):
-        return f"{type(self).__name__}({len(self.skills)} skills after {self.n_steps} steps)"
 
 
 class NoDiscovery(SkillDiscovery):
@@ -176,7 +111,7 @@ class SkillLibrary:
     """
 
     def __init__(self, *, r_p=-100.0, terminal_skills=True):
-        self.r_p = _check_real("r_p", r_p)
+        self.r_p = check_real("r_p", r_p)
         self.terminal_skills = bool(terminal_skills)
         self.skills = {}
         self._n_keys = 0
@@ -373,8 +308,8 @@ class OGAHCDiscovery(_GraphStrategy):
         engine="auto",
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
-        self.rho = _check_real("rho", rho, low=0.0)
-        self.psi = _check_real("psi", psi)
+        self.rho = check_real("rho", rho, low=0.0)
+        self.psi = check_real("psi", psi)
         self.criterion = criterion
         self.weights = weights
         self.every = _check_int("every", every, 1)
@@ -538,7 +473,7 @@ class OfflineClustering(_GraphStrategy):
         if psi is not None and n_clusters is not None:
             raise ValueError("give psi or n_clusters, not both")
         self.criterion = criterion
-        self.psi = None if psi is None else _check_real("psi", psi)
+        self.psi = None if psi is None else check_real("psi", psi)
         self.n_clusters = None if n_clusters is None else _check_int("n_clusters", n_clusters, 1)
         self.weights = weights
         self.clustered_at = None
@@ -652,13 +587,3 @@ def _check_int(name, value, minimum):
     if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
-
-
-def _check_real(name, value, *, low=-float("inf")):
-    if isinstance(value, bool) or not isinstance(value, Real) or value != value or value < low:
-        raise ValueError(f"{name} must be a real number >= {low}, got {value!r}")
-    return float(value)
-
-
-# LGP's strategy lives in its own module (it needs the classes above).
-from .lgp_discovery import LGPDiscovery  # noqa: E402

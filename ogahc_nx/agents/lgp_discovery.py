@@ -1,13 +1,13 @@
 """Local Graph Partitioning as a skill discovery strategy (``"lgp"``): one skill per subgoal.
 
 :class:`LGPDiscovery` wraps :class:`ogahc_nx.lgp.LocalGraphPartitioning` in the
-:class:`~ogahc_nx.agents.discovery.SkillDiscovery` interface of the other strategies
+:class:`~ogahc_nx.agents.strategy.SkillDiscovery` interface of the other strategies
 (:mod:`ogahc_nx.agents.discovery`, which re-exports it).
 """
 from ..lgp import LocalGraphPartitioning
 from ..skills import SkillPrototype
 from ..validation import PAPER_PSI
-from .discovery import SkillDiscovery, _check_real
+from .strategy import SkillDiscovery, check_real
 
 __all__ = ["LGPDiscovery"]
 
@@ -62,7 +62,7 @@ class LGPDiscovery(SkillDiscovery):
         terminal_skills=False
     ):
         super().__init__()
-        self.r_p = _check_real("r_p", r_p)
+        self.r_p = check_real("r_p", r_p)
         self.lgp = LocalGraphPartitioning(t_o=t_o, t_p=t_p, psi=psi, l_o=l_o, h=h, update_frequency=update_frequency)
         self.terminal_skills = bool(terminal_skills)
         self._pending_terminals = []  # terminal states without a skill, in order of first encounter

@@ -87,7 +87,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     except ImportError:
         raise ImportError("recording an environment needs gymnasium: pip install 'ogahc_nx[gym]'") from None
     from ..abstractions import abstract_transitions, describe
-    from ..io.coding import hashable
+    from ..observations import hashable
     from ..recorder import TransitionRecorder
 
     if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 1:

@@ -54,6 +54,7 @@ import numpy as np
 
 from .._engine import numba_available
 from .figure4_plots import plot_figure4, plot_learning_curves, plot_slip_sensitivity
+from .figure4_settings import MS, PAPER, PARAMETER, RHOS, T_OS, setting_label
 from .runner import (
     add_runner_arguments,
     derive_seed,
@@ -83,26 +84,6 @@ __all__ = [
 
 DESCRIPTION = "Figure 4: reward per episode of OGAHC, LGP, offline clustering, predefined and no skills"
 
-#: The parameter grids of Figure 4.
-RHOS = (0, 1, 2, 4, 6, 10, 15, 20, 30)
-T_OS = (1, 2, 5, 10, 15, 20, 30)
-MS = (5000, 10000, 20000, 30000, 40000, 50000)
-
-#: Strategy -> name of its varied parameter (None for the baselines).
-PARAMETER = {"none": None, "predefined": None, "ogahc": "rho", "lgp": "t_o", "offline": "m"}
-
-#: What the paper reports about Figure 4 (Section 5): average reward per episode over
-#: the first 1,000 episodes, mean ± SEM over 15 runs.
-PAPER = {
-    "predefined": {"mean": -296.3, "sem": 1.6},
-    "none": {"mean": -395.5, "sem": 0.9},
-    "lgp": "no more than -350 for any t_o",
-    "offline": {"best_m": 30000, "mean": -306.8, "sem": 2.6},
-    "ogahc": {"best_rho": 10, "mean": -294.5, "sem": 2.1, "all_rho_le_15": "> -305"},
-    "first_skills": "OGAHC (rho = 10) finds skills close to the optimal ones within about the first 3 episodes",
-    "ordering": "OGAHC ~ predefined > offline (best m) > LGP > none",
-}
-
 _FULL = {"runs": 15, "episodes": 1000, "rhos": RHOS, "t_os": T_OS, "ms": MS}
 _QUICK = {"runs": 3, "episodes": 40, "rhos": (0, 10), "t_os": (10,), "ms": (5000,)}
 
@@ -127,19 +108,6 @@ def settings(rhos=RHOS, t_os=T_OS, ms=MS):
 def _number(x):
     x = float(x)
     return int(x) if x.is_integer() else x
-
-
-def setting_label(strategy, value):
-    """The name of a setting in the summary and the figures, e.g. ``"ogahc rho=10"``.
-
-    Examples
-    --------
-    >>> from ogahc_nx.experiments.figure4 import setting_label
-    >>> setting_label("ogahc", 10), setting_label("none", None)
-    ('ogahc rho=10', 'none')
-    """
-    name = PARAMETER[strategy]
-    return strategy if name is None else f"{strategy} {name}={value}"
 
 
 # -- the task ----------------------------------------------------------------------------------

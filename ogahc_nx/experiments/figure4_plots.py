@@ -7,6 +7,7 @@ r"""The figures of the Figure 4 experiment (:mod:`ogahc_nx.experiments.figure4`)
 """
 import numpy as np
 
+from .figure4_settings import PAPER, setting_label
 from .runner import new_figure
 
 __all__ = ["plot_figure4", "plot_learning_curves", "plot_slip_sensitivity"]
@@ -127,8 +128,6 @@ def plot_learning_curves(summary, *, labels=None):
     ['episode', 'episode', 'episode']
     >>> plt.close(fig)
     """
-    from .figure4 import setting_label  # figure4 imports this module
-
     curves = summary["curves"]
     if labels is None:
         labels = ["none", "predefined"]
@@ -209,8 +208,6 @@ def plot_slip_sensitivity(summaries, *, labels=("none", "predefined", "ogahc rho
     ['none (ours)', 'none (paper)']
     >>> plt.close(fig)
     """
-    from .figure4 import PAPER  # figure4 imports this module
-
     fig, ax = new_figure(figsize=(6.0, 4.2))
     paper = {"none": PAPER["none"]["mean"], "predefined": PAPER["predefined"]["mean"],
              "ogahc rho=10": PAPER["ogahc"]["mean"]}

@@ -33,7 +33,11 @@ minari
 reader
     One file, chunk by chunk, coded to integer triples (internal).
 coding
-    Column values to integer codes; logged values to hashable states (internal).
+    Column values to integer codes (internal).
+counting
+    Counting the coded ``(s, a, s')`` rows of a file, chunk by chunk (internal).
+distributed
+    Counting a Parquet data set on a Dask cluster (``scheduler=``; internal).
 chunks
     The chunk of columns every format reader yields (internal).
 textfile

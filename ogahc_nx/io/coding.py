@@ -4,48 +4,17 @@ Internal to :mod:`ogahc_nx.io`. A column of a chunk (a numpy or pyarrow array) b
 ``int64`` array of codes: integer columns are their own codes, other values (floats,
 booleans, strings) get ids in order of first appearance, kept by a :class:`ValueCoder`
 across the chunks of a file. :class:`StateCoder` codes one or several state columns
-(several give tuple states). :func:`hashable` is how values logged by an agent (numpy
-scalars, arrays, lists) become states and actions, for the episode readers and
-:class:`ogahc_nx.TransitionRecorder`.
+(several give tuple states). :func:`hashable` (defined in :mod:`ogahc_nx.observations`)
+is how values logged by an agent (numpy scalars, arrays, lists) become states and
+actions, for the episode readers and :class:`ogahc_nx.TransitionRecorder`.
 """
 import numpy as np
 
+from ..observations import hashable  # noqa: F401  (re-exported: the readers' name for it)
 from .chunks import shown
 
 __all__ = ["hashable", "to_numpy", "describe", "arrow_kind", "ValueCoder", "StateCoder",
            "KIND_NAMES"]
-
-
-def hashable(x):
-    """A logged value as a hashable state or action.
-
-    numpy scalars become Python scalars, arrays and lists (nested) tuples; anything else
-    is returned as it is (and may still be unhashable, e.g. a dict: callers check).
-
-    Parameters
-    ----------
-    x : object
-        An observation or action as an environment or a log gives it.
-
-    Returns
-    -------
-    object
-        ``x`` as a Python scalar or (nested) tuple.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from ogahc_nx.io.coding import hashable
-    >>> hashable(np.int64(3)), hashable(np.array([[0, 1], [2, 3]])), hashable([1, [2]])
-    (3, ((0, 1), (2, 3)), (1, (2,)))
-    """
-    if isinstance(x, np.ndarray):
-        x = x.tolist()
-    elif isinstance(x, np.generic):
-        return x.item()
-    if isinstance(x, list):
-        return tuple(hashable(v) for v in x)
-    return x
 
 
 KIND_NAMES = {"i": "integers", "u": "integers", "f": "floats", "b": "booleans", "U": "strings",

@@ -13,6 +13,7 @@ import os
 import numpy as np
 
 from ..errors import InputError, ParameterError, TransitionFileError
+from .counting import TripleCounts
 from .parquet import check_file_kinds, natural_key
 from .reader import TransitionReader
 
@@ -59,8 +60,6 @@ def _count_file(path, options):
 
 
 def _counts_of_file(path, options):
-    from .transitions import TripleCounts
-
     reader = TransitionReader(path, "parquet", *options)
     counted = TripleCounts(batch=16 * options[5])
     for chunk in reader.chunks():
@@ -102,8 +101,6 @@ def distributed_counts(path, scheduler, options, *, progress=False):
         raise ImportError("counting on a Dask cluster (scheduler=...) needs the 'distributed' "
                           "extra: pip install 'ogahc_nx[distributed]'") from None
     from tqdm.auto import tqdm
-
-    from .transitions import TripleCounts
 
     if not isinstance(scheduler, str) or not scheduler:
         raise ParameterError(f"scheduler must be a Dask scheduler address or 'local', got {scheduler!r}")

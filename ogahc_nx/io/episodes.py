@@ -17,8 +17,8 @@ import numpy as np
 
 from ..sample_graph import _add_counts, add_transitions
 from ..errors import ParameterError
+from ..observations import hashable
 from .chunks import shown
-from .coding import hashable
 
 __all__ = ["episode_transitions", "from_episodes"]
 
