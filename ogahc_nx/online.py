@@ -33,7 +33,13 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .sample_graph import _add_counts, clear_cache, count_transitions, transition_graph
+from .sample_graph import (
+    _add_counts,
+    clear_cache,
+    count_transitions,
+    refuse_nan,
+    transition_graph,
+)
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
 from .validation import (
     PAPER_PSI,
@@ -159,8 +165,8 @@ class OGAHC:
         Raises
         ------
         ValueError, TypeError
-            For a bad transition (wrong length, unhashable state, an array that is not
-            integer); the clusterer is then unchanged.
+            For a bad transition (wrong length, unhashable state, a state holding NaN, an
+            array that is not integer); the clusterer is then unchanged.
         """
         start = time.perf_counter()
         batches = [count_transitions(self._pending), count_transitions(transitions)]
@@ -277,6 +283,8 @@ class OGAHC:
         TypeError
             If a state or the action is not hashable; the clusterer is then unchanged
             (also when the update this observation triggers fails).
+        ValueError
+            If a state or the action is NaN or a tuple holding NaN.
         """
         try:
             hash((s, a, s_next))
@@ -284,6 +292,7 @@ class OGAHC:
             name, bad = next((n, x) for n, x in (("s", s), ("a", a), ("s_next", s_next))
                              if not _hashable(x))
             raise TypeError(f"observe: {name} must be hashable, got {bad!r}") from None
+        refuse_nan(s, a, s_next, index=self.n_transitions + len(self._pending))
         self._pending.append((s, a, s_next))
         if self.every is not None and len(self._pending) >= self.every:
             try:

@@ -11,7 +11,7 @@ stored as attributes:
 import math
 from collections import Counter
 from collections.abc import Hashable
-from numbers import Integral
+from numbers import Integral, Number
 
 import networkx as nx
 import numpy as np
@@ -49,7 +49,8 @@ def transition_graph(transitions, *, actions=None):
     Raises
     ------
     ValueError
-        If there are no transitions or a transition has the wrong length.
+        If there are no transitions, a transition has the wrong length, or a state or
+        action is NaN or a tuple holding NaN (the message names the transition).
     TypeError
         If a state or action is not hashable.
 
@@ -155,6 +156,8 @@ def _count_iterable(transitions):
             f"transitions must be an iterable of (s, a, s_next) tuples, got {type(transitions).__name__}"
         ) from None
     counts = Counter()
+    get = counts.get  # dict.get: a Counter's += on a new key calls __missing__ in Python
+    clean = set()  # the states and actions checked for NaN
     for i, t in enumerate(iterator):
         try:
             length = len(t)
@@ -169,11 +172,77 @@ def _count_iterable(transitions):
                 f"transition {i} has length {length}; expected (s, a, s_next) or (s, a, r, s_next)"
             )
         try:
-            counts[key] += 1
+            n = get(key)
         except TypeError:
             bad = next(x for x in key if not isinstance(x, Hashable))
             raise TypeError(f"transition {i}: states and actions must be hashable, got {bad!r}") from None
+        if n is None:  # a new triple: check its states and action for NaN, once each
+            s, a, t = key
+            if s not in clean or t not in clean or a not in clean:
+                for what, x in (("s", s), ("a", a), ("s_next", t)):
+                    if _holds_nan(x):
+                        _raise_nan(i, what, x)
+                    clean.add(x)
+            counts[key] = 1
+        else:
+            counts[key] = n + 1
     return counts
+
+
+def _holds_nan(x):
+    """Whether ``x`` is NaN or a tuple (or frozenset) holding NaN, at any depth.
+
+    NaN is unequal to itself, so every NaN would become a state of its own (and a
+    frozenset of a partition would hold several): no entry point accepts it.
+
+    Examples
+    --------
+    >>> from ogahc_nx.sample_graph import _holds_nan
+    >>> _holds_nan((1, (2.0, float("nan")))), _holds_nan((1, "nan", 2.5))
+    (True, False)
+    """
+    t = type(x)
+    if t is int or t is str:
+        return False
+    if t is float:
+        return x != x
+    if t is tuple or t is frozenset:
+        for v in x:
+            if _holds_nan(v):
+                return True
+        return False
+    if isinstance(x, (tuple, frozenset)):
+        return any(_holds_nan(v) for v in x)
+    if isinstance(x, Number):  # numpy scalars, Decimal, complex
+        try:
+            return bool(x != x)
+        except ArithmeticError:  # a signalling Decimal NaN
+            return True
+    return False
+
+
+def refuse_nan(s, a, s_next, *, index):
+    """Raise ``ValueError`` naming transition ``index`` if a state or the action holds NaN.
+
+    Examples
+    --------
+    >>> from ogahc_nx.sample_graph import refuse_nan
+    >>> refuse_nan((0, float("nan")), 1, (0, 1), index=7)
+    Traceback (most recent call last):
+    ...
+    ValueError: transition 7: s (0, nan) holds NaN; NaN is not a state or action (NaN != NaN, so every NaN would count as a new one): drop or replace such transitions
+    """
+    for what, x in (("s", s), ("a", a), ("s_next", s_next)):
+        if _holds_nan(x):
+            _raise_nan(index, what, x)
+
+
+def _raise_nan(i, what, value):
+    kind = "holds NaN" if isinstance(value, (tuple, frozenset)) else "is NaN"
+    raise ValueError(
+        f"transition {i}: {what} {value!r} {kind}; NaN is not a state or action (NaN != NaN, "
+        "so every NaN would count as a new one): drop or replace such transitions"
+    )
 
 
 def _count_array(arr):
