@@ -34,7 +34,7 @@ from ._kernel_bridge import KernelBridge
 from ._exact_sums import exact_row_sums
 from .constraints import PartitionConstraint
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
-from .validation import PAPER_PSI, check_criterion, check_stop, check_transition_graph
+from .validation import check_criterion, check_stop, check_transition_graph, default_psi
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
@@ -619,8 +619,9 @@ def agglomerative_clustering(
         Threshold ψ: a pair merges while its linkage is :math:`\le \psi`.
     n_clusters : int, optional
         Stop at this many clusters. Give at most one of ``psi`` and ``n_clusters``; with
-        neither, the N̂cut criterion stops at the paper's :math:`\psi = -0.075` (as
-        ``ogahc-nx``), while M, whose scale differs, requires one of them.
+        neither, the threshold of the criterion (:data:`ogahc_nx.validation.DEFAULT_PSI`):
+        the paper's :math:`\psi = -0.075` for N̂cut, :math:`\psi_M = 50` for M, whose
+        scale differs (as ``ogahc-nx``).
     constraints : callable, PartitionConstraint or list of them, optional
         Extra admissibility rules (see :class:`Agglomeration`).
     engine : {"auto", "python", "numba"}, default "auto"
@@ -667,8 +668,8 @@ def agglomerative_clustering(
     >>> ox.agglomerative_clustering(G, psi=-0.5)
     [frozenset({0, 1, 2, 3, 4, 5})]
     """
-    if psi is None and n_clusters is None and criterion == "ncut":
-        psi = PAPER_PSI  # the command line's default; M's scale differs, it needs psi or k
+    if psi is None and n_clusters is None:
+        psi = default_psi(criterion)  # -0.075 for N̂cut, 50 for M (validation.DEFAULT_PSI)
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     return agg.run(psi=psi, n_clusters=n_clusters, engine=engine)

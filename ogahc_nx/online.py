@@ -42,13 +42,13 @@ from .sample_graph import (
 )
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
 from .validation import (
-    PAPER_PSI,
     check_criterion,
     check_neighbors,
     check_positive_int,
     check_psi,
     check_rho,
     check_scheme,
+    default_psi,
 )
 from .weights import resolve_weights
 
@@ -65,8 +65,10 @@ class OGAHC:
     criterion : {"ncut", "m"}, default "ncut"
     weights : scheme name or None
         ``None``: off-policy for N̂cut, uniform for M.
-    psi : float, default -0.075
-        ψ: pairs merge while their linkage is :math:`\le \psi`.
+    psi : float, optional
+        ψ: pairs merge while their linkage is :math:`\le \psi`. Default: the
+        criterion's (:data:`ogahc_nx.validation.DEFAULT_PSI`), the paper's -0.075 for
+        N̂cut and 50 for M.
     rho : float, default 1
         ρ of SMOOTH; 0 disables smoothing.
     neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
@@ -122,15 +124,13 @@ class OGAHC:
     [14, 56]
     """
 
-    def __init__(self, *, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1, neighbors="auto",
+    def __init__(self, *, criterion="ncut", weights=None, psi=None, rho=1, neighbors="auto",
                  actions=None, every=None, history=None, engine="auto"):
         check_criterion(criterion)
         check_scheme(weights)
         resolve_engine(engine)
-        if psi is None:
-            raise ValueError("psi must be a real number, not None")
-        self.psi = check_psi(psi)
-        self.rho = check_rho(rho)
+        self.psi = default_psi(criterion) if psi is None else psi
+        self.rho = rho
         check_neighbors(neighbors)
         check_positive_int(every, "every", allow_none=True)
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
@@ -148,6 +148,24 @@ class OGAHC:
         self._near, self._near_key = {}, None  # SMOOTH's neighbour lists (a cache)
         self._metric, self._metric_key = None, None  # what neighbors="auto" resolved to
         self._counts = None  # the graph's counts as arrays, for the compiled path
+
+    @property
+    def psi(self):
+        """ψ, checked on assignment (a real number, not NaN)."""
+        return self._psi
+
+    @psi.setter
+    def psi(self, value):
+        self._psi = check_psi(value)
+
+    @property
+    def rho(self):
+        """ρ of SMOOTH, checked on assignment (a finite number >= 0)."""
+        return self._rho
+
+    @rho.setter
+    def rho(self, value):
+        self._rho = check_rho(value)
 
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
@@ -384,7 +402,7 @@ class OGAHC:
         return self
 
 
-def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1,
+def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=None, rho=1,
                      neighbors="auto", actions=None):
     r"""Generate the partition of every OGAHC update (Algorithm 2), as a stream.
 
@@ -401,7 +419,8 @@ def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=
     every : int
         Transitions per update (the paper re-clusters every 500 steps).
     criterion, weights, psi, rho, neighbors, actions :
-        As for :class:`OGAHC`; ``psi`` defaults to the paper's ψ = -0.075.
+        As for :class:`OGAHC`; ``psi`` defaults to the criterion's (the paper's
+        ψ = -0.075 for N̂cut, 50 for M).
 
     Yields
     ------
@@ -560,8 +579,8 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
     m : int, optional
         How many transitions to use (default: all).
     psi, n_clusters :
-        Stopping rule as in :func:`ogahc_nx.agglomerative_clustering`; default
-        ``psi=-0.075``, the paper's value.
+        Stopping rule as in :func:`ogahc_nx.agglomerative_clustering`; default the
+        criterion's ψ (the paper's -0.075 for N̂cut, 50 for M).
     **kw :
         ``criterion``, ``weights``, ``constraints`` for the clustering.
 
@@ -577,7 +596,7 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
         check_positive_int(m, "m")
         transitions = transitions[:m]
     if psi is None and n_clusters is None:
-        psi = PAPER_PSI
+        psi = default_psi(kw.get("criterion", "ncut"))
     G = transition_graph(transitions)
     return agglomerative_clustering(G, psi=psi, n_clusters=n_clusters, **kw)
 

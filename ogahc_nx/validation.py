@@ -6,7 +6,7 @@ each raises a ``TypeError`` or ``ValueError`` that names the argument and the ba
 References
 ----------
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
-   Sections 3.2-3.4 and 4 (ψ = -0.075).
+   Sections 3.2-3.4 and 4 (ψ = -0.075; ψ_M = 50 is the experiments' value for M).
 """
 import math
 from numbers import Integral, Real
@@ -16,6 +16,8 @@ from networkx.utils import not_implemented_for
 
 __all__ = [
     "CRITERIA",
+    "DEFAULT_PSI",
+    "M_PSI",
     "NEIGHBORS",
     "PAPER_PSI",
     "WEIGHT_SCHEMES",
@@ -27,14 +29,27 @@ __all__ = [
     "check_scheme",
     "check_stop",
     "check_transition_graph",
+    "default_psi",
 ]
 
 #: The paper's threshold ψ for the N̂cut linkage (Section 4): pairs merge while
 #: :math:`-\hat N_{cut} \le -0.075`.
 PAPER_PSI = -0.075
 
+#: The threshold ψ of Mannor's M linkage used by the experiments (the offline strategy of
+#: Section 4.2). M is on another scale than :math:`-\hat N_{cut}`: :math:`M \ge 0`, so
+#: :data:`PAPER_PSI` would never merge. For clusters of sizes :math:`a \le b` joined by
+#: :math:`e` edges :math:`M = a \log b / e`: growing a room from singletons costs
+#: :math:`M \lesssim 10`, joining two rooms of about 120 states through a one-state door
+#: about 140; 50 lies between the two on the 23 x 23 four-room maze. It depends on the
+#: sizes of the rooms, so it is a starting point, not a constant of the method.
+M_PSI = 50.0
+
 #: The linkage criteria of Section 3.2.
 CRITERIA = ("ncut", "m")
+
+#: The threshold ψ used when none is given (nor a number of clusters), by criterion.
+DEFAULT_PSI = {"ncut": PAPER_PSI, "m": M_PSI}
 
 #: The edge-weight schemes of Section 3.1.
 WEIGHT_SCHEMES = ("uniform", "on_policy", "off_policy")
@@ -59,6 +74,18 @@ def check_criterion(criterion):
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; expected one of {CRITERIA}")
     return criterion
+
+
+def default_psi(criterion):
+    """The threshold ψ of ``criterion`` when none is given: :data:`DEFAULT_PSI`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import default_psi
+    >>> default_psi("ncut"), default_psi("m")
+    (-0.075, 50.0)
+    """
+    return DEFAULT_PSI[check_criterion(criterion)]
 
 
 def check_scheme(weights, *, allow_none=True):

@@ -189,7 +189,6 @@ def test_steps_can_be_followed_and_resumed():
 @pytest.mark.parametrize(
     "kwargs, exc, match",
     [
-        ({"criterion": "m"}, ValueError, "exactly one of psi"),
         ({"psi": -0.1, "n_clusters": 2}, ValueError, "exactly one of psi"),
         ({"psi": math.nan}, ValueError, "psi must not be NaN"),
         ({"psi": "low"}, TypeError, "psi must be a real number"),

@@ -1,19 +1,44 @@
-"""The API's default psi for the Ncut criterion is the command line's (the paper's -0.075)."""
-import pytest
+"""The API's default psi is the command line's: the paper's -0.075 for Ncut, 50 for M."""
+import networkx as nx
 
 import ogahc_nx as ox
-from ogahc_nx.analysis import analyse_transitions, pipeline
-from reference import grid_rooms
+from ogahc_nx.analysis import analyse_transitions, check_parameters, pipeline
+from ogahc_nx.validation import DEFAULT_PSI, M_PSI, PAPER_PSI
+from reference import grid_rooms, literal_algorithm_1
 
 
 def test_ncut_default_psi_is_the_cli_default():
-    assert pipeline.DEFAULT_PSI == -0.075 == ox.OGAHC().psi
+    assert pipeline.DEFAULT_PSI == -0.075 == ox.OGAHC().psi == DEFAULT_PSI["ncut"]
     G = ox.transition_graph(grid_rooms()[0])
     assert ox.agglomerative_clustering(G) == ox.agglomerative_clustering(G, psi=-0.075)
     assert ox.agglomerative_clustering(G) == analyse_transitions(G, betweenness_k=0).partition
 
 
-def test_m_criterion_still_needs_psi_or_n_clusters():
+def test_m_has_its_own_default_psi_everywhere():
+    T, rooms, doors = grid_rooms(8, 8)  # rooms of 64 states: joining them costs M > 50
+    G = ox.transition_graph(T)
+    assert DEFAULT_PSI["m"] == M_PSI == 50.0 and M_PSI != PAPER_PSI
+    expected = ox.agglomerative_clustering(G, criterion="m", psi=M_PSI)
+    assert sorted(map(len, expected)) == [64, 65]  # the two rooms, the door with one
+    assert ox.agglomerative_clustering(G, criterion="m") == expected
+    assert ox.OGAHC(criterion="m").psi == M_PSI
+    assert check_parameters(criterion="m")["psi"] == M_PSI
+    assert check_parameters(criterion="m", n_clusters=3)["psi"] is None
+    assert analyse_transitions(G, criterion="m", betweenness_k=0).partition == expected
+    assert ox.offline_clustering(T, criterion="m") == expected
+    clusterer = ox.OGAHC(criterion="m", rho=0)
+    assert [sorted(map(sorted, P)) for P in ox.ogahc_partitions(T, every=len(T), criterion="m", rho=0)] \
+        == [sorted(map(sorted, clusterer.update(T)))]
+
+
+def test_the_m_default_is_the_literal_algorithm_1s_on_small_rooms():
+    G = ox.transition_graph(grid_rooms(3, 3)[0])
+    assert ox.agglomerative_clustering(G, criterion="m") == literal_algorithm_1(
+        G, criterion="m", psi=M_PSI)
+
+
+def test_m_with_the_ncut_default_would_never_merge():
+    # The reason for the separate default: M >= 0, so psi = -0.075 keeps every singleton.
     G = ox.transition_graph(grid_rooms()[0])
-    with pytest.raises(ValueError, match="give exactly one of psi"):
-        ox.agglomerative_clustering(G, criterion="m")
+    P = ox.agglomerative_clustering(G, criterion="m", psi=PAPER_PSI)
+    assert len(P) == nx.number_of_nodes(G)

@@ -35,7 +35,7 @@ from ..metrics import accordance
 from ..online import OGAHC
 from ..sample_graph import add_transitions
 from ..smoothing import smooth
-from ..validation import PAPER_PSI, check_rho, check_stop
+from ..validation import PAPER_PSI, check_rho, check_stop, default_psi
 from ..weights import WEIGHT_SCHEMES
 from .progress import progress_bar
 
@@ -162,7 +162,8 @@ def analyse_transitions(
     weights : {"uniform", "on_policy", "off_policy"} or None
         Edge weights; ``None`` pairs N̂cut with off-policy and M with uniform weights.
     psi : float, optional
-        Threshold ψ; default -0.075 (the paper's value) unless ``n_clusters`` is given.
+        Threshold ψ; default -0.075 (the paper's value) for N̂cut and 50 for M
+        (:data:`ogahc_nx.validation.DEFAULT_PSI`) unless ``n_clusters`` is given.
     n_clusters : int, optional
         Stop at this many clusters instead of using ψ (offline only: OGAHC's granularity
         grows with the data through ψ, Section 3.4).
@@ -381,7 +382,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     if weights is not None and weights not in WEIGHT_SCHEMES:
         raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
     if psi is None and n_clusters is None:
-        psi = DEFAULT_PSI
+        psi = default_psi(criterion)  # DEFAULT_PSI for N̂cut, M_PSI for M
     psi, n_clusters = _as_parameter_error(check_stop, psi, n_clusters, required=True)
     if online_every is not None:
         if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:

@@ -31,7 +31,7 @@ from ..absorbing import TERMINAL_HANDLING
 from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
 from ..analysis.summary import format_clusters
 from ..errors import ParameterError
-from ..validation import CRITERIA, PAPER_PSI, WEIGHT_SCHEMES
+from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
 
 DESCRIPTION = """\
 Read a log of transitions (s, a, s'), cluster its sample transition graph with OGAHC's
@@ -56,7 +56,8 @@ The files are written to a temporary directory first and moved into --out only w
 are complete. An existing --out may hold other files: only the files above are replaced
 (and those of them this run does not write are removed), nothing else is touched.
 
-defaults: off-policy Ncut linkage, psi {PAPER_PSI}, rho 0 for a complete log (smoothing keeps
+defaults: off-policy Ncut linkage, psi {PAPER_PSI} (with --criterion m: uniform weights,
+psi {M_PSI:g}), rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
@@ -172,7 +173,8 @@ def add_clustering_options(p):
     g.add_argument("--weights", choices=WEIGHT_SCHEMES, default=None,
                    help="edge weights (default: off_policy for ncut, uniform for m)")
     g.add_argument("--psi", type=real, metavar="PSI", default=None,
-                   help=f"merge threshold psi (default: {PAPER_PSI}, the paper's)")
+                   help=f"merge threshold psi (default: {PAPER_PSI}, the paper's, for ncut; "
+                        f"{M_PSI:g} for m, whose linkage is >= 0)")
     g.add_argument("--n-clusters", type=positive_int, metavar="K", default=None,
                    help="stop at K clusters instead of using psi (offline only)")
     g.add_argument("--rho", type=non_negative_real, metavar="RHO", default=None,
