@@ -164,8 +164,9 @@ def graph_from_json(data):
     Raises
     ------
     StateFileError
-        If a count is not a non-negative integer, a state is listed twice, or an edge
-        joins states that are not among the nodes (the message names them).
+        If a count is not a non-negative integer, a state is listed twice, an edge
+        joins states that are not among the nodes, or a state's counts are not the sums
+        of its edges' counts, action by action (the message names them).
 
     Examples
     --------
@@ -189,7 +190,34 @@ def graph_from_json(data):
                 raise StateFileError(f"the saved edge ({u!r}, {v!r}) joins state {x!r}, which "
                                      "is not among the saved states")
         G.add_edge(u, v, action_counts=_decode_counts(counts, f"edge ({u!r}, {v!r})"))
+    _check_count_sums(G)
     return G
+
+
+def _check_count_sums(G):
+    """The invariant of a sample transition graph: ``N(s, a) = sum_s' N(s, a, s')``.
+
+    Every state's action counts are the sums of its out-edges' counts (the same actions,
+    the same totals), and every action is in ``G.graph["actions"]``; an edited file that
+    breaks it would fail later, inside an update, with a ``KeyError``.
+    """
+    actions = G.graph["actions"]
+    for s, node_counts in G.nodes(data="action_counts"):
+        sums = {}
+        for t, counts in G._succ[s].items():
+            for a, n in counts["action_counts"].items():
+                sums[a] = sums.get(a, 0) + n
+        if sums != node_counts:
+            a = next(a for a in {**node_counts, **sums}
+                     if node_counts.get(a) != sums.get(a))
+            raise StateFileError(
+                f"state {s!r}, action {a!r}: the saved count N(s, a) is "
+                f"{node_counts.get(a, 'missing')}, but its edges' counts add up to "
+                f"{sums.get(a, 0)}")
+        missing = next((a for a in node_counts if a not in actions), None)
+        if missing is not None:
+            raise StateFileError(f"state {s!r} has a count of action {missing!r}, which is "
+                                 "not among the saved actions")
 
 
 def check_partition(partition, G, *, what="the saved partition"):
