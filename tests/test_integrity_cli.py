@@ -32,3 +32,52 @@ def test_criterion_m_merges_with_its_default_psi(tmp_path, capsys):
     assert summary["parameters"]["psi"] == 50.0
     assert 1 < summary["counts"]["clusters"] < summary["counts"]["states"]
     assert "psi 50" in stdout
+
+
+# -- --env-kwargs, --seed and --reset-seed are checked before the environment is made -------
+
+
+def test_python_false_is_false(tmp_path, capsys):
+    pytest.importorskip("gymnasium")
+    out = tmp_path / "lake"
+    code, _, err = run_cli(["analyse", "--env", "FrozenLake-v1", "--steps", "400", "--seed", "0",
+                            "--env-kwargs", "is_slippery=False", "--no-plot",
+                            "--betweenness-k", "0", "--out", str(out)], capsys)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["source"]["env_kwargs"] == {"is_slippery": False}
+    # Not slippery: every (state, action) has one successor.
+    from ogahc_nx.analysis import record_environment
+
+    T, _ = record_environment("FrozenLake-v1", 400, seed=0, env_kwargs={"is_slippery": False})
+    successors = {}
+    for s, a, t in T:
+        successors.setdefault((s, a), set()).add(t)
+    assert all(len(v) == 1 for v in successors.values())
+
+
+@pytest.mark.parametrize("argv, needles", [
+    (["--env-kwargs", "is_slippery=no"], ["--env-kwargs is_slippery must be true or false",
+                                          "default of FrozenLake-v1 is True", "'no'"]),
+    (["--env-kwargs", "is_slippery=1"], ["is_slippery must be true or false"]),
+    (["--env-kwargs", 'desc=["SF","FG"'], ["--env-kwargs desc:", "is not valid JSON"]),
+    (["--env-kwargs", "desc={'a': 1}"], ["is not valid JSON"]),
+    (["--env-kwargs", "max_episode_steps=0"], ["max_episode_steps must be a positive int"]),
+    (["--env-kwargs", "max_episode_steps=ten"], ["max_episode_steps must be a positive int"]),
+    (["--env-kwargs", "success_rate=high"], ["success_rate must be a number"]),
+    (["--reset-seed", "-1"], ["--reset-seed must be an int >= 0"]),
+    (["--seed", "-1"], ["--seed must be an int >= 0"]),
+])
+def test_bad_environment_options_are_one_line(tmp_path, capsys, argv, needles):
+    pytest.importorskip("gymnasium")
+    code, _, err = run_cli(["analyse", "--env", "FrozenLake-v1", "--steps", "50", *argv,
+                            "--no-plot", "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, *needles)
+    assert not (tmp_path / "o").exists()
+
+
+def test_python_none_and_true_are_constants():
+    from ogahc_nx.commands.analyse import parse_env_kwargs
+
+    assert parse_env_kwargs(["a=None", "b=True", "c=null", "d='x'", "e=\"x\""]) == {
+        "a": None, "b": True, "c": None, "d": "'x'", "e": "x"}

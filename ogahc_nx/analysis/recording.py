@@ -7,7 +7,7 @@ import numpy as np
 from ..errors import ParameterError
 from .progress import progress_bar
 
-__all__ = ["record_environment"]
+__all__ = ["check_env_kwargs", "record_environment"]
 
 
 def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=None,
@@ -65,8 +65,9 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     ------
     ogahc_nx.ParameterError
         For an unknown id (with a hint at ``module:EnvId`` when a package of that name is
-        installed), bad options, or an observation space the options do not fit (the
-        message names the option).
+        installed), bad options (a negative seed; ``env_kwargs`` that ``gymnasium.make``
+        would crash on, see :func:`check_env_kwargs`), or an observation space the
+        options do not fit (the message names the option).
     ImportError
         If Gymnasium is not installed (the ``gym`` extra).
 
@@ -94,6 +95,16 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
         raise ParameterError(f"steps must be a positive int, got {steps!r}")
     if isinstance(repeat_action, bool) or not isinstance(repeat_action, Integral) or repeat_action < 1:
         raise ParameterError(f"repeat_action must be a positive int, got {repeat_action!r}")
+    for name, value in (("seed", seed), ("reset_seed", reset_seed)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, Integral)
+                                  or value < 0):
+            raise ParameterError(f"{name} must be an int >= 0 (Gymnasium's seeds are), "
+                                 f"got {value!r}")
+    if env_id.startswith("ogahc_nx/"):
+        from ..envs import register_envs
+
+        register_envs()
+    check_env_kwargs(gym, env_id, env_kwargs)
     env = _make(gym, env_id, env_kwargs)
     try:
         space = env.observation_space
@@ -155,14 +166,77 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
                          "preprocessing": preprocessing}
 
 
+#: Keywords of ``gymnasium.make`` itself and their check: (test, what it must be).
+_MAKE_KWARGS = {
+    "max_episode_steps": (lambda v: v is None or (type(v) is int and v >= 1), "a positive int or null"),
+    "disable_env_checker": (lambda v: v is None or type(v) is bool, "true, false or null"),
+    "autoreset": (lambda v: type(v) is bool, "true or false"),
+    "apply_api_compatibility": (lambda v: v is None or type(v) is bool, "true, false or null"),
+    "render_mode": (lambda v: v is None or type(v) is str, "a string or null"),
+}
+
+
+def check_env_kwargs(gym, env_id, env_kwargs):
+    """Refuse keyword arguments that ``gymnasium.make`` would take and then crash on.
+
+    The keywords of ``gymnasium.make`` (``max_episode_steps`` ...) are checked by
+    :data:`_MAKE_KWARGS`; the others against the defaults of the environment's
+    constructor (its signature and the keyword arguments of its registration): a string
+    where the default is a bool (``"False"`` is true) or a number is refused, naming the
+    keyword. An id Gymnasium does not know is left to ``gymnasium.make`` to report.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> from ogahc_nx.analysis.recording import check_env_kwargs
+    >>> check_env_kwargs(gym, "FrozenLake-v1", {"is_slippery": False, "map_name": "8x8"})
+    >>> check_env_kwargs(gym, "FrozenLake-v1", {"is_slippery": "no"})
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: env_kwargs is_slippery must be true or false (the default of FrozenLake-v1 is True), got 'no'
+    """
+    for key, value in (env_kwargs or {}).items():
+        if key in _MAKE_KWARGS:
+            test, what = _MAKE_KWARGS[key]
+            if not test(value):
+                raise ParameterError(f"env_kwargs {key} must be {what}, got {value!r}")
+    defaults = _constructor_defaults(gym, env_id)
+    for key, value in (env_kwargs or {}).items():
+        if key in _MAKE_KWARGS or key not in defaults:
+            continue
+        default = defaults[key]
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise ParameterError(f"env_kwargs {key} must be true or false (the default of "
+                                 f"{env_id} is {default}), got {value!r}")
+        if isinstance(default, (int, float)) and not isinstance(default, bool) and isinstance(value, str):
+            raise ParameterError(f"env_kwargs {key} must be a number (the default of "
+                                 f"{env_id} is {default!r}), got the string {value!r}")
+
+
+def _constructor_defaults(gym, env_id):
+    """``{keyword: default}`` of an environment's constructor; empty if it cannot be found."""
+    import inspect
+
+    try:
+        spec = gym.spec(env_id)
+        creator = spec.entry_point
+        if isinstance(creator, str):
+            from gymnasium.envs.registration import load_env_creator
+
+            creator = load_env_creator(creator)
+        parameters = inspect.signature(creator).parameters.values()
+    except Exception:  # noqa: BLE001 - an unknown id or entry point: gymnasium.make reports it
+        return {}
+    defaults = {p.name: p.default for p in parameters
+                if p.default is not inspect.Parameter.empty}
+    defaults.update(spec.kwargs or {})
+    return defaults
+
+
 def _make(gym, env_id, env_kwargs):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            if env_id.startswith("ogahc_nx/"):
-                from ..envs import register_envs
-
-                register_envs()
             env = gym.make(env_id, **(env_kwargs or {}))
         except gym.error.Error as err:  # its warnings would only repeat the error
             raise ParameterError(f"cannot make environment {env_id!r}: {_plain(err)}"

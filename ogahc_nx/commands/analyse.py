@@ -351,15 +351,31 @@ def _episode_ends(transitions):
     return ends
 
 
+#: Python's spellings of the JSON constants, accepted in ``--env-kwargs`` values.
+PYTHON_CONSTANTS = {"True": True, "False": False, "None": None}
+
+
 def parse_env_kwargs(items):
     """``KEY=VALUE`` words as a dict; VALUE is JSON when it parses as JSON, else a string.
+
+    Python's ``True``, ``False`` and ``None`` are read as JSON's ``true``, ``false`` and
+    ``null`` (the string ``"False"`` would be true). A VALUE that starts like a JSON list,
+    object or string (``[``, ``{``, ``"``) but is not valid JSON is an error, not a string.
 
     Examples
     --------
     >>> from ogahc_nx.commands.analyse import parse_env_kwargs
     >>> parse_env_kwargs(["map_name=8x8", "is_slippery=false", "max_steps=100", "p=[1, 2]"])
     {'map_name': '8x8', 'is_slippery': False, 'max_steps': 100, 'p': [1, 2]}
+    >>> parse_env_kwargs(["is_slippery=False", "desc=None"])
+    {'is_slippery': False, 'desc': None}
+    >>> parse_env_kwargs(['desc=["SF","FG"'])
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: --env-kwargs desc: '["SF","FG"' is not valid JSON (expecting ',' delimiter at character 10); quote a string that starts with [, { or " as a JSON string
     """
+    import json
+
     if items is None:
         return None
     out = {}
@@ -367,7 +383,18 @@ def parse_env_kwargs(items):
         key, sep, value = item.partition("=")
         if not sep or not key.isidentifier():
             raise ParameterError(f"--env-kwargs takes KEY=VALUE words, got {item!r}")
-        out[key] = _json_or_text(value)
+        if value in PYTHON_CONSTANTS:
+            out[key] = PYTHON_CONSTANTS[value]
+            continue
+        try:
+            out[key] = json.loads(value)
+        except ValueError as err:
+            if value.lstrip()[:1] in ("[", "{", '"'):
+                reason = f"{err.msg} at character {err.pos}".lower()
+                raise ParameterError(
+                    f"--env-kwargs {key}: {value!r} is not valid JSON ({reason}); quote a "
+                    "string that starts with [, { or \" as a JSON string") from None
+            out[key] = value
     return out
 
 
