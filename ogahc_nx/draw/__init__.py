@@ -23,10 +23,11 @@ from .dendrogram import draw_dendrogram
 from .layout import KAMADA_KAWAI_LIMIT, grid_positions
 from .online import draw_online
 from .partition import draw_partition
-from .styles import GLYPHS, KELLY_COLORS, LEGEND_LIMIT, cluster_styles
+from .styles import GLYPHS, KELLY_COLORS, LABEL_LIMIT, LEGEND_LIMIT, cluster_styles
 from .teaching import draw_accordance_curves, draw_contraction, draw_skill_prototype, explore
 
 __all__ = ["draw_partition", "draw_cluster_graph", "draw_online", "draw_dendrogram",
            "grid_positions", "cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT",
+           "LABEL_LIMIT",
            "KAMADA_KAWAI_LIMIT", "draw_contraction", "draw_accordance_curves", "draw_skill_prototype",
            "explore"]

@@ -8,7 +8,7 @@ from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
 from .layout import (_center_positions, _check_coords, _component_layout, _default_size,
                      _positions, grid_positions)
-from .styles import LEGEND_LIMIT, _count, _draw_glyphs, cluster_styles
+from .styles import LABEL_LIMIT, LEGEND_LIMIT, _count, _draw_glyphs, cluster_styles
 
 __all__ = ["draw_cluster_graph"]
 
@@ -29,14 +29,15 @@ def draw_cluster_graph(
 ):
     r"""Draw the cluster graph: one node per cluster, edges weighted by connectivity mass.
 
-    The quotient graph of ``G`` by the partition (:func:`networkx.quotient_graph`): node
-    :math:`A` is drawn with an area proportional to :math:`|A|` and labelled with its
-    index and size; clusters :math:`A, B` joined by a transition are joined by a line
+    The quotient graph of ``G`` by the partition (as :func:`networkx.quotient_graph`):
+    node :math:`A` is drawn with an area proportional to :math:`|A|` and labelled with
+    its index and size; clusters :math:`A, B` joined by a transition are joined by a line
     whose width is proportional to :math:`c(A, B) + c(B, A)`
     (:func:`ogahc_nx.connectivity_mass`) and which is labelled with that mass and the
     number of boundary states :math:`|b_G(A, B)|` (:func:`ogahc_nx.bottlenecks`; only
-    the number beyond :data:`LEGEND_LIMIT` clusters). The picture stays readable however
-    many states the clusters hold.
+    the number beyond :data:`LEGEND_LIMIT` clusters). Beyond :data:`LABEL_LIMIT`
+    clusters nothing is labelled: the nodes and lines alone, drawn in seconds. The
+    picture stays readable however many states the clusters hold.
 
     Parameters
     ----------
@@ -60,7 +61,7 @@ def draw_cluster_graph(
     title : str, optional
         By default the numbers of clusters and of connected cluster pairs.
     edge_labels : bool, default True
-        Label the edges with mass and boundary size.
+        Label the edges with mass and boundary size (up to :data:`LABEL_LIMIT` clusters).
     terminal_states : collection of states, optional
         Leave the transitions into and out of these states out of the masses and
         boundaries (entering a terminal state is not crossing a door), as
@@ -109,16 +110,13 @@ def draw_cluster_graph(
             continue
         key = (min(a, b), max(a, b))
         mass[key] = mass.get(key, 0.0) + float(x)
-    blocks = [frozenset(c) for c in clusters]
-    index = {c: i for i, c in enumerate(blocks)}
-    Q = nx.quotient_graph(
-        G.to_undirected(as_view=True) if G.is_directed() else G, blocks,
-        edge_relation=lambda b, c: (min(index[b], index[c]), max(index[b], index[c])) in mass,
-        edge_data=lambda b, c: {"mass": mass[(min(index[b], index[c]), max(index[b], index[c]))]},
-        relabel=False,
-    )
-    Q = nx.relabel_nodes(Q, index)
-    pairs = _bottlenecks(moves, clusters)
+    # The quotient graph by the partition, from the masses summed in one pass over the
+    # edges (nx.quotient_graph tests every pair of clusters: minutes for thousands).
+    Q = nx.Graph()
+    Q.add_nodes_from(range(len(clusters)))
+    Q.add_edges_from((a, b, {"mass": m}) for (a, b), m in mass.items())
+    texts = len(clusters) <= LABEL_LIMIT
+    pairs = _bottlenecks(moves, clusters) if edge_labels and texts else {}
 
     if abstraction is not None:
         if pos is not None:
@@ -149,7 +147,7 @@ def draw_cluster_graph(
         lines = LineCollection(segs, colors="0.45", linewidths=widths, alpha=0.75, zorder=1)
         lines.set_gid("ogahc_nx.cluster_edges")
         ax.add_collection(lines)
-        if edge_labels:
+        if edge_labels and texts:
             for a, b, m in edges:
                 key = (min(a, b), max(a, b))
                 nb = len(pairs.get(key, ()))
@@ -166,7 +164,7 @@ def draw_cluster_graph(
                  glyph_of, area * 0.25)
     import matplotlib.patheffects as pe
 
-    for i in range(len(clusters)):
+    for i in range(len(clusters) if texts else 0):
         ax.annotate(f"{i}\n{_count(len(clusters[i]), 'state')}", xy[i], xytext=(0, 0),
                     textcoords="offset points", ha="center", va="center",
                     fontsize="x-small" if len(clusters) > 12 else "small", zorder=4,

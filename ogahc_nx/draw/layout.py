@@ -14,6 +14,8 @@ __all__ = ["grid_positions", "KAMADA_KAWAI_LIMIT"]
 
 #: Graphs up to this many nodes are laid out with Kamada-Kawai, larger ones with spring.
 KAMADA_KAWAI_LIMIT = 300
+#: Beyond this many nodes the spring layout runs fewer iterations (see ``_force_layout``).
+SPRING_ITERATIONS_LIMIT = 1000
 
 _COORDS = ("xy", "rowcol")
 
@@ -71,10 +73,7 @@ def _positions(G, pos, coords):
             positions = {}
         else:
             U = G.to_undirected(as_view=True) if G.is_directed() else G
-            if len(G) <= KAMADA_KAWAI_LIMIT:
-                positions = nx.kamada_kawai_layout(U)
-            else:
-                positions = nx.spring_layout(U, seed=0)
+            positions = _force_layout(U)
     elif isinstance(pos, Mapping):
         positions = pos
         grid = grid_positions(G, coords)
@@ -103,8 +102,28 @@ def _center_positions(G, abstraction):
     return pos
 
 
+def _force_layout(U):
+    """Kamada-Kawai up to :data:`KAMADA_KAWAI_LIMIT` nodes, else ``spring_layout(seed=0)``.
+
+    NetworkX's spring layout minimises an all-pairs energy beyond 500 nodes (seconds per
+    iteration at 3,000): beyond :data:`SPRING_ITERATIONS_LIMIT` nodes it runs 15
+    iterations instead of 50, enough for the picture, a third of the time.
+    """
+    if len(U) <= KAMADA_KAWAI_LIMIT:
+        return nx.kamada_kawai_layout(U)
+    if len(U) <= SPRING_ITERATIONS_LIMIT:
+        return nx.spring_layout(U, seed=0)
+    start = nx.spectral_layout(U)  # a start that already has the graph's shape
+    return nx.spring_layout(U, pos=start, seed=0, iterations=15)
+
+
 def _component_layout(Q):
-    """Kamada-Kawai (hop distances) per connected component, components in a row-major grid."""
+    """Kamada-Kawai (hop distances) per connected component, components in a row-major grid.
+
+    A component of more than :data:`KAMADA_KAWAI_LIMIT` clusters is laid out by
+    :func:`_force_layout` with a spring layout instead (Kamada-Kawai's all-pairs energy
+    took minutes for thousands of clusters), as :func:`draw_partition` lays out states.
+    """
     comps = sorted((sorted(c) for c in nx.connected_components(Q)), key=lambda c: (-len(c), c))
     cols = max(1, math.ceil(math.sqrt(len(comps))))
     where = {}
@@ -114,7 +133,7 @@ def _component_layout(Q):
             local = {comp[0]: np.zeros(2)}
         else:
             # hop distances: lines of one length, the mass is shown by their width
-            local = nx.kamada_kawai_layout(nx.Graph(H.edges()))
+            local = _force_layout(nx.Graph(H.edges()))
         pts = np.array([local[v] for v in comp], dtype=float)
         pts -= pts.mean(axis=0)
         extent = np.abs(pts).max() or 1.0

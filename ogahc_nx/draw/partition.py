@@ -9,7 +9,7 @@ from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
 from .layout import _center_positions, _check_coords, _default_size, _positions
-from .styles import (LEGEND_LIMIT, _UNCLUSTERED, _count, _draw_glyphs, _handle_label,
+from .styles import (LABEL_LIMIT, LEGEND_LIMIT, _UNCLUSTERED, _count, _draw_glyphs, _handle_label,
                      _label_clusters, _legend_handles, cluster_styles)
 
 __all__ = ["draw_partition"]
@@ -94,7 +94,9 @@ def draw_partition(
         space, so a maze looks like the maze.
     labels : bool, optional
         Write each cluster's number at its most central state. By default when the
-        legend cannot list the clusters (more than :data:`LEGEND_LIMIT`) or is off.
+        legend cannot list the clusters (more than :data:`LEGEND_LIMIT`) or is off, up
+        to :data:`LABEL_LIMIT` clusters (beyond, the numbers would cover the picture and
+        take most of the drawing time).
 
     Returns
     -------
@@ -208,7 +210,7 @@ def draw_partition(
     else:
         ax.set_axis_off()
     if labels is None:
-        labels = not legend or len(clusters) > LEGEND_LIMIT
+        labels = (not legend or len(clusters) > LEGEND_LIMIT) and len(clusters) <= LABEL_LIMIT
     if labels:
         _label_clusters(ax, clusters, positions, order)
     if title is None:

@@ -1,13 +1,13 @@
 """Colours, glyphs, legends and labels of clusters, shared by the drawing functions.
 
 Internal to :mod:`ogahc_nx.draw` (:func:`cluster_styles`, :data:`KELLY_COLORS`,
-:data:`GLYPHS` and :data:`LEGEND_LIMIT` are public there).
+:data:`GLYPHS`, :data:`LEGEND_LIMIT` and :data:`LABEL_LIMIT` are public there).
 """
 import numpy as np
 
 from ..partitions import canonical_order
 
-__all__ = ["cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT"]
+__all__ = ["cluster_styles", "KELLY_COLORS", "GLYPHS", "LABEL_LIMIT", "LEGEND_LIMIT"]
 
 _UNCLUSTERED = "0.85"
 _GLYPHS_GID = "ogahc_nx.glyphs"
@@ -25,6 +25,11 @@ KELLY_COLORS = (
 GLYPHS = ("", "x", "+", "o", "^", "s", "v", "D", "1", "*")
 #: Clusters listed in the legend; beyond, clusters are labelled on the drawing.
 LEGEND_LIMIT = 20
+#: Clusters labelled on the drawings (by number; in the cluster graph also their sizes and
+#: the lines' masses); beyond, the drawings have no per-cluster text. Every text costs
+#: its own layout and rendering (milliseconds each): thousands of them took minutes to
+#: draw, and would cover the picture anyway. The colours, rings and stars stay.
+LABEL_LIMIT = 100
 
 
 def cluster_styles(G, clusters, *, cmap=None):
