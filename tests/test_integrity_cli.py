@@ -81,3 +81,52 @@ def test_python_none_and_true_are_constants():
 
     assert parse_env_kwargs(["a=None", "b=True", "c=null", "d='x'", "e=\"x\""]) == {
         "a": None, "b": True, "c": None, "d": "'x'", "e": "x"}
+
+
+# -- --terminal-states ---------------------------------------------------------------------
+
+
+@pytest.fixture
+def triangle(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("state,action,next_state\n0,0,1\n1,0,2\n2,0,0\n")
+    return str(path)
+
+
+@pytest.mark.parametrize("values, needles", [
+    (["last", "3"], ["--terminal-states last stands alone"]),
+    (["2", "last"], ["--terminal-states last stands alone"]),
+    (["5"], ["--terminal-states 5: 5 is no state of the log", "look like 0, 1, 2"]),
+    (["7", "1"], ["7 is no state of the log"]),
+    (['"1"'], ["'1' is no state of the log"]),
+    (["[0, 1]"], ["(0, 1) is no state of the log"]),
+])
+def test_terminal_states_that_match_no_state_are_refused(tmp_path, capsys, triangle, values,
+                                                         needles):
+    code, _, err = run_cli(["analyse", triangle, "--terminal-states", *values, "--no-plot",
+                            "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, *needles)
+
+
+def test_terminal_states_that_match_are_used(tmp_path, capsys, triangle):
+    out = tmp_path / "o"
+    code, _, err = run_cli(["analyse", triangle, "--terminal-states", "2", "--no-plot",
+                            "--out", str(out)], capsys)
+    assert code == 0, err
+    assert json.loads((out / "summary.json").read_text())["counts"]["terminal_states"] == 1
+
+
+def test_n_clusters_with_separate_terminal_states_says_why(tmp_path, capsys):
+    pytest.importorskip("gymnasium")
+    out = tmp_path / "lake"
+    code, stdout, err = run_cli(["analyse", "--env", "FrozenLake-v1", "--steps", "5000",
+                                 "--seed", "0", "--n-clusters", "3", "--terminal", "separate",
+                                 "--betweenness-k", "0", "--no-plot", "--out", str(out)], capsys)
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    n = summary["counts"]["clusters"]
+    assert n > 3
+    note = f"{n} clusters, not --n-clusters 3: --n-clusters counts the clusters of the " \
+           f"non-terminal states (3); --terminal separate adds the {n - 3} terminal states"
+    assert any(x.startswith(note) for x in summary["notes"])
+    assert note in stdout

@@ -259,6 +259,11 @@ def run(args):
             or args.terminal_states == ["last"],
             scheduler=args.scheduler,
         )
+        if args.terminal_states is not None and len(args.terminal_states) > 1 and (
+                "last" in args.terminal_states):
+            raise ParameterError("--terminal-states last stands alone (the last state of every "
+                                 "episode); give it without other states, or write the state "
+                                 "named last as '\"last\"'")
         if args.terminal_states == ["last"]:
             terminal = _episode_ends(data)
         elif args.terminal_states is not None:
@@ -274,6 +279,8 @@ def run(args):
             preprocessing["self_loops_dropped"] = n_raw - len(data)
             if terminal and abstraction is not None:
                 terminal = {abstraction(t) for t in terminal}
+        if args.terminal_states is not None and args.terminal_states != ["last"]:
+            _check_terminal_states(terminal, data, args.terminal_states)
         state_columns = args.state if abstraction is None else None
         from pathlib import Path
 
@@ -353,6 +360,45 @@ def _episode_ends(transitions):
 
 #: Python's spellings of the JSON constants, accepted in ``--env-kwargs`` values.
 PYTHON_CONSTANTS = {"True": True, "False": False, "None": None}
+
+
+def _check_terminal_states(terminal, data, texts):
+    """Refuse ``--terminal-states`` values that are no state of the (abstracted) log."""
+    if isinstance(data, nx.DiGraph):
+        states = data
+    elif isinstance(data, np.ndarray):
+        states = set(data[:, 0].tolist()) | set(data[:, -1].tolist())
+    else:
+        states = {t[0] for t in data} | {t[-1] for t in data}
+    unmatched = [t for t in terminal if t not in states]
+    if unmatched:
+        examples = ", ".join(_short(repr(s)) for s in sorted(states, key=repr)[:3])
+        raise ParameterError(
+            f"--terminal-states {' '.join(map(_short, texts))}: "
+            f"{', '.join(_short(repr(t)) for t in unmatched)} "
+            f"{'is' if len(unmatched) == 1 else 'are'} no state of the log (its states look "
+            f"like {examples}); give states as JSON values (5, \"s1\", [3, 4]) or 'last'")
+
+
+def _short(text, limit=40):
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _cluster_count_note(result):
+    """Why a run with ``n_clusters`` has another number of clusters, or None."""
+    p = result.parameters
+    k, n = p.get("n_clusters"), len(result.partition)
+    if k is None or n == k:
+        return None
+    terminal = result.terminal_states
+    alone = sum(1 for c in result.partition if c <= terminal) if terminal else 0
+    if alone and p.get("terminal") == "separate":
+        return (f"{n} clusters, not --n-clusters {k}: --n-clusters counts the clusters of the "
+                f"non-terminal states ({n - alone}); --terminal separate adds the {alone} "
+                "terminal states as clusters of their own")
+    return (f"{n} clusters, not --n-clusters {k}: only clusters joined by a transition merge, "
+            f"and the graph has {nx.number_weakly_connected_components(result.graph)} weakly "
+            "connected components (without terminal states, if they are left out)")
 
 
 def parse_env_kwargs(items):
@@ -454,6 +500,9 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     result.abstraction, result.preprocessing = abstraction, preprocessing
+    note = _cluster_count_note(result)
+    if note:
+        result.notes.append(note)
     if not args.no_plot:
         _use_agg()
     files = write_outputs(result, args.out, plot=not args.no_plot, title=title)
