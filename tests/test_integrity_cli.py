@@ -130,3 +130,36 @@ def test_n_clusters_with_separate_terminal_states_says_why(tmp_path, capsys):
            f"non-terminal states (3); --terminal separate adds the {n - 3} terminal states"
     assert any(x.startswith(note) for x in summary["notes"])
     assert note in stdout
+
+
+# -- duplicate and colliding column names --------------------------------------------------
+
+
+def test_a_repeated_state_column_is_refused(tmp_path, capsys):
+    path = tmp_path / "d.csv"
+    path.write_text("state,action,next_state,state\n0,0,1,5\n1,0,2,6\n")
+    code, _, err = run_cli(["analyse", str(path), "--no-plot", "--out", str(tmp_path / "o")],
+                           capsys)
+    one_line_error(code, err, "has the column 'state' 2 times")
+
+
+@pytest.mark.parametrize("names", [["cluster"], ["rank", "score"], ["cluster", "state_cluster"],
+                                   ["row", "col"]])
+def test_state_columns_named_like_output_columns_get_distinct_headers(tmp_path, capsys, names):
+    nexts = [f"next_{n}" for n in names]
+    path = tmp_path / "d.csv"
+    rows = [[0, 0, 1, 1], [1, 0, 2, 2], [2, 0, 0, 0]]
+    width = len(names)
+    lines = [",".join(names + ["action"] + nexts)]
+    for s, a, t, _ in rows:
+        lines.append(",".join([str(s)] * width + [str(a)] + [str(t)] * width))
+    path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "o"
+    code, _, err = run_cli(["analyse", str(path), "--state", *names, "--next-state", *nexts,
+                            "--no-plot", "--out", str(out)], capsys)
+    assert code == 0, err
+    for table in ("partition.csv", "bottlenecks.csv", "betweenness.csv"):
+        header = (out / table).read_text().splitlines()[0].split(",")
+        assert len(header) == len(set(header)), (table, header)
+    rows = read_csv(out / "partition.csv")
+    assert {r["cluster"] for r in rows} <= {"0", "1", "2"}

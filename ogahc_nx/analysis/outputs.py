@@ -219,10 +219,37 @@ def _state_fields(result):
         values = lambda v: [_cell(v)]  # noqa: E731
     else:
         fields, values = ["state"], (lambda v: [repr(v) if isinstance(v, tuple) else _cell(v)])
+    fields = _distinct_state_fields(fields)
     if result.cells is not None:
         cells = result.cells
         return fields + ["row", "col"], (lambda v: values(v) + list(cells.get(v, ("", ""))))
     return fields, values
+
+
+#: The columns the tables write besides the state's (a state column may not take them).
+_TABLE_COLUMNS = frozenset({"cluster", "cluster_i", "cluster_j", "rank", "score", "is_boundary",
+                            "distance_to_boundary", "is_true", "distance_to_true", "row", "col"})
+
+
+def _distinct_state_fields(fields):
+    """State column names that are neither another table column nor repeated.
+
+    A state column named ``cluster`` would give ``partition.csv`` the header
+    ``cluster,cluster``: such a name gets the prefix ``state_`` (again, until it is free).
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis.outputs import _distinct_state_fields
+    >>> _distinct_state_fields(["x", "cluster", "rank", "x"])
+    ['x', 'state_cluster', 'state_rank', 'state_x']
+    """
+    out, taken = [], set(_TABLE_COLUMNS)
+    for name in fields:
+        while name in taken:
+            name = f"state_{name}"
+        taken.add(name)
+        out.append(name)
+    return out
 
 
 def _cell(x):

@@ -66,7 +66,15 @@ def require_pyarrow(what):
 
 
 def check_columns(path, available, needed, where="the header"):
-    """Raise :class:`TransitionFileError` naming the first column of ``needed`` missing."""
+    """Raise :class:`TransitionFileError` naming the first column of ``needed`` missing,
+    or the first one that ``available`` has more than once (which would be read is a guess).
+    """
+    available = list(available)
+    twice = next((c for c in needed if available.count(c) > 1), None)
+    if twice is not None:
+        raise TransitionFileError(
+            path, f"{where} has the column {twice!r} {available.count(twice)} times; rename "
+            "the copies, so that it is clear which one to read", column=twice)
     missing = [c for c in needed if c not in available]
     if missing:
         raise TransitionFileError(
