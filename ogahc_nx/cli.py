@@ -88,11 +88,19 @@ def option_names(parser):
     return names
 
 
-def cli_message(message, names):
+#: Spans of a message that are never rewritten: quoted text (column names, values), and
+#: words that look like paths (with a slash, or a file extension such as ``.csv``).
+_VERBATIM = re.compile(r"""(?<!\w)'[^'\n]*'|"[^"\n]*"|[^\s,;:()'"]*[/\\][^\s,;:()'"]*"""
+                       r"""|[^\s,;:()'"]+\.[A-Za-z0-9]+\b""")
+
+
+def cli_message(message, names, verbatim=()):
     """``message`` of the API in the words of the command line.
 
     Parameter names (``format=``, ``next_state``) become the options that set them
-    (``--format``, ``--next-state``); quoted names (column names) stay as they are.
+    (``--format``, ``--next-state``); quoted names (column names), paths
+    (``online_every/next_state.csv``) and the strings of ``verbatim`` (the paths given on
+    the command line) stay as they are.
 
     Examples
     --------
@@ -104,7 +112,18 @@ def cli_message(message, names):
     "--next-state cannot be given with episode; column 'next_state'"
     >>> cli_message("psi must be a number, got 'x'", names)
     "--psi must be a number, got 'x'"
+    >>> cli_message("online_every/next_state.csv, line 2: next_state is empty", names)
+    'online_every/next_state.csv, line 2: --next-state is empty'
     """
+    kept = []
+
+    def keep(match):
+        kept.append(match.group(0))
+        return f"\0{len(kept) - 1}\0"
+
+    for text in sorted(filter(None, verbatim), key=len, reverse=True):
+        message = re.sub(rf"(?<![\w.-]){re.escape(text)}(?![\w-])", keep, message)
+    message = _VERBATIM.sub(keep, message)
     for name in sorted(names, key=len, reverse=True):
         option = names[name]
         message = re.sub(rf"(?<![\w'\"-]){re.escape(name)}=(?=[\s'\"\[(\w-]|$)", f"{option} ",
@@ -112,7 +131,10 @@ def cli_message(message, names):
         pattern = (rf"(?<![\w'\"-]){re.escape(name)}(?![\w'\"=-])" if "_" in name
                    else rf"^{re.escape(name)}(?= must | cannot )")
         message = re.sub(pattern, option, message)
-    return message.replace("  ", " ")
+    message = message.replace("  ", " ")
+    while "\0" in message:  # placeholders may hold placeholders
+        message = re.sub("\0([0-9]+)\0", lambda m: kept[int(m.group(1))], message)
+    return message
 
 
 def build_parser():
@@ -193,8 +215,13 @@ def main(argv=None):
             traceback.print_exc()
         message = str(err)
         if isinstance(err, InputError):
-            message = cli_message(message, option_names(_subparser(parser, args.command)))
-        print(f"ogahc-nx {args.command}: error: {message}", file=sys.stderr)
+            path = getattr(args, "path", None)  # the input file, named in its errors
+            message = cli_message(message, option_names(_subparser(parser, args.command)),
+                                  [path] if isinstance(path, str) else [])
+        from .analysis.summary import console_text
+
+        line = console_text(f"ogahc-nx {args.command}: error: {message}").replace("\n", "\\n")
+        print(line, file=sys.stderr)
         return 2
 
 

@@ -163,3 +163,54 @@ def test_state_columns_named_like_output_columns_get_distinct_headers(tmp_path, 
         assert len(header) == len(set(header)), (table, header)
     rows = read_csv(out / "partition.csv")
     assert {r["cluster"] for r in rows} <= {"0", "1", "2"}
+
+
+# -- messages: paths and names are not rewritten, control characters are escaped ----------
+
+
+def test_error_texts_keep_paths_and_column_names(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "online_every").mkdir()
+    (tmp_path / "online_every" / "next_state.csv").write_text("state,action,next_state\n0,0,\n")
+    (tmp_path / "next_state").write_text("state,action,next_state\n0,0,\n")
+    code, _, err = run_cli(["analyse", "online_every/next_state.csv", "--no-plot", "--out", "o"],
+                           capsys)
+    one_line_error(code, err, "error: online_every/next_state.csv, line 2, column 'next_state'")
+    code, _, err = run_cli(["analyse", "next_state", "--format", "csv", "--no-plot",
+                            "--out", "o"], capsys)
+    one_line_error(code, err, "error: next_state, line 2, column 'next_state'")
+
+
+@pytest.mark.parametrize("message, expected", [
+    ("online_every/next_state.csv: bad", "online_every/next_state.csv: bad"),
+    ("C:\\data\\next_state.csv: bad", "C:\\data\\next_state.csv: bad"),
+    ("log_next_state.tsv, line 2: next_state is empty", "log_next_state.tsv, line 2: --next-state is empty"),
+    ("column 'online_every' of next_state", "column 'online_every' of --next-state"),
+    ("Gymnasium's seeds: next_state and 'online_every'", "Gymnasium's seeds: --next-state and 'online_every'"),
+])
+def test_cli_message_rewrites_only_free_words(message, expected):
+    from ogahc_nx.cli import cli_message
+
+    names = {"next_state": "--next-state", "online_every": "--online-every"}
+    assert cli_message(message, names) == expected
+
+
+def test_escape_codes_in_states_do_not_reach_the_terminal(tmp_path, capsys):
+    path = tmp_path / "esc.csv"
+    path.write_text('state,action,next_state\n"red\x1b[31m",0,"b\u202e"\n"b\u202e",0,"red\x1b[31m"\n')
+    code, stdout, err = run_cli(["analyse", str(path), "--no-plot", "--out",
+                                 str(tmp_path / "o")], capsys)
+    assert code == 0, err
+    assert "\x1b" not in stdout and "\u202e" not in stdout
+    assert "red\\x1b[31m" in stdout and "b\\u202e" in stdout
+    # the files keep the states as they are
+    assert "red\x1b[31m" in (tmp_path / "o" / "partition.csv").read_text()
+
+
+def test_an_error_naming_a_state_with_control_characters_is_one_line(tmp_path, capsys):
+    path = tmp_path / "t.csv"
+    path.write_text("state,action,next_state\n0,0,1\n1,0,0\n")
+    code, _, err = run_cli(["analyse", str(path), "--terminal-states", '"a\\nb\\u001b[2J"',
+                            "--no-plot", "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, "'a\\nb\\x1b[2J' is no state")
+    assert "\x1b" not in err

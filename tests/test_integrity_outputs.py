@@ -183,10 +183,10 @@ def test_save_respects_the_umask(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o640
 
 
-@pytest.mark.parametrize("state", [float("inf"), float("-inf"), float("nan"), (1, float("nan"))])
+@pytest.mark.parametrize("state", [float("inf"), float("-inf"), (1, float("-inf"))])
 def test_save_refuses_non_finite_states_by_name(tmp_path, state):
     c = ox.OGAHC(every=None)
-    c.observe(state, 0, 1)
+    c.observe(state, 0, 1)  # NaN is refused here already (tests/test_nan_states.py)
     with pytest.raises(ValueError, match="cannot save state") as info:
         c.save(tmp_path / "s.json")
     assert f"cannot save state {state!r}:" in str(info.value)

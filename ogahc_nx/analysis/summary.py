@@ -4,7 +4,7 @@ import os
 
 from ..persistence import jsonable
 
-__all__ = ["format_clusters", "summary_dict", "format_summary", "count"]
+__all__ = ["console_text", "format_clusters", "summary_dict", "format_summary", "count"]
 
 
 def summary_dict(result):
@@ -225,6 +225,26 @@ def format_clusters(result, *, max_states=6):
         lines.append(f"  {i}: {len(c):{width}d} states{term}: {what}; "
                      f"borders {', '.join(map(str, nbrs)) or 'none'}")
     return "\n".join(lines)
+
+
+def console_text(text):
+    r"""``text`` for a terminal: control characters escaped, line breaks kept.
+
+    States and file names are data: an ANSI escape sequence, a carriage return or a
+    right-to-left override inside a state string would act on the terminal instead of
+    being shown. Every character that is not printable (``str.isprintable``) is written
+    as its Python escape (``\x1b``, ``\r``, ``\u202e``).
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis.summary import console_text
+    >>> print(console_text("0: 2 states: red\x1b[31m, a\rb\nnext line"))
+    0: 2 states: red\x1b[31m, a\rb
+    next line
+    """
+    return "\n".join(line if line.isprintable() else "".join(
+        c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in line)
+        for line in text.split("\n"))
 
 
 def count(n, one, many=None):

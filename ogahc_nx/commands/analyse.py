@@ -29,7 +29,7 @@ from ..analysis import (
 from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
 from ..absorbing import TERMINAL_HANDLING
 from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
-from ..analysis.summary import format_clusters
+from ..analysis.summary import console_text, format_clusters
 from ..errors import ParameterError
 from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
 
@@ -513,11 +513,11 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     else:
         name = f"{source['env']}, {source['steps']:,} random steps"
     if header:
-        print(f"ogahc-nx analyse: {name}", file=out)
-    print(format_summary(result, out_dir=args.out, files=files), file=out)
+        print(console_text(f"ogahc-nx analyse: {name}"), file=out)
+    print(console_text(format_summary(result, out_dir=args.out, files=files)), file=out)
     if listing:
         print(file=out)
-        print(format_clusters(result), file=out)
+        print(console_text(format_clusters(result)), file=out)
     return result
 
 
