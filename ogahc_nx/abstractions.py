@@ -64,12 +64,12 @@ def _as_matrix(X, name="X"):
     return A
 
 
-def _as_vector(obs):
+def _as_vector(obs, what="observation"):
     try:
         x = np.asarray(obs, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         raise ParameterError(
-            f"an abstraction needs a numeric observation vector, got {obs!r}"
+            f"an abstraction needs a numeric {what} vector, got {obs!r}"
         ) from None
     return x
 
@@ -126,6 +126,9 @@ class GridAbstraction:
     """
 
     kind = "grid"
+    #: What the grid cuts and the names of its parameters, for messages (the grid of
+    #: action_abstraction("grid") labels actions, its sides are action_cell_size).
+    _what, _size_name = "observation", "cell_size"
 
     def __init__(self, cell_size, *, origin=0.0):
         self.cell_size = _per_component(cell_size, "cell_size", positive=True)
@@ -139,11 +142,12 @@ class GridAbstraction:
         for name in ("cell_size", "origin"):
             v = getattr(self, name)
             if v.size not in (1, d):
+                label = self._size_name if name == "cell_size" else name
                 raise ParameterError(
-                    f"{name} has {v.size} components but the observations have {d}"
+                    f"{label} has {v.size} components but the {self._what}s have {d}"
                 )
         if self.n_dims_ is not None and self.n_dims_ != d:
-            raise ParameterError(f"observations have {d} components, earlier ones {self.n_dims_}")
+            raise ParameterError(f"{self._what}s have {d} components, earlier ones {self.n_dims_}")
         self.n_dims_ = d
 
     def fit(self, X):
@@ -158,7 +162,7 @@ class GridAbstraction:
         return np.floor((A - self.origin) / self.cell_size).astype(np.int64)
 
     def __call__(self, obs):
-        x = _as_vector(obs)
+        x = _as_vector(obs, self._what)
         self._dims(x.size)
         return tuple(int(c) for c in np.floor((x - self.origin) / self.cell_size))
 
@@ -354,7 +358,9 @@ def action_abstraction(kind="auto", *, cell_size=None):
     if kind == "grid":
         if cell_size is None:
             raise ParameterError("the 'grid' action abstraction needs cell_size (--action-cell-size)")
-        return GridAbstraction(cell_size)
+        grid = GridAbstraction(cell_size)
+        grid._what, grid._size_name = "action", "action_cell_size"
+        return grid
     if cell_size is not None:
         raise ParameterError(f"cell_size is for the 'grid' action abstraction, not {kind!r}")
     if kind == "none":
@@ -369,7 +375,7 @@ def _one_label(action):
 
 
 def _sign_pattern(action):
-    return tuple(int(v) for v in np.sign(_as_vector(action)))
+    return tuple(int(v) for v in np.sign(_as_vector(action, "action")))
 
 
 def _is_continuous(a):

@@ -126,7 +126,7 @@ def cli_message(message, names, verbatim=()):
     message = _VERBATIM.sub(keep, message)
     for name in sorted(names, key=len, reverse=True):
         option = names[name]
-        message = re.sub(rf"(?<![\w'\"-]){re.escape(name)}=(?=[\s'\"\[(\w-]|$)", f"{option} ",
+        message = re.sub(rf"(?<![\w'\"-]){re.escape(name)}=(?=[\s'\"\[(\w\0-]|$)", f"{option} ",
                          message)
         pattern = (rf"(?<![\w'\"-]){re.escape(name)}(?![\w'\"=-])" if "_" in name
                    else rf"^{re.escape(name)}(?= must | cannot )")

@@ -214,3 +214,34 @@ def test_an_error_naming_a_state_with_control_characters_is_one_line(tmp_path, c
                             "--no-plot", "--out", str(tmp_path / "o")], capsys)
     one_line_error(code, err, "'a\\nb\\x1b[2J' is no state")
     assert "\x1b" not in err
+
+
+# -- abstractions: the real reason -----------------------------------------------------------
+
+
+def test_an_abstraction_that_leaves_only_self_loops_says_so(tmp_path, capsys):
+    pytest.importorskip("gymnasium")
+    code, _, err = run_cli(["analyse", "--env", "MountainCar-v0", "--steps", "300", "--kmeans",
+                            "1", "--no-plot", "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, "all 300 recorded transitions stay in their abstract state",
+                   "(k-means, 1 centre) is too coarse", "--self-loops 'keep'")
+    path = tmp_path / "f.csv"
+    path.write_text("state,action,next_state\n0.1,0,0.2\n0.2,0,0.1\n")
+    code, _, err = run_cli(["analyse", str(path), "--cell-size", "5", "--no-plot",
+                            "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, "all 2 read transitions stay in their abstract state")
+
+
+def test_action_abstraction_errors_speak_of_actions(tmp_path, capsys):
+    pytest.importorskip("gymnasium")
+    code, _, err = run_cli(["analyse", "--env", "MountainCarContinuous-v0", "--steps", "50",
+                            "--cell-size", "0.1", "0.01", "--action-abstraction", "grid",
+                            "--action-cell-size", "0.1", "0.2", "--no-plot",
+                            "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, "--action-cell-size has 2 components but the actions have 1")
+    path = tmp_path / "a.csv"
+    path.write_text("state,action,next_state\n0,x,1\n1,y,0\n")
+    code, _, err = run_cli(["analyse", str(path), "--action-abstraction", "sign", "--no-plot",
+                            "--out", str(tmp_path / "o")], capsys)
+    one_line_error(code, err, "needs a numeric action vector, got 'x'")
+    assert "observation" not in err

@@ -7,7 +7,7 @@ import numpy as np
 from ..errors import ParameterError
 from .progress import progress_bar
 
-__all__ = ["check_env_kwargs", "record_environment"]
+__all__ = ["check_env_kwargs", "record_environment", "refuse_only_self_loops"]
 
 
 def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=None,
@@ -145,6 +145,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     raw = log.transitions
     transitions = abstract_transitions(raw, abstraction=abstraction, actions=action_abstraction,
                                        self_loops=self_loops)
+    refuse_only_self_loops(len(raw), transitions, abstraction, what="recorded")
     if abstraction is not None:
         terminal = {abstraction(t) for t in terminal}
     source = {"env": env_id, "steps": steps, "seed": seed, "policy": "uniform random",
@@ -231,6 +232,38 @@ def _constructor_defaults(gym, env_id):
                 if p.default is not inspect.Parameter.empty}
     defaults.update(spec.kwargs or {})
     return defaults
+
+
+def refuse_only_self_loops(n_raw, transitions, abstraction, *, what="read"):
+    """Raise if dropping self-loops left none of ``n_raw`` transitions (a too coarse abstraction).
+
+    Examples
+    --------
+    >>> import ogahc_nx as ox
+    >>> from ogahc_nx.analysis.recording import refuse_only_self_loops
+    >>> refuse_only_self_loops(300, [], ox.KMeansAbstraction(1))
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: all 300 read transitions stay in their abstract state and were dropped as self-loops: the state abstraction (k-means, 1 centre) is too coarse; give more centres or smaller cells, or keep them with self_loops='keep'
+    """
+    from ..abstractions import describe
+
+    if n_raw and not len(transitions):
+        described = describe(abstraction)
+        name = "the state abstraction" + (f" ({_describe_text(described)})" if described else "")
+        raise ParameterError(
+            f"all {n_raw:,} {what} transitions stay in their abstract state and were dropped "
+            f"as self-loops: {name} is too coarse; give more centres or smaller cells, or "
+            "keep them with self_loops='keep'")
+
+
+def _describe_text(described):
+    if isinstance(described, dict) and described.get("kind") == "kmeans":
+        k = described.get("n_states")
+        return f"k-means, {k} centre{'' if k == 1 else 's'}"
+    if isinstance(described, dict) and described.get("kind") == "grid":
+        return f"grid, cells of side {described.get('cell_size')}"
+    return str(described)
 
 
 def _make(gym, env_id, env_kwargs):

@@ -29,6 +29,7 @@ from ..analysis import (
 from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
 from ..absorbing import TERMINAL_HANDLING
 from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
+from ..analysis.recording import refuse_only_self_loops
 from ..analysis.summary import console_text, format_clusters
 from ..errors import ParameterError
 from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
@@ -277,6 +278,7 @@ def run(args):
             data = abstract_transitions(data, abstraction=abstraction, actions=action_labels,
                                         self_loops=args.self_loops)
             preprocessing["self_loops_dropped"] = n_raw - len(data)
+            refuse_only_self_loops(n_raw, data, abstraction)
             if terminal and abstraction is not None:
                 terminal = {abstraction(t) for t in terminal}
         if args.terminal_states is not None and args.terminal_states != ["last"]:
