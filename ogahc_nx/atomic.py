@@ -1,6 +1,8 @@
 """Atomic file writes: a file is the old one or the complete new one, a set of files too.
 
-:func:`atomic_path` replaces one file (a temporary file renamed over it). A set of files
+:func:`atomic_path` replaces one file (a temporary file renamed over it);
+:func:`write_json_atomic` and :func:`read_checked_json` write and check JSON documents with a
+format name and a checksum that way (state files, checkpoints, the journal below). A set of files
 cannot be renamed into a directory in one step, so :func:`staged_files` replaces one with
 a journal:
 
@@ -23,8 +25,11 @@ new set. Updates of one directory take turns (a lock on it); files named as inpu
 """
 import contextlib
 import errno
+import hashlib
+import json
 import os
 import shutil
+import stat
 import tempfile
 import time
 from pathlib import Path
@@ -36,7 +41,8 @@ try:
 except ImportError:  # pragma: no cover - not on POSIX: no locks
     fcntl = None
 
-__all__ = ["atomic_path", "staged_files", "recover_outputs", "check_inputs_kept",
+__all__ = ["atomic_path", "write_json_atomic", "read_checked_json", "MAX_STATE_BYTES",
+           "staged_files", "recover_outputs", "check_inputs_kept",
            "OutputWriteError", "InputOverwriteError", "OutputBusyError", "JOURNAL",
            "STAGE_PREFIX"]
 
@@ -133,6 +139,91 @@ def _mode_for(path):
         umask = os.umask(0)
         os.umask(umask)
         return 0o666 & ~umask
+
+
+# -- one checked JSON file ---------------------------------------------------------------
+def _digest(payload):
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def write_json_atomic(path, payload, *, kind):
+    """Write ``{"format": kind, "sha256": ..., "payload": payload}`` atomically.
+
+    The file is written to a temporary file in the same directory, flushed to disk and
+    renamed over ``path``: a crash leaves either the old file or the new one, never a
+    partial file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ogahc_nx.atomic import read_checked_json, write_json_atomic
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "state.json"
+    >>> write_json_atomic(path, {"n": 1}, kind="example/1")
+    >>> read_checked_json(path, kind="example/1")
+    {'n': 1}
+    """
+    if os.path.exists(path) and (not os.access(path, os.W_OK)
+                                 or not os.stat(path).st_mode & stat.S_IWUSR):
+        raise PermissionError(13, "the file is read-only; not overwritten", os.fspath(path))
+    document = {"format": kind, "sha256": _digest(payload), "payload": payload}
+    text = json.dumps(document, allow_nan=False)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+
+
+#: The largest state file :func:`read_checked_json` reads (bytes).
+MAX_STATE_BYTES = 4 << 30
+
+
+def _reject_constant(name):
+    raise StateFileError(f"{name} is not a number a state file may hold")
+
+
+def read_checked_json(path, *, kind):
+    """Read a file written by :func:`write_json_atomic`; verify format and checksum.
+
+    Raises :class:`StateFileError` for a truncated, edited or foreign file (and
+    ``FileNotFoundError`` for a missing one); see :func:`write_json_atomic` for an example.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ogahc_nx.atomic import read_checked_json
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "bad.json"
+    >>> _ = path.write_text("{}")
+    >>> read_checked_json(path, kind="example/1")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.StateFileError: ...bad.json: not a example/1 state file
+    """
+    path = os.fspath(path)
+    with open(path, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            raise StateFileError(f"{path}: not a state file (not a regular file)")
+        size = os.fstat(f.fileno()).st_size
+        if size > MAX_STATE_BYTES:
+            raise StateFileError(f"{path}: not a state file ({size:,} bytes, more than the "
+                                 f"{MAX_STATE_BYTES:,} a state file may have)")
+        data = f.read(size + 1)  # not MAX_STATE_BYTES: read(n) allocates n bytes first
+    try:
+        document = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
+    except StateFileError as err:
+        raise StateFileError(f"{path}: not a valid state file ({err})") from None
+    except RecursionError:
+        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
+    except (ValueError, UnicodeDecodeError) as err:  # JSONDecodeError is a ValueError
+        raise StateFileError(f"{path}: not a valid state file (truncated or corrupt JSON: {err})") from None
+    if not isinstance(document, dict) or document.get("format") != kind:
+        raise StateFileError(f"{path}: not a {kind} state file")
+    payload = document.get("payload")
+    try:
+        digest = None if payload is None else _digest(payload)
+    except RecursionError:
+        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
+    if payload is None or document.get("sha256") != digest:
+        raise StateFileError(f"{path}: checksum mismatch; the state file was edited or damaged")
+    return payload
 
 
 # -- a set of files ---------------------------------------------------------------------------
@@ -286,8 +377,6 @@ def _apply(out, journal):
 
 # -- the journal ------------------------------------------------------------------------------
 def _write_journal(out, journal):
-    from .persistence import write_json_atomic
-
     write_json_atomic(out / JOURNAL, journal, kind=_JOURNAL_FORMAT)
     _fsync_dir(out)
 
@@ -302,8 +391,6 @@ def _plain_name(name, *, stage=False):
 
 def _read_journal(out):
     """The journal in ``out``, checked (``FileNotFoundError`` if there is none)."""
-    from .persistence import read_checked_json
-
     path = out / JOURNAL
     try:
         j = read_checked_json(path, kind=_JOURNAL_FORMAT)

@@ -33,17 +33,23 @@ from .persistence import (
     read_checked_json,
     write_json_atomic,
 )
-from .sample_graph import _add_counts, clear_cache, count_transitions, transition_graph
+from .sample_graph import (
+    _add_counts,
+    clear_cache,
+    count_transitions,
+    refuse_nan,
+    transition_graph,
+)
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
 from .validation import (
     AUTO_PSI,
-    PAPER_PSI,
     check_criterion,
     check_neighbors,
     check_positive_int,
     check_rho,
     check_scheme,
     check_stop,
+    default_psi,
 )
 from .weights import resolve_weights
 
@@ -60,12 +66,13 @@ class OGAHC:
     criterion : {"ncut", "m"}, default "ncut"
     weights : scheme name or None
         ``None``: off-policy for N̂cut, uniform for M.
-    psi : float or "auto", default -0.075
-        ψ: pairs merge while their linkage is :math:`\le \psi`. ``"auto"``: each update
-        chooses its own stop by the door-ratio rule (:mod:`ogahc_nx.stopping`), within the
-        consistency constraints (an earlier bottleneck is never merged away; a cluster
-        splits further only where a level with doors is found); :attr:`stop_` holds the
-        last choice.
+    psi : float or "auto", optional
+        ψ: pairs merge while their linkage is :math:`\le \psi`. Default: the
+        criterion's (:data:`ogahc_nx.validation.DEFAULT_PSI`), the paper's -0.075 for
+        N̂cut and 50 for M. ``"auto"``: each update chooses its own stop by the
+        door-ratio rule (:mod:`ogahc_nx.stopping`), within the consistency constraints
+        (an earlier bottleneck is never merged away; a cluster splits further only where a
+        level with doors is found); :attr:`stop_` holds the last choice.
     rho : float, default 1
         ρ of SMOOTH; 0 disables smoothing.
     neighbors : {"auto", "euclidean", "hops"} or callable, default "auto"
@@ -121,15 +128,13 @@ class OGAHC:
     [14, 56]
     """
 
-    def __init__(self, *, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1, neighbors="auto",
+    def __init__(self, *, criterion="ncut", weights=None, psi=None, rho=1, neighbors="auto",
                  actions=None, every=None, history=None, engine="auto"):
         check_criterion(criterion)
         check_scheme(weights)
         resolve_engine(engine)
-        if psi is None:
-            raise ValueError(f"psi must be a real number or {AUTO_PSI!r}, not None")
-        self.psi = check_stop(psi, None, required=True)[0]
-        self.rho = check_rho(rho)
+        self.psi = default_psi(criterion) if psi is None else psi
+        self.rho = rho
         check_neighbors(neighbors)
         check_positive_int(every, "every", allow_none=True)
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
@@ -149,6 +154,26 @@ class OGAHC:
         self._counts = None  # the graph's counts as arrays, for the compiled path
         self.stop_ = None  # with psi="auto": the last update's StopChoice
 
+    @property
+    def psi(self):
+        """ψ, checked on assignment (a real number, not NaN, or ``"auto"``)."""
+        return self._psi
+
+    @psi.setter
+    def psi(self, value):
+        if value is None:
+            raise ValueError(f"psi must be a real number or {AUTO_PSI!r}, not None")
+        self._psi = check_stop(value, None, required=True)[0]
+
+    @property
+    def rho(self):
+        """ρ of SMOOTH, checked on assignment (a finite number >= 0)."""
+        return self._rho
+
+    @rho.setter
+    def rho(self, value):
+        self._rho = check_rho(value)
+
     def __repr__(self):
         return (f"OGAHC(criterion={self.criterion!r}, psi={self.psi}, rho={self.rho}, "
                 f"every={self.every}; {self.n_transitions} transitions, "
@@ -165,8 +190,8 @@ class OGAHC:
         Raises
         ------
         ValueError, TypeError
-            For a bad transition (wrong length, unhashable state, an array that is not
-            integer); the clusterer is then unchanged.
+            For a bad transition (wrong length, unhashable state, a state holding NaN, an
+            array that is not integer); the clusterer is then unchanged.
         """
         start = time.perf_counter()
         batches = [count_transitions(self._pending), count_transitions(transitions)]
@@ -284,6 +309,8 @@ class OGAHC:
         TypeError
             If a state or the action is not hashable; the clusterer is then unchanged
             (also when the update this observation triggers fails).
+        ValueError
+            If a state or the action is NaN or a tuple holding NaN.
         """
         try:
             hash((s, a, s_next))
@@ -291,6 +318,7 @@ class OGAHC:
             name, bad = next((n, x) for n, x in (("s", s), ("a", a), ("s_next", s_next))
                              if not _hashable(x))
             raise TypeError(f"observe: {name} must be hashable, got {bad!r}") from None
+        refuse_nan(s, a, s_next, index=self.n_transitions + len(self._pending))
         self._pending.append((s, a, s_next))
         if self.every is not None and len(self._pending) >= self.every:
             try:
@@ -382,7 +410,7 @@ class OGAHC:
         return self
 
 
-def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=PAPER_PSI, rho=1,
+def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=None, rho=1,
                      neighbors="auto", actions=None, history=None, engine="auto"):
     r"""Generate the partition of every OGAHC update (Algorithm 2), as a stream.
 
@@ -399,9 +427,9 @@ def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=
     every : int
         Transitions per update (the paper re-clusters every 500 steps).
     criterion, weights, psi, rho, neighbors, actions, history, engine :
-        As for :class:`OGAHC`; ``psi`` defaults to the paper's ψ = -0.075. The update
-        records are not yielded: ``history`` only bounds the memory they take in a
-        long stream (``0`` keeps none).
+        As for :class:`OGAHC`; ``psi`` defaults to the criterion's (the paper's
+        ψ = -0.075 for N̂cut, 50 for M). The update records are not yielded: ``history``
+        only bounds the memory they take in a long stream (``0`` keeps none).
 
     Yields
     ------
@@ -560,8 +588,8 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
     m : int, optional
         How many transitions to use (default: all).
     psi, n_clusters :
-        Stopping rule as in :func:`ogahc_nx.agglomerative_clustering`; default
-        ``psi=-0.075``, the paper's value.
+        Stopping rule as in :func:`ogahc_nx.agglomerative_clustering`; default the
+        criterion's ψ (the paper's -0.075 for N̂cut, 50 for M).
     **kw :
         ``criterion``, ``weights``, ``constraints`` for the clustering.
 
@@ -577,7 +605,7 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
         check_positive_int(m, "m")
         transitions = transitions[:m]
     if psi is None and n_clusters is None:
-        psi = PAPER_PSI
+        psi = default_psi(kw.get("criterion", "ncut"))
     G = transition_graph(transitions)
     return agglomerative_clustering(G, psi=psi, n_clusters=n_clusters, **kw)
 

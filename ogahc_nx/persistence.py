@@ -14,7 +14,7 @@ from numbers import Integral, Real
 import networkx as nx
 import numpy as np
 
-from .atomic import atomic_path
+from .atomic import MAX_STATE_BYTES, atomic_path, read_checked_json, write_json_atomic  # noqa: F401
 from .errors import StateFileError
 
 __all__ = ["StateFileError", "encode_value", "decode_value", "graph_to_json", "graph_from_json",
@@ -164,8 +164,9 @@ def graph_from_json(data):
     Raises
     ------
     StateFileError
-        If a count is not a non-negative integer, a state is listed twice, or an edge
-        joins states that are not among the nodes (the message names them).
+        If a count is not a non-negative integer, a state is listed twice, an edge
+        joins states that are not among the nodes, or a state's counts are not the sums
+        of its edges' counts, action by action (the message names them).
 
     Examples
     --------
@@ -189,7 +190,34 @@ def graph_from_json(data):
                 raise StateFileError(f"the saved edge ({u!r}, {v!r}) joins state {x!r}, which "
                                      "is not among the saved states")
         G.add_edge(u, v, action_counts=_decode_counts(counts, f"edge ({u!r}, {v!r})"))
+    _check_count_sums(G)
     return G
+
+
+def _check_count_sums(G):
+    """The invariant of a sample transition graph: ``N(s, a) = sum_s' N(s, a, s')``.
+
+    Every state's action counts are the sums of its out-edges' counts (the same actions,
+    the same totals), and every action is in ``G.graph["actions"]``; an edited file that
+    breaks it would fail later, inside an update, with a ``KeyError``.
+    """
+    actions = G.graph["actions"]
+    for s, node_counts in G.nodes(data="action_counts"):
+        sums = {}
+        for t, counts in G._succ[s].items():
+            for a, n in counts["action_counts"].items():
+                sums[a] = sums.get(a, 0) + n
+        if sums != node_counts:
+            a = next(a for a in {**node_counts, **sums}
+                     if node_counts.get(a) != sums.get(a))
+            raise StateFileError(
+                f"state {s!r}, action {a!r}: the saved count N(s, a) is "
+                f"{node_counts.get(a, 'missing')}, but its edges' counts add up to "
+                f"{sums.get(a, 0)}")
+        missing = next((a for a in node_counts if a not in actions), None)
+        if missing is not None:
+            raise StateFileError(f"state {s!r} has a count of action {missing!r}, which is "
+                                 "not among the saved actions")
 
 
 def check_saved_partition(partition, G, *, what="the saved partition"):
@@ -224,85 +252,3 @@ def check_saved_partition(partition, G, *, what="the saved partition"):
         raise StateFileError(f"{what} has no cluster for state {missing!r}")
 
 
-def _digest(payload):
-    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def write_json_atomic(path, payload, *, kind):
-    """Write ``{"format": kind, "sha256": ..., "payload": payload}`` atomically.
-
-    The file is written to a temporary file in the same directory, flushed to disk and
-    renamed over ``path``: a crash leaves either the old file or the new one, never a
-    partial file.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> from ogahc_nx.persistence import read_checked_json, write_json_atomic
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "state.json"
-    >>> write_json_atomic(path, {"n": 1}, kind="example/1")
-    >>> read_checked_json(path, kind="example/1")
-    {'n': 1}
-    """
-    if os.path.exists(path) and (not os.access(path, os.W_OK)
-                                 or not os.stat(path).st_mode & stat.S_IWUSR):
-        raise PermissionError(13, "the file is read-only; not overwritten", os.fspath(path))
-    document = {"format": kind, "sha256": _digest(payload), "payload": payload}
-    text = json.dumps(document, allow_nan=False)
-    with atomic_path(path) as tmp:
-        tmp.write_text(text)
-
-
-#: The largest state file :func:`read_checked_json` reads (bytes).
-MAX_STATE_BYTES = 4 << 30
-
-
-def _reject_constant(name):
-    raise StateFileError(f"{name} is not a number a state file may hold")
-
-
-def read_checked_json(path, *, kind):
-    """Read a file written by :func:`write_json_atomic`; verify format and checksum.
-
-    Raises :class:`StateFileError` for a truncated, edited or foreign file (and
-    ``FileNotFoundError`` for a missing one); see :func:`write_json_atomic` for an example.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> from ogahc_nx.persistence import read_checked_json
-    >>> path = pathlib.Path(tempfile.mkdtemp()) / "bad.json"
-    >>> _ = path.write_text("{}")
-    >>> read_checked_json(path, kind="example/1")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ogahc_nx.errors.StateFileError: ...bad.json: not a example/1 state file
-    """
-    path = os.fspath(path)
-    with open(path, "rb") as f:
-        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
-            raise StateFileError(f"{path}: not a state file (not a regular file)")
-        size = os.fstat(f.fileno()).st_size
-        if size > MAX_STATE_BYTES:
-            raise StateFileError(f"{path}: not a state file ({size:,} bytes, more than the "
-                                 f"{MAX_STATE_BYTES:,} a state file may have)")
-        data = f.read(size + 1)  # not MAX_STATE_BYTES: read(n) allocates n bytes first
-    try:
-        document = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
-    except StateFileError as err:
-        raise StateFileError(f"{path}: not a valid state file ({err})") from None
-    except RecursionError:
-        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
-    except (ValueError, UnicodeDecodeError) as err:  # JSONDecodeError is a ValueError
-        raise StateFileError(f"{path}: not a valid state file (truncated or corrupt JSON: {err})") from None
-    if not isinstance(document, dict) or document.get("format") != kind:
-        raise StateFileError(f"{path}: not a {kind} state file")
-    payload = document.get("payload")
-    try:
-        digest = None if payload is None else _digest(payload)
-    except RecursionError:
-        raise StateFileError(f"{path}: not a valid state file (JSON nested too deeply)") from None
-    if payload is None or document.get("sha256") != digest:
-        raise StateFileError(f"{path}: checksum mismatch; the state file was edited or damaged")
-    return payload

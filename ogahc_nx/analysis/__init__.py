@@ -48,7 +48,7 @@ from .demo import (
 from .logs import PROGRESS_BYTES, read_log
 from .outputs import OUTPUT_FILES, check_output_dir, write_outputs
 from .pipeline import (
-    DEFAULT_PSI,
+    DEFAULT_OFFLINE_PSI,
     EXACT_BETWEENNESS_LIMIT,
     SAMPLED_BETWEENNESS_K,
     AnalysisResult,
@@ -78,7 +78,7 @@ __all__ = [
     "DEMO_TRAJECTORY",
     "DEMO_COLUMNS",
     "OUTPUT_FILES",
-    "DEFAULT_PSI",
+    "DEFAULT_OFFLINE_PSI",
     "EXACT_BETWEENNESS_LIMIT",
     "SAMPLED_BETWEENNESS_K",
     "DEMO_LOG",

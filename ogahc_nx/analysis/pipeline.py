@@ -41,18 +41,17 @@ from ..sample_graph import add_transitions
 from ..smoothing import smooth
 from ..agglomerative import Agglomeration
 from ..stopping import alternatives, choose_stop, degeneracy
-from ..validation import AUTO_PSI, PAPER_PSI, check_rho, check_stop
+from ..validation import AUTO_PSI, check_rho, check_stop, default_psi
 from ..weights import WEIGHT_SCHEMES
 from .progress import progress_bar
 
-__all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis", "DEFAULT_PSI",
-           "DEFAULT_ONLINE_PSI",
+__all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis",
+           "DEFAULT_OFFLINE_PSI",
            "EXACT_BETWEENNESS_LIMIT", "SAMPLED_BETWEENNESS_K", "DEFAULT_BETWEENNESS_SEED"]
 
-#: The stop of an offline analysis: the door-ratio rule (:mod:`ogahc_nx.stopping`).
-DEFAULT_PSI = AUTO_PSI
-#: The stop of an online analysis: the paper's threshold ψ (Sections 4 and 5).
-DEFAULT_ONLINE_PSI = PAPER_PSI
+#: The stop of an offline analysis: the door-ratio rule (:mod:`ogahc_nx.stopping`). An
+#: online analysis stops at the criterion's ψ (:data:`ogahc_nx.validation.DEFAULT_PSI`).
+DEFAULT_OFFLINE_PSI = AUTO_PSI
 #: Betweenness is exact up to this many states and sampled above.
 EXACT_BETWEENNESS_LIMIT = 2000
 #: Source states sampled for betweenness above :data:`EXACT_BETWEENNESS_LIMIT`.
@@ -189,8 +188,8 @@ def analyse_transitions(
         Edge weights; ``None`` pairs N̂cut with off-policy and M with uniform weights.
     psi : float or "auto", optional
         Threshold ψ, or ``"auto"`` (the door-ratio stop of :mod:`ogahc_nx.stopping`).
-        Default, unless ``n_clusters`` is given: ``"auto"`` offline, the paper's -0.075
-        with ``online_every``.
+        Default, unless ``n_clusters`` is given: ``"auto"`` offline; with ``online_every``
+        the paper's -0.075 for N̂cut and 50 for M (:data:`ogahc_nx.validation.DEFAULT_PSI`).
     n_clusters : int, optional
         Stop at this many clusters instead of using ψ (offline only: OGAHC's granularity
         grows with the data through ψ, Section 3.4).
@@ -457,7 +456,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     if weights is not None and weights not in WEIGHT_SCHEMES:
         raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
     if psi is None and n_clusters is None:
-        psi = DEFAULT_PSI if online_every is None else DEFAULT_ONLINE_PSI
+        psi = DEFAULT_OFFLINE_PSI if online_every is None else default_psi(criterion)
     psi, n_clusters = _as_parameter_error(check_stop, psi, n_clusters, required=True)
     if online_every is not None:
         if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:

@@ -29,9 +29,10 @@ from ..analysis import (
 from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
 from ..absorbing import TERMINAL_HANDLING
 from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
-from ..analysis.summary import format_clusters
+from ..analysis.recording import refuse_only_self_loops
+from ..analysis.summary import console_text, format_clusters
 from ..errors import ParameterError
-from ..validation import CRITERIA, PAPER_PSI, WEIGHT_SCHEMES
+from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
 
 DESCRIPTION = """\
 Read a log of transitions (s, a, s'), cluster its sample transition graph with OGAHC's
@@ -60,7 +61,8 @@ is touched, and an input file is never replaced.
 
 defaults: off-policy Ncut linkage, psi auto offline (the door-ratio stop: the level of the
 merge hierarchy whose clusters are separated by much thinner cuts than the cuts inside them;
-one cluster where there is none) and psi {PAPER_PSI} with --online-every, rho 0 for a complete log (smoothing keeps
+one cluster where there is none); with --online-every psi {PAPER_PSI} (with --criterion m:
+uniform weights, psi {M_PSI:g}), rho 0 for a complete log (smoothing keeps
 an online clusterer from finding bottlenecks too early; once the whole log is in it only
 blurs the estimate), rho 1 with --online-every (the paper's best online value).
 Betweenness is exact up to {EXACT_BETWEENNESS_LIMIT:,} states and sampled from {SAMPLED_BETWEENNESS_K}
@@ -178,7 +180,8 @@ def add_clustering_options(p):
     g.add_argument("--psi", type=real_or_auto, metavar="PSI", default=None,
                    help="merge threshold psi, or 'auto': stop where the doors between clusters "
                         "are much thinner than the cuts inside them, whatever the graph's size "
-                        f"(default: auto offline, {PAPER_PSI}, the paper's, with --online-every)")
+                        f"(default: auto offline; with --online-every {PAPER_PSI}, the paper's, "
+                        f"for ncut, {M_PSI:g} for m, whose linkage is >= 0)")
     g.add_argument("--refine", action="store_true",
                    help="afterwards move states across cluster boundaries while that lowers "
                         "the k-way Ncut (offline, ncut only)")
@@ -270,6 +273,11 @@ def run(args):
             or args.terminal_states == ["last"],
             scheduler=args.scheduler,
         )
+        if args.terminal_states is not None and len(args.terminal_states) > 1 and (
+                "last" in args.terminal_states):
+            raise ParameterError("--terminal-states last stands alone (the last state of every "
+                                 "episode); give it without other states, or write the state "
+                                 "named last as '\"last\"'")
         if args.terminal_states == ["last"]:
             terminal = _episode_ends(data)
         elif args.terminal_states is not None:
@@ -283,8 +291,11 @@ def run(args):
             data = abstract_transitions(data, abstraction=abstraction, actions=action_labels,
                                         self_loops=args.self_loops)
             preprocessing["self_loops_dropped"] = n_raw - len(data)
+            refuse_only_self_loops(n_raw, data, abstraction)
             if terminal and abstraction is not None:
                 terminal = {abstraction(t) for t in terminal}
+        if args.terminal_states is not None and args.terminal_states != ["last"]:
+            _check_terminal_states(terminal, data, args.terminal_states)
         state_columns = args.state if abstraction is None else None
         from pathlib import Path
 
@@ -362,15 +373,70 @@ def _episode_ends(transitions):
     return ends
 
 
+#: Python's spellings of the JSON constants, accepted in ``--env-kwargs`` values.
+PYTHON_CONSTANTS = {"True": True, "False": False, "None": None}
+
+
+def _check_terminal_states(terminal, data, texts):
+    """Refuse ``--terminal-states`` values that are no state of the (abstracted) log."""
+    if isinstance(data, nx.DiGraph):
+        states = data
+    elif isinstance(data, np.ndarray):
+        states = set(data[:, 0].tolist()) | set(data[:, -1].tolist())
+    else:
+        states = {t[0] for t in data} | {t[-1] for t in data}
+    unmatched = [t for t in terminal if t not in states]
+    if unmatched:
+        examples = ", ".join(_short(repr(s)) for s in sorted(states, key=repr)[:3])
+        raise ParameterError(
+            f"--terminal-states {' '.join(map(_short, texts))}: "
+            f"{', '.join(_short(repr(t)) for t in unmatched)} "
+            f"{'is' if len(unmatched) == 1 else 'are'} no state of the log (its states look "
+            f"like {examples}); give states as JSON values (5, \"s1\", [3, 4]) or 'last'")
+
+
+def _short(text, limit=40):
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _cluster_count_note(result):
+    """Why a run with ``n_clusters`` has another number of clusters, or None."""
+    p = result.parameters
+    k, n = p.get("n_clusters"), len(result.partition)
+    if k is None or n == k:
+        return None
+    terminal = result.terminal_states
+    alone = sum(1 for c in result.partition if c <= terminal) if terminal else 0
+    if alone and p.get("terminal") == "separate":
+        return (f"{n} clusters, not --n-clusters {k}: --n-clusters counts the clusters of the "
+                f"non-terminal states ({n - alone}); --terminal separate adds the {alone} "
+                "terminal states as clusters of their own")
+    return (f"{n} clusters, not --n-clusters {k}: only clusters joined by a transition merge, "
+            f"and the graph has {nx.number_weakly_connected_components(result.graph)} weakly "
+            "connected components (without terminal states, if they are left out)")
+
+
 def parse_env_kwargs(items):
     """``KEY=VALUE`` words as a dict; VALUE is JSON when it parses as JSON, else a string.
+
+    Python's ``True``, ``False`` and ``None`` are read as JSON's ``true``, ``false`` and
+    ``null`` (the string ``"False"`` would be true). A VALUE that starts like a JSON list,
+    object or string (``[``, ``{``, ``"``) but is not valid JSON is an error, not a string.
 
     Examples
     --------
     >>> from ogahc_nx.commands.analyse import parse_env_kwargs
     >>> parse_env_kwargs(["map_name=8x8", "is_slippery=false", "max_steps=100", "p=[1, 2]"])
     {'map_name': '8x8', 'is_slippery': False, 'max_steps': 100, 'p': [1, 2]}
+    >>> parse_env_kwargs(["is_slippery=False", "desc=None"])
+    {'is_slippery': False, 'desc': None}
+    >>> parse_env_kwargs(['desc=["SF","FG"'])
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: --env-kwargs desc: '["SF","FG"' is not valid JSON (expecting ',' delimiter at character 10); quote a string that starts with [, { or " as a JSON string
     """
+    import json
+
     if items is None:
         return None
     out = {}
@@ -378,7 +444,18 @@ def parse_env_kwargs(items):
         key, sep, value = item.partition("=")
         if not sep or not key.isidentifier():
             raise ParameterError(f"--env-kwargs takes KEY=VALUE words, got {item!r}")
-        out[key] = _json_or_text(value)
+        if value in PYTHON_CONSTANTS:
+            out[key] = PYTHON_CONSTANTS[value]
+            continue
+        try:
+            out[key] = json.loads(value)
+        except ValueError as err:
+            if value.lstrip()[:1] in ("[", "{", '"'):
+                reason = f"{err.msg} at character {err.pos}".lower()
+                raise ParameterError(
+                    f"--env-kwargs {key}: {value!r} is not valid JSON ({reason}); quote a "
+                    "string that starts with [, { or \" as a JSON string") from None
+            out[key] = value
     return out
 
 
@@ -439,6 +516,9 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     result.abstraction, result.preprocessing = abstraction, preprocessing
+    note = _cluster_count_note(result)
+    if note:
+        result.notes.append(note)
     if not args.no_plot:
         _use_agg()
     files = write_outputs(result, args.out, plot=not args.no_plot, title=title)
@@ -449,11 +529,11 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     else:
         name = f"{source['env']}, {source['steps']:,} random steps"
     if header:
-        print(f"ogahc-nx analyse: {name}", file=out)
-    print(format_summary(result, out_dir=args.out, files=files), file=out)
+        print(console_text(f"ogahc-nx analyse: {name}"), file=out)
+    print(console_text(format_summary(result, out_dir=args.out, files=files)), file=out)
     if listing:
         print(file=out)
-        print(format_clusters(result), file=out)
+        print(console_text(format_clusters(result)), file=out)
     return result
 
 
