@@ -162,7 +162,7 @@ class OGAHC:
     @psi.setter
     def psi(self, value):
         if value is None:
-            raise ValueError(f"psi must be a real number or {AUTO_PSI!r}, not None")
+            raise TypeError(f"psi must be a real number or {AUTO_PSI!r}, not None")
         self._psi = check_stop(value, None, required=True)[0]
 
     @property

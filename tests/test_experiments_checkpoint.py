@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from ogahc_nx import persistence
+from ogahc_nx import atomic, persistence
 from ogahc_nx.cli import main as cli_main
 from ogahc_nx.experiments import checkpoint, run_tasks, task_seeds
 from ogahc_nx.experiments.checkpoint import (ResumeError, TaskStore, decode_result,
@@ -228,7 +228,7 @@ def test_a_store_of_an_earlier_version_is_refused_unread(tmp_path, monkeypatch):
 def _rewrite(path, edit):
     doc = json.loads(path.read_text())
     edit(doc["payload"])
-    doc["sha256"] = persistence._digest(doc["payload"])
+    doc["sha256"] = atomic._digest(doc["payload"])
     path.write_text(json.dumps(doc))
 
 

@@ -24,14 +24,16 @@ def one_line_error(code, err, *needles):
 
 
 def test_criterion_m_merges_with_its_default_psi(tmp_path, capsys):
-    out = tmp_path / "m"
-    code, stdout, err = run_cli(["analyse", *DEMO, "--criterion", "m", "--no-plot",
-                                 "--betweenness-k", "0", "--out", str(out)], capsys)
-    assert code == 0, err
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["parameters"]["psi"] == 50.0
-    assert 1 < summary["counts"]["clusters"] < summary["counts"]["states"]
-    assert "psi 50" in stdout
+    # offline the default stop is psi auto for both criteria; online M has its own psi
+    for extra, psi in (([], "auto"), (["--online-every", "5000"], 50.0)):
+        out = tmp_path / f"m{len(extra)}"
+        code, stdout, err = run_cli(["analyse", *DEMO, "--criterion", "m", "--no-plot",
+                                     "--betweenness-k", "0", "--out", str(out), *extra], capsys)
+        assert code == 0, err
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["parameters"]["psi"] == psi
+        assert 1 < summary["counts"]["clusters"] < summary["counts"]["states"]
+        assert f"psi {psi:g}" in stdout if psi != "auto" else "psi auto" in stdout
 
 
 # -- --env-kwargs, --seed and --reset-seed are checked before the environment is made -------

@@ -312,7 +312,7 @@ def saved(tmp_path):
 
 def rewrite(path, document, payload):
     document["payload"] = payload
-    document["sha256"] = persistence._digest(payload)
+    document["sha256"] = atomic._digest(payload)
     path.write_text(json.dumps(document))
 
 
@@ -357,7 +357,7 @@ def test_special_and_huge_files_are_state_file_errors(tmp_path, monkeypatch):
         with pytest.raises(StateFileError, match="not a regular file"):
             ox.OGAHC.load("/dev/zero")
     path, _ = saved(tmp_path)
-    monkeypatch.setattr(persistence, "MAX_STATE_BYTES", 100)
+    monkeypatch.setattr(atomic, "MAX_STATE_BYTES", 100)
     with pytest.raises(StateFileError, match="more than"):
         ox.OGAHC.load(path)
 

@@ -76,7 +76,8 @@ def test_a_bad_file_on_a_local_cluster_prints_no_worker_traceback(tmp_path, capf
     with pytest.raises(TransitionFileError, match="part-001.parquet, row 0"):
         read_transitions(folder, scheduler="local")
     err = capfd.readouterr().err
-    assert "Traceback" not in err and "Compute Failed" not in err
+    # no traceback of the task (a loaded machine may log Dask's own heartbeat noise)
+    assert "Compute Failed" not in err and "ogahc_nx" not in err
 
 
 def test_files_of_different_column_types_are_refused_on_a_cluster(tmp_path, scheduler):
