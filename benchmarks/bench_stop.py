@@ -5,7 +5,8 @@ merges); the fixed threshold stops early. The target of issue 20: at 10^5 states
 takes at most twice the time of psi = -0.075. Graphs: rooms with doors and an open grid
 (every move of every cell tried once), about 10^5 states each, clustered from the
 ``nx.DiGraph`` with the default engine (the compiled kernel when Numba is installed).
-Both stops alternate in one process; medians of ``--repeats`` runs.
+The stops alternate in one process (and ``auto`` with ``refine=True``, for the cost of
+refinement); medians of ``--repeats`` runs.
 
 Run::
 
@@ -40,20 +41,23 @@ def main():
     rows = []
     for name, family in cases(args.quick):
         G = family.G
-        times = {"fixed": [], "auto": []}
+        runs = {"fixed": {"psi": -0.075}, "auto": {"psi": "auto"},
+                "refined": {"psi": "auto", "refine": True}}
+        times = {key: [] for key in runs}
         clusters = {}
         for _ in range(args.repeats):
-            for key, psi in (("fixed", -0.075), ("auto", "auto")):
+            for key, kwargs in runs.items():
                 t = time.perf_counter()
-                P = ox.agglomerative_clustering(G, psi=psi)
+                P = ox.agglomerative_clustering(G, **kwargs)
                 times[key].append(time.perf_counter() - t)
                 clusters[key] = len(P)
-        fixed, auto = statistics.median(times["fixed"]), statistics.median(times["auto"])
-        rows.append([name, f"{G.number_of_nodes():,}", fmt_seconds(fixed),
-                     f"{clusters['fixed']:,}", fmt_seconds(auto), f"{clusters['auto']:,}",
-                     fmt_ratio(auto / fixed)])
+        med = {key: statistics.median(v) for key, v in times.items()}
+        rows.append([name, f"{G.number_of_nodes():,}", fmt_seconds(med["fixed"]),
+                     f"{clusters['fixed']:,}", fmt_seconds(med["auto"]), f"{clusters['auto']:,}",
+                     fmt_ratio(med["auto"] / med["fixed"]), fmt_seconds(med["refined"]),
+                     fmt_ratio(med["refined"] / med["fixed"])])
     print(markdown_table(["graph", "states", "psi=-0.075", "clusters", "psi=auto", "clusters",
-                          "auto / fixed"], rows))
+                          "auto / fixed", "auto + refine", "refine / fixed"], rows))
 
 
 if __name__ == "__main__":
