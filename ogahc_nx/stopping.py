@@ -502,13 +502,17 @@ def alternatives(choice, current, *, limit=3):
     >>> agg = ox.Agglomeration(ox.transition_graph(moves + [(2, 3, 3), (3, 2, 2)]))
     >>> _ = agg.run()
     >>> alternatives(choose_stop(agg), 1)[0]
-    'psi from -1.33 to -0.5 gives 2 clusters (door ratio 0.34)'
+    'psi from -1.33 to -0.5 gives 2 clusters (door ratio 0.34; --psi -0.917)'
     """
     out = []
     for c in choice.candidates(limit + 1):
         if c["n_clusters"] == current:
             continue
-        where = (f"n_clusters={c['n_clusters']}" if c["psi_range"] is None
-                 else f"psi from {c['psi_range'][0]:.3g} to {c['psi_range'][1]:.3g}")
-        out.append(f"{where} gives {c['n_clusters']} clusters (door ratio {c['door_ratio']:.2f})")
+        k = c["n_clusters"]
+        if c["psi_range"] is None or not all(map(math.isfinite, c["psi_range"])):
+            where, option = f"n_clusters={k}", f"--n-clusters {k}"
+        else:
+            lo, hi = c["psi_range"]
+            where, option = f"psi from {lo:.3g} to {hi:.3g}", f"--psi {(lo + hi) / 2:.3g}"
+        out.append(f"{where} gives {k} clusters (door ratio {c['door_ratio']:.2f}; {option})")
     return out[:limit]

@@ -64,6 +64,7 @@ def test_a_degenerate_answer_is_said_with_the_levels_that_change_it(tmp_path, ca
     assert any("2 clusters" in s for s in summary["degenerate"]["suggestions"])
     line = next(x for x in stdout.splitlines() if x.startswith("degenerate"))
     assert "one cluster" in line and "gives 2 clusters" in line
+    assert "--psi " in line or "--n-clusters " in line  # the option that gives it
 
 
 def test_an_open_room_is_one_cluster_without_a_degenerate_warning_from_auto(tmp_path, capsys):

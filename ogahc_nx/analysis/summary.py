@@ -167,8 +167,7 @@ def format_summary(result, *, out_dir=None, files=None):
     if stop_line:
         lines.append(f"stop         {stop_line}")
     if result.degenerate:
-        more = ("; " + "; ".join(result.suggestions) + " (--psi PSI or --n-clusters K)"
-                if result.suggestions else "")
+        more = ("; " + "; ".join(result.suggestions) if result.suggestions else "")
         lines.append(f"degenerate   {result.degenerate}{more}")
     n_pairs = len(result.bottlenecks)
     lines.append(f"bottlenecks  {count(len(result.boundary_states), 'boundary state')} between "
