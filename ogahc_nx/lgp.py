@@ -2,7 +2,8 @@ r"""Local Graph Partitioning (LGP) subgoal discovery (Şimşek, Wolfe & Barto 20
 
 LGP looks only at the agent's most recent experience. Every ``update_frequency`` steps
 the *local* transition graph of the last ``h`` transitions is cut into two parts by the
-normalized cut; when the cut is good enough (:math:`\hat N_{cut} < |\psi|`), the states on
+normalized cut; when the cut is good enough (:math:`-\hat N_{cut} > \psi`, with the
+package's sign convention for ψ: :math:`\psi = -0.075`), the states on
 its boundary :math:`b_G(A, B)` (both endpoints of every edge across the cut, as L-Cut
 counts them) are *hits*. A state that has been visited at least :math:`t_o` times and
 was a hit in a fraction :math:`\ge t_p` of the local graphs it was part of becomes a
@@ -42,6 +43,7 @@ here:
   of the local graph) and unweighted; a subgoal's initiation set is the union over all
   accepted cuts up to its creation in which it was a hit, and never changes afterwards.
 """
+import warnings
 from collections import deque
 from numbers import Integral, Real
 
@@ -54,9 +56,10 @@ import scipy.sparse.linalg
 
 from .linkages import ncut_linkage_values
 from .partitions import canonical_order
-from .validation import PAPER_PSI
+from .errors import ParameterError
+from .validation import PAPER_PSI, Interval, validate_parameters
 
-__all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning"]
+__all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning", "lgp_psi"]
 
 
 def local_transition_graph(transitions):
@@ -238,9 +241,13 @@ class LocalGraphPartitioning:
     t_p : float, default 0.2
         Required hit ratio :math:`n_{hit} / n_{seen}` (hits per local graph the state was
         part of).
-    psi : float, default 0.075
-        Cut threshold :math:`|\psi|`: a cut is accepted when :math:`\hat N_{cut} < |\psi|`
-        (the sign is ignored, so ``-0.075`` works too).
+    psi : float, default -0.075
+        Cut threshold on the linkage :math:`-\hat N_{cut}`, with the sign convention of the
+        whole package (:data:`~ogahc_nx.validation.PAPER_PSI`): a cut is accepted when
+        :math:`-\hat N_{cut} > \psi`, i.e. :math:`\hat N_{cut} < -\psi`, so ``psi <= 0``.
+        The old positive default ``0.075`` (whose sign LGP ignored) is still accepted, as
+        ``-0.075``, with a ``DeprecationWarning``; any other positive value is an error
+        (it would never accept a cut: give its negative). See :func:`lgp_psi`.
     l_o : int, default 20
         Option lag: the initiation set holds the states of the opposite block whose hop
         distance to the subgoal is less than ``l_o`` (so at least 2).
@@ -283,14 +290,12 @@ class LocalGraphPartitioning:
        reinforcement learning by local graph partitioning", ICML 2005.
     """
 
-    def __init__(self, *, t_o=10, t_p=0.2, psi=-PAPER_PSI, l_o=20, h=1000, update_frequency=250):
-        self.t_o = _check_int("t_o", t_o, 1)
-        self.t_p = _check_real("t_p", t_p, 0.0, 1.0)
-        psi = _check_real("psi", psi, -np.inf, np.inf)
-        self.psi = abs(psi)
-        self.l_o = _check_int("l_o", l_o, 2)
-        self.h = _check_int("h", h, 2)
-        self.update_frequency = _check_int("update_frequency", update_frequency, 1)
+    def __init__(self, *, t_o=10, t_p=0.2, psi=PAPER_PSI, l_o=20, h=1000, update_frequency=250):
+        p = validate_parameters(_PARAMETERS, {"t_o": t_o, "t_p": t_p, "psi": psi, "l_o": l_o, "h": h,
+                                              "update_frequency": update_frequency})
+        self.t_o, self.t_p, self.l_o, self.h = p["t_o"], p["t_p"], p["l_o"], p["h"]
+        self.psi = lgp_psi(p["psi"])
+        self.update_frequency = p["update_frequency"]
         self.window = deque(maxlen=self.h)
         self.subgoals = {}
         self.seen = {}
@@ -405,7 +410,7 @@ class LocalGraphPartitioning:
         if len(states) < 2:
             return
         mask, ncut = _bisect(N, connected=True)
-        if ncut >= self.psi:
+        if -ncut <= self.psi:
             return
         self.n_accepted += 1
         i, j = np.nonzero(N)
@@ -429,13 +434,45 @@ class LocalGraphPartitioning:
         return n_seen > 0 and self.visits.get(v, 0) >= self.t_o and self.hits.get(v, 0) >= self.t_p * n_seen
 
 
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+#: The arguments of :class:`LocalGraphPartitioning`, checked by
+#: :func:`~ogahc_nx.validation.validate_parameters`.
+_PARAMETERS = {
+    "t_o": [Interval(Integral, 1, None)],
+    "t_p": [Interval(Real, 0, 1)],
+    "psi": [Interval(Real, None, None)],
+    "l_o": [Interval(Integral, 2, None)],
+    "h": [Interval(Integral, 2, None)],
+    "update_frequency": [Interval(Integral, 1, None)],
+}
 
 
-def _check_real(name, value, low, high):
-    if isinstance(value, bool) or not isinstance(value, Real) or not (low <= value <= high):
-        raise ValueError(f"{name} must be a real number in [{low}, {high}], got {value!r}")
-    return float(value)
+def lgp_psi(psi, *, name="psi"):
+    r"""LGP's cut threshold ψ with the package's sign: :math:`\psi \le 0`.
+
+    A cut is accepted when :math:`-\hat N_{cut} > \psi`. The old positive default,
+    ``0.075`` (``-PAPER_PSI``; LGP ignored the sign), gives ``-0.075`` with a
+    ``DeprecationWarning``; any other positive ψ is a
+    :class:`~ogahc_nx.errors.ParameterError`: with :math:`\hat N_{cut} \ge 0`, no cut
+    has :math:`-\hat N_{cut} > \psi > 0`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.lgp import lgp_psi
+    >>> lgp_psi(-0.075)
+    -0.075
+    >>> lgp_psi(0.2)
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: psi must be <= 0 (a cut is accepted when -Ncut > psi, and Ncut >= 0), got 0.2; LGP took |psi| before: give psi=-0.2
+    """
+    psi = float(psi)
+    if psi == -PAPER_PSI:
+        warnings.warn(f"{name}={psi!r} for LGP is deprecated: LGP's psi now has the package's "
+                      f"sign (a cut is accepted when -Ncut > psi); give {name}={-psi!r}",
+                      DeprecationWarning, stacklevel=3)
+        return -psi
+    if psi > 0:
+        raise ParameterError(f"{name} must be <= 0 (a cut is accepted when -Ncut > {name}, "
+                             f"and Ncut >= 0), got {psi!r}; LGP took |{name}| before: give "
+                             f"{name}={-psi!r}")
+    return psi

@@ -3,6 +3,15 @@ r"""Argument checks shared by the clustering, SMOOTH and OGAHC, and the paper's 
 Every public function validates its arguments once, at its boundary, with these checks;
 each raises a ``TypeError`` or ``ValueError`` that names the argument and the bad value.
 
+The checks of plain values are declarative, in the spirit of scikit-learn's
+``_parameter_constraints``: a table maps each argument to the constraints it may satisfy
+(:class:`Interval`, :class:`Options`, ``"boolean"``, ``"callable"``, ``None``, a type), and
+:func:`validate_parameters` checks them all at once, raising
+:class:`~ogahc_nx.errors.ParameterError` (both a ``ValueError`` and a ``TypeError``) whose
+message names the argument -- or, through ``names=``, the command-line option that set it.
+The tables of the public entry points are here (``LGP_PARAMETERS``, ...), beside the
+constants they use.
+
 References
 ----------
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
@@ -14,6 +23,8 @@ from numbers import Integral, Real
 import networkx as nx
 from networkx.utils import not_implemented_for
 
+from .errors import ParameterError
+
 __all__ = [
     "AUTO_PSI",
     "CRITERIA",
@@ -22,6 +33,11 @@ __all__ = [
     "NEIGHBORS",
     "PAPER_PSI",
     "WEIGHT_SCHEMES",
+    "Interval",
+    "Options",
+    "check_int",
+    "check_real",
+    "validate_parameters",
     "check_criterion",
     "check_neighbors",
     "check_positive_int",
@@ -239,3 +255,210 @@ def check_transition_graph(G, *, name="G"):
 @not_implemented_for("multigraph")
 def _directed_simple(G):
     return G
+
+
+# -- declarative checks ------------------------------------------------------------------------
+class Interval:
+    """The numbers of ``kind`` (``Integral`` or ``Real``) between ``left`` and ``right``.
+
+    ``None`` for a bound leaves that side open to infinity (where an infinite real is
+    allowed); ``closed`` is ``"both"``, ``"left"``, ``"right"`` or ``"neither"``. Booleans
+    are never numbers here, and NaN is in no interval. A value that satisfies it is
+    returned as an ``int`` or a ``float``.
+
+    Examples
+    --------
+    >>> from numbers import Integral, Real
+    >>> from ogahc_nx.validation import Interval
+    >>> str(Interval(Integral, 1, None)), str(Interval(Real, 0, 1, closed="right"))
+    ('an integer >= 1', 'a real number in (0, 1]')
+    >>> Interval(Real, 0, None).is_satisfied_by(float("inf")), Interval(Integral, 1, None).is_satisfied_by(True)
+    (True, False)
+    """
+
+    def __init__(self, kind, left, right, *, closed="both"):
+        if kind not in (Integral, Real):
+            raise TypeError(f"kind must be numbers.Integral or numbers.Real, got {kind!r}")
+        if closed not in ("both", "left", "right", "neither"):
+            raise ValueError(f"closed must be 'both', 'left', 'right' or 'neither', got {closed!r}")
+        self.kind, self.left, self.right, self.closed = kind, left, right, closed
+
+    def is_satisfied_by(self, value):
+        if isinstance(value, bool) or not isinstance(value, self.kind) or value != value:
+            return False
+        if self.left is not None and (value < self.left or (
+                value == self.left and self.closed in ("right", "neither"))):
+            return False
+        return self.right is None or not (value > self.right or (
+            value == self.right and self.closed in ("left", "neither")))
+
+    def convert(self, value):
+        return int(value) if self.kind is Integral else float(value)
+
+    def __str__(self):
+        what = "an integer" if self.kind is Integral else "a real number"
+        if self.left is None and self.right is None:
+            return what
+        if self.right is None:
+            return f"{what} {'>=' if self.closed in ('both', 'left') else '>'} {self.left:g}"
+        if self.left is None:
+            return f"{what} {'<=' if self.closed in ('both', 'right') else '<'} {self.right:g}"
+        low = "[" if self.closed in ("both", "left") else "("
+        high = "]" if self.closed in ("both", "right") else ")"
+        return f"{what} in {low}{self.left:g}, {self.right:g}{high}"
+
+
+class Options:
+    """One of a fixed set of values (strings of a vocabulary, ``True``/``False``, ...).
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import Options
+    >>> str(Options(("ncut", "m")))
+    "one of ('ncut', 'm')"
+    """
+
+    def __init__(self, options):
+        self.options = tuple(options)
+
+    def is_satisfied_by(self, value):
+        # by equality and type, so that 1 is not True and 1.0 not the option 1
+        return any(value == o and type(value) is type(o) for o in self.options)
+
+    def convert(self, value):
+        return value
+
+    def __str__(self):
+        return f"one of {self.options!r}"
+
+
+class _Named:
+    """``"boolean"``, ``"callable"``, ``None`` or a type, as a constraint."""
+
+    def __init__(self, constraint):
+        self.constraint = constraint
+
+    def is_satisfied_by(self, value):
+        c = self.constraint
+        if c is None:
+            return value is None
+        if c == "boolean":
+            return isinstance(value, (bool, _numpy_bool()))
+        if c == "callable":
+            return callable(value)
+        return isinstance(value, c)
+
+    def convert(self, value):
+        return bool(value) if self.constraint == "boolean" else value
+
+    def __str__(self):
+        c = self.constraint
+        if c is None:
+            return "None"
+        if c == "boolean":
+            return "True or False"
+        if c == "callable":
+            return "a callable"
+        return f"a {c.__name__}"
+
+
+def _numpy_bool():
+    """NumPy's bool type, if NumPy is loaded (a ``numpy.bool_`` is a boolean too)."""
+    import sys
+
+    np = sys.modules.get("numpy")
+    return (np.bool_,) if np is not None else ()
+
+
+def _constraint(c):
+    return c if hasattr(c, "is_satisfied_by") else _Named(c)
+
+
+def validate_parameters(constraints, values, *, names=None):
+    """Check ``values`` against the table ``constraints``; return them converted.
+
+    Parameters
+    ----------
+    constraints : dict
+        ``{argument: [constraint, ...]}``; a value must satisfy one of the constraints of
+        its argument: an :class:`Interval`, :class:`Options`, ``"boolean"``,
+        ``"callable"``, ``None`` or a type.
+    values : dict
+        ``{argument: value}``; every argument must be in the table.
+    names : dict, optional
+        ``{argument: name}`` to use in messages, e.g. the command-line option that set the
+        argument (``{"t_o": "--t-o"}``); an argument not in it is named as it is.
+
+    Returns
+    -------
+    dict
+        ``{argument: value}``, in the order of ``values``: integers as ``int``, reals as
+        ``float``, booleans as ``bool``.
+
+    Raises
+    ------
+    ogahc_nx.errors.ParameterError
+        (a ``ValueError`` and a ``TypeError``) naming the first argument that satisfies
+        none of its constraints, what it must be, and the bad value; its ``parameter``
+        attribute is the argument's name.
+
+    Examples
+    --------
+    >>> from numbers import Integral, Real
+    >>> from ogahc_nx.validation import Interval, validate_parameters
+    >>> table = {"t_o": [Interval(Integral, 1, None)], "t_p": [Interval(Real, 0, 1)]}
+    >>> validate_parameters(table, {"t_o": 10, "t_p": 1})
+    {'t_o': 10, 't_p': 1.0}
+    >>> validate_parameters(table, {"t_o": 0, "t_p": 0.2}, names={"t_o": "--t-o"})
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: --t-o must be an integer >= 1, got 0
+    """
+    checked = {}
+    for name, value in values.items():
+        allowed = [_constraint(c) for c in constraints[name]]
+        for c in allowed:
+            if c.is_satisfied_by(value):
+                checked[name] = c.convert(value)
+                break
+        else:
+            label = (names or {}).get(name, name)
+            what = " or ".join(str(c) for c in allowed)
+            err = ParameterError(f"{label} must be {what}, got {value!r}")
+            err.parameter = name
+            raise err
+    return checked
+
+
+def check_int(name, value, minimum=None, maximum=None):
+    """One integer argument, checked with :func:`validate_parameters`; ``int(value)``.
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import check_int
+    >>> check_int("n_steps", 3, 1)
+    3
+    >>> check_int("n_steps", 2.5, 1)
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: n_steps must be an integer >= 1, got 2.5
+    """
+    return validate_parameters({name: [Interval(Integral, minimum, maximum)]}, {name: value})[name]
+
+
+def check_real(name, value, low=None, high=None, *, closed="both"):
+    """One real argument (not NaN), checked with :func:`validate_parameters`; ``float(value)``.
+
+    ``None`` for a bound leaves it open (infinite values allowed on that side).
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import check_real
+    >>> check_real("slip", 0, 0, 1)
+    0.0
+    >>> check_real("alpha", 0, 0, 1, closed="right")
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: alpha must be a real number in (0, 1], got 0
+    """
+    return validate_parameters({name: [Interval(Real, low, high, closed=closed)]}, {name: value})[name]

@@ -139,7 +139,7 @@ def _lcut_reference(steps, *, t_o, t_p, psi, l_o, h, update_frequency):
         seen.update(list(G))
         if len(G) >= 2:
             A, B, ncut = ncut_bisection(G)
-            if ncut < psi:
+            if -ncut > psi:  # the package's sign: psi <= 0
                 hit = {v for u, w in G.edges for v in (u, w) if (u in A) != (w in A)}
                 for v in hit:
                     hits[v] += 1
@@ -159,7 +159,7 @@ def test_subgoals_and_initiation_sets_equal_the_lcut_reference(seed, t_o, l_o):
     path = random_walk(two_rooms(), 3000, seed)
     rng = np.random.default_rng(seed)
     steps = [(s, t, bool(rng.random() < 0.01)) for s, t in zip(path, path[1:])]
-    options = dict(t_o=t_o, t_p=0.2, psi=0.075, l_o=l_o, h=700, update_frequency=150)
+    options = dict(t_o=t_o, t_p=0.2, psi=-0.075, l_o=l_o, h=700, update_frequency=150)
     lgp = LocalGraphPartitioning(**options)
     new = []
     for s, t, done in steps:
@@ -277,3 +277,31 @@ def test_terminal_skill_is_the_lag_ball_around_the_terminal_state():
     assert first is not None
     assert d.skills[("terminal", goal)] is first  # fixed once made
     assert sum(kind == "terminal" for kind, _ in d.skills) == 1
+
+
+def test_psi_has_the_package_sign_and_the_old_positive_default_is_deprecated():
+    path = random_walk(two_rooms(), 2000, 0)
+    runs = {}
+    for psi in (-0.075, 0.075):
+        if psi > 0:
+            with pytest.warns(DeprecationWarning, match="give psi=-0.075"):
+                lgp = LocalGraphPartitioning(t_o=1, psi=psi, h=500, update_frequency=100)
+        else:
+            lgp = LocalGraphPartitioning(t_o=1, psi=psi, h=500, update_frequency=100)
+        for s, t in zip(path, path[1:]):
+            lgp.observe(s, 0, t)
+        runs[psi] = (lgp.psi, lgp.n_accepted, dict(lgp.subgoals))
+    assert runs[0.075] == runs[-0.075] and runs[-0.075][0] == -0.075 and runs[-0.075][1] > 0
+    # a cut of N̂cut 0 is never accepted with psi = 0 (-N̂cut > psi is strict)
+    assert LocalGraphPartitioning(psi=0.0).psi == 0.0
+
+
+@pytest.mark.parametrize("psi", [0.2, 1e-9, float("inf")])
+def test_other_positive_psi_is_an_error_that_gives_the_negative(psi):
+    with pytest.raises(ValueError, match=f"psi must be <= 0 .* give psi={-psi!r}"):
+        LocalGraphPartitioning(psi=psi)
+
+
+def test_nan_psi_is_refused():
+    with pytest.raises(ValueError, match="psi must be a real number, got nan"):
+        LocalGraphPartitioning(psi=float("nan"))

@@ -28,14 +28,13 @@ disappear.
 Terminal states (for the terminal-state skills of Section 3.5) are the states in which an
 episode ended (``done``), in order of first encounter.
 """
-from numbers import Integral
 
 from ..online import OGAHC
 from ..skills import SkillPrototype, skill_prototypes
 from ..sample_graph import transition_graph
-from ..validation import PAPER_PSI
+from ..validation import PAPER_PSI, check_int, check_real
 from .lgp_discovery import LGPDiscovery
-from .strategy import SkillDiscovery, check_real
+from .strategy import SkillDiscovery
 
 __all__ = [
     "SkillDiscovery",
@@ -308,11 +307,11 @@ class OGAHCDiscovery(_GraphStrategy):
         engine="auto",
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
-        self.rho = check_real("rho", rho, low=0.0)
+        self.rho = check_real("rho", rho, 0.0)
         self.psi = check_real("psi", psi)
         self.criterion = criterion
         self.weights = weights
-        self.every = _check_int("every", every, 1)
+        self.every = check_int("every", every, 1)
         self.skip_unchanged = bool(skip_unchanged)
         self.clusterer = _ogahc(
             criterion=criterion, weights=weights, psi=self.psi, rho=rho, neighbors=neighbors, actions=self.actions,
@@ -465,7 +464,7 @@ class OfflineClustering(_GraphStrategy):
         terminal_skills=True,
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
-        self.m = _check_int("m", m, 1)
+        self.m = check_int("m", m, 1)
         if criterion not in ("m", "ncut"):
             raise ValueError(f"criterion must be 'm' or 'ncut', got {criterion!r}")
         if psi is None and n_clusters is None:
@@ -474,7 +473,7 @@ class OfflineClustering(_GraphStrategy):
             raise ValueError("give psi or n_clusters, not both")
         self.criterion = criterion
         self.psi = None if psi is None else check_real("psi", psi)
-        self.n_clusters = None if n_clusters is None else _check_int("n_clusters", n_clusters, 1)
+        self.n_clusters = None if n_clusters is None else check_int("n_clusters", n_clusters, 1)
         self.weights = weights
         self.clustered_at = None
         self.graph = None
@@ -582,8 +581,3 @@ def _ogahc(**kwargs):
     """The online clusterer, re-clustering only when asked (``every=None``)."""
     return OGAHC(every=None, **kwargs)
 
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)

@@ -64,10 +64,11 @@ optimistic 0 nor shuns the new skill. ``option_init="q_init"`` starts it from
 :math:`r_p = -100`, :math:`\beta_0 = 0.01`.
 """
 from collections.abc import Mapping
-from numbers import Integral, Real
 
 import numpy as np
 from networkx.utils import create_py_random_state
+
+from ..validation import check_int, check_real
 
 from .options import SkillOption
 
@@ -128,13 +129,13 @@ class HierarchicalAgent:
         self, n_states, n_actions, n_tasks=1, *, gamma=0.99, alpha=1.0, beta=0.01, q_init=0.0,
         option_init="prototype", seed=None
     ):
-        self.n_states = _check_int("n_states", n_states, 1)
-        self.n_actions = _check_int("n_actions", n_actions, 1)
-        self.n_tasks = _check_int("n_tasks", n_tasks, 1)
-        self.gamma = _check_real("gamma", gamma, 0.0, 1.0)
-        self.alpha = _check_real("alpha", alpha, 0.0, 1.0, open_low=True)
-        self.beta = _check_real("beta", beta, 0.0, 1.0)
-        self.q_init = _check_real("q_init", q_init, -np.inf, np.inf)
+        self.n_states = check_int("n_states", n_states, 1)
+        self.n_actions = check_int("n_actions", n_actions, 1)
+        self.n_tasks = check_int("n_tasks", n_tasks, 1)
+        self.gamma = check_real("gamma", gamma, 0.0, 1.0)
+        self.alpha = check_real("alpha", alpha, 0.0, 1.0, closed="right")
+        self.beta = check_real("beta", beta, 0.0, 1.0)
+        self.q_init = check_real("q_init", q_init)
         if option_init not in _OPTION_INITS:
             raise ValueError(f"option_init must be one of {_OPTION_INITS}, got {option_init!r}")
         self.option_init = option_init
@@ -328,7 +329,7 @@ class HierarchicalAgent:
         total_reward : float
         n_steps : int
         """
-        slip = _check_real("slip", slip, 0.0, 1.0)
+        slip = check_real("slip", slip, 0.0, 1.0)
         if slip and env_random is None:
             raise ValueError("slip > 0 needs env_random, the environment's random numbers")
         n_actions = self.n_actions
@@ -385,18 +386,3 @@ def _greedy(values, random):
     ties = [i for i, v in enumerate(values) if v == m]
     return ties[int(random() * len(ties))]
 
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _check_real(name, value, low, high, *, open_low=False):
-    ok = isinstance(value, Real) and not isinstance(value, bool) and low <= value <= high
-    if ok and open_low and value == low:
-        ok = False
-    if not ok:
-        bracket = "(" if open_low else "["
-        raise ValueError(f"{name} must be a real number in {bracket}{low}, {high}], got {value!r}")
-    return float(value)

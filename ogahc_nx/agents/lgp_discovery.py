@@ -6,8 +6,8 @@
 """
 from ..lgp import LocalGraphPartitioning
 from ..skills import SkillPrototype
-from ..validation import PAPER_PSI
-from .strategy import SkillDiscovery, check_real
+from ..validation import PAPER_PSI, check_real
+from .strategy import SkillDiscovery
 
 __all__ = ["LGPDiscovery"]
 
@@ -29,7 +29,9 @@ class LGPDiscovery(SkillDiscovery):
         Minimum number of visits of a subgoal (varied from 1 to 30).
     t_p, psi, l_o, h, update_frequency
         See :class:`~ogahc_nx.lgp.LocalGraphPartitioning` (defaults are Section 5's:
-        0.2, 0.075, 20, 1000, 250).
+        0.2, -0.075, 20, 1000, 250). ``psi`` has the package's sign: a cut is accepted
+        when :math:`-\hat N_{cut} > \psi`; the old ``psi=0.075`` works, with a
+        ``DeprecationWarning``.
     r_p : float, default -100.0
     terminal_skills : bool, default False
         Also make a skill for every terminal state :math:`s_t` (a state in which an
@@ -58,7 +60,7 @@ class LGPDiscovery(SkillDiscovery):
     name = "lgp"
 
     def __init__(
-        self, *, t_o=10, t_p=0.2, psi=-PAPER_PSI, l_o=20, h=1000, update_frequency=250, r_p=-100.0,
+        self, *, t_o=10, t_p=0.2, psi=PAPER_PSI, l_o=20, h=1000, update_frequency=250, r_p=-100.0,
         terminal_skills=False
     ):
         super().__init__()

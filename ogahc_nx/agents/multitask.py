@@ -7,12 +7,12 @@ runner can fan ``(strategy, params, seed)`` triples out over processes.
 """
 import random
 import time
-from numbers import Integral
 
 import numpy as np
 from networkx.utils import create_py_random_state
 
 from ..sample_graph import transition_graph
+from ..validation import check_int
 from .discovery import OGAHCDiscovery, OfflineClustering, LGPDiscovery, make_discovery
 from .hierarchical import HierarchicalAgent
 
@@ -106,8 +106,8 @@ def run_multitask(
     >>> result["episode_rewards"].shape, int(result["n_skills"][-1])
     ((5,), 8)
     """
-    n_episodes = _check_int("n_episodes", n_episodes, 1)
-    max_steps = _check_int("max_steps", max_steps, 1)
+    n_episodes = check_int("n_episodes", n_episodes, 1)
+    max_steps = check_int("max_steps", max_steps, 1)
     if env is None:
         from ..envs import FourRoomMaze
 
@@ -190,8 +190,3 @@ def _discovery(strategy, params, env, r_p, n_actions, goals):
         return discovery
     return make_discovery(strategy, params, actions=range(n_actions))
 
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)

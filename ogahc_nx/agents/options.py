@@ -17,6 +17,8 @@ from numbers import Integral
 
 import numpy as np
 
+from ..validation import check_int
+
 __all__ = ["SkillOption"]
 
 
@@ -63,8 +65,8 @@ class SkillOption:
 
     def __init__(self, key, prototype, n_states, n_actions, *, q_init=0.0):
         self.key = key
-        self.n_states = _check_count("n_states", n_states)
-        self.n_actions = _check_count("n_actions", n_actions)
+        self.n_states = check_int("n_states", n_states, 1)
+        self.n_actions = check_int("n_actions", n_actions, 1)
         self.q_init = float(q_init)
         self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
         self.prototype = None
@@ -127,8 +129,3 @@ def _mask(states, n):
             mask[s] = True
     return mask
 
-
-def _check_count(name, value):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)

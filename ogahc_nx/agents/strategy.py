@@ -2,12 +2,10 @@
 
 Every strategy of :mod:`ogahc_nx.agents.discovery` (and LGP's, in
 :mod:`ogahc_nx.agents.lgp_discovery`) subclasses :class:`SkillDiscovery`, which
-:mod:`ogahc_nx.agents.discovery` and :mod:`ogahc_nx.agents` re-export;
-:func:`check_real` is the argument check the strategies share.
+:mod:`ogahc_nx.agents.discovery` and :mod:`ogahc_nx.agents` re-export. The
+strategies check their arguments with :mod:`ogahc_nx.validation`.
 """
-from numbers import Real
-
-__all__ = ["SkillDiscovery", "check_real"]
+__all__ = ["SkillDiscovery"]
 
 
 class SkillDiscovery:
@@ -76,38 +74,3 @@ class SkillDiscovery:
     def __repr__(self):
         return f"{type(self).__name__}({len(self.skills)} skills after {self.n_steps} steps)"
 
-
-def check_real(name, value, *, low=-float("inf")):
-    """``value`` as a float, checked to be a real number (not NaN, not a bool) >= ``low``.
-
-    Parameters
-    ----------
-    name : str
-        The argument's name, for the error message.
-    value : object
-        The value given.
-    low : float, default -inf
-        The smallest value allowed.
-
-    Returns
-    -------
-    float
-
-    Raises
-    ------
-    ValueError
-        Naming the argument and the value.
-
-    Examples
-    --------
-    >>> from ogahc_nx.agents.strategy import check_real
-    >>> check_real("rho", 10)
-    10.0
-    >>> check_real("rho", -1, low=0.0)
-    Traceback (most recent call last):
-    ...
-    ValueError: rho must be a real number >= 0.0, got -1
-    """
-    if isinstance(value, bool) or not isinstance(value, Real) or value != value or value < low:
-        raise ValueError(f"{name} must be a real number >= {low}, got {value!r}")
-    return float(value)

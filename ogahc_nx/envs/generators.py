@@ -11,12 +11,13 @@ method should recover.
 States are encoded as integers by ``index = x * size + y`` (row-major order of the
 grid), see :func:`encode_grid_state` and :func:`decode_grid_state`.
 """
-from numbers import Integral
 
 import networkx as nx
 import numpy as np
 from networkx.utils import np_random_state
 from scipy import ndimage
+
+from ..validation import check_int
 
 __all__ = [
     "GRID_ACTIONS",
@@ -32,13 +33,6 @@ GRID_ACTIONS = ((-1, 0), (1, 0), (0, -1), (0, 1))
 
 _FOUR_CONNECTED = ndimage.generate_binary_structure(2, 1)
 
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be at least {minimum}, got {value}")
-    return int(value)
 
 
 def random_integers(rng, high, size):
@@ -139,8 +133,8 @@ def cluster_grid(size=20, n_clusters=7, *, seed=None):
     .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
        JMLR Workshop and Conference Proceedings 24 (EWRL 2012), Section 4.
     """
-    size = _check_int("size", size, 1)
-    n_clusters = _check_int("n_clusters", n_clusters, 1)
+    size = check_int("size", size, 1)
+    n_clusters = check_int("n_clusters", n_clusters, 1)
     n_cells = size * size
     if n_clusters > n_cells:
         raise ValueError(

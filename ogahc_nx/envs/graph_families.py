@@ -41,7 +41,6 @@ Conventions shared by all generators:
 """
 import itertools
 import math
-from numbers import Integral, Real
 from typing import NamedTuple
 
 import networkx as nx
@@ -51,6 +50,7 @@ from networkx.utils import np_random_state
 from ..errors import ParameterError
 from ..partitions import canonical_order
 from ..sample_graph import transition_graph
+from ..validation import check_int, check_real
 from .cluster_grid import ClusterGridMDP
 from .four_room import FourRoomMaze
 from .generators import GRID_ACTIONS
@@ -107,17 +107,6 @@ class GraphFamily(NamedTuple):
     note: str
     positions: object = None
 
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < minimum:
-        raise ParameterError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _check_probability(name, value):
-    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:
-        raise ParameterError(f"{name} must be a number in [0, 1], got {value!r}")
-    return float(value)
 
 
 def _partition(labels):
@@ -206,8 +195,8 @@ def rooms_with_doors(n_rows=2, n_cols=2, side=10):
     >>> len(f.G), [len(level) for level in f.levels], f.structured
     (404, [4], True)
     """
-    n_rows, n_cols = _check_int("n_rows", n_rows, 1), _check_int("n_cols", n_cols, 1)
-    side = _check_int("side", side, 1)
+    n_rows, n_cols = check_int("n_rows", n_rows, 1), check_int("n_cols", n_cols, 1)
+    side = check_int("side", side, 1)
     free, room = _rooms_map(n_rows, n_cols, side)
     G, positions = _grid_graph(free)
     w = free.shape[1]
@@ -246,10 +235,10 @@ def hierarchical_rooms(n_wings=2, n_rows=2, n_cols=2, side=6, corridor=4):
     >>> [len(level) for level in f.levels]
     [3, 12]
     """
-    n_wings = _check_int("n_wings", n_wings, 2)
-    corridor = _check_int("corridor", corridor, 1)
-    free1, room1 = _rooms_map(_check_int("n_rows", n_rows, 1), _check_int("n_cols", n_cols, 1),
-                              _check_int("side", side, 1))
+    n_wings = check_int("n_wings", n_wings, 2)
+    corridor = check_int("corridor", corridor, 1)
+    free1, room1 = _rooms_map(check_int("n_rows", n_rows, 1), check_int("n_cols", n_cols, 1),
+                              check_int("side", side, 1))
     h, w1 = free1.shape
     per_wing = n_rows * n_cols
     width = n_wings * w1 + (n_wings - 1) * corridor
@@ -294,8 +283,8 @@ def open_grid(n_rows=10, n_cols=None):
     >>> len(f.G), f.levels, f.structured
     (100, [], False)
     """
-    n_rows = _check_int("n_rows", n_rows, 1)
-    n_cols = n_rows if n_cols is None else _check_int("n_cols", n_cols, 1)
+    n_rows = check_int("n_rows", n_rows, 1)
+    n_cols = n_rows if n_cols is None else check_int("n_cols", n_cols, 1)
     G, positions = _grid_graph(np.ones((n_rows, n_cols), dtype=bool))
     return GraphFamily(f"open-{n_rows}x{n_cols}", G, [], False,
                        f"open {n_rows}x{n_cols} grid, every move once", positions)
@@ -328,8 +317,8 @@ def torus_walk(side=20, n_steps=2000, *, seed=None):
     >>> len(f.G), f.structured
     (100, False)
     """
-    side = _check_int("side", side, 2)
-    n_steps = _check_int("n_steps", n_steps, 1)
+    side = check_int("side", side, 2)
+    n_steps = check_int("n_steps", n_steps, 1)
     actions = np.floor(seed.random(n_steps) * len(GRID_ACTIONS)).astype(np.int64)
     d = np.array(GRID_ACTIONS, dtype=np.int64)[actions]
     r = np.concatenate([[0], np.cumsum(d[:, 0])]) % side
@@ -370,7 +359,7 @@ def towers_of_hanoi(n_discs=3):
     >>> len(f.G), [len(level) for level in f.levels]
     (27, [3, 9])
     """
-    n = _check_int("n_discs", n_discs, 2)
+    n = check_int("n_discs", n_discs, 2)
     transitions = []
     for state in itertools.product(range(3), repeat=n):
         top = {}
@@ -423,10 +412,10 @@ def ring_of_cliques(n_cliques=6, clique_size=8, *, slip=0.2, tries=4, seed=None)
     >>> len(f.G), [len(level) for level in f.levels]
     (20, [4])
     """
-    n_cliques = _check_int("n_cliques", n_cliques, 2)
-    clique_size = _check_int("clique_size", clique_size, 2)
-    slip = _check_probability("slip", slip)
-    tries = _check_int("tries", tries, 1)
+    n_cliques = check_int("n_cliques", n_cliques, 2)
+    clique_size = check_int("clique_size", clique_size, 2)
+    slip = check_real("slip", slip, 0, 1)
+    tries = check_int("tries", tries, 1)
     base = nx.ring_of_cliques(n_cliques, clique_size)
     transitions = []
     for s in range(len(base)):
@@ -479,10 +468,10 @@ def planted_partition_walk(n_blocks=4, block_size=25, p_in=0.3, p_out=0.01, n_st
     >>> len(f.G), [len(level) for level in f.levels]
     (60, [3])
     """
-    n_blocks = _check_int("n_blocks", n_blocks, 1)
-    block_size = _check_int("block_size", block_size, 2)
-    p_in, p_out = _check_probability("p_in", p_in), _check_probability("p_out", p_out)
-    n_steps = _check_int("n_steps", n_steps, 1)
+    n_blocks = check_int("n_blocks", n_blocks, 1)
+    block_size = check_int("block_size", block_size, 2)
+    p_in, p_out = check_real("p_in", p_in, 0, 1), check_real("p_out", p_out, 0, 1)
+    n_steps = check_int("n_steps", n_steps, 1)
     n = n_blocks * block_size
     u, v = np.triu_indices(n, 1)
     p = np.where(u // block_size == v // block_size, p_in, p_out)
@@ -542,7 +531,7 @@ def cluster_grid_walk(size=20, n_clusters=7, chi=0.0, n_steps=30000, *, seed=Non
     """
     mdp = ClusterGridMDP(size, n_clusters, chi, seed=seed)
     policy = np.zeros(mdp.n_states, dtype=np.int64)  # never used at epsilon 1
-    T = sample_trajectory(mdp, _check_int("n_steps", n_steps, 1), policy=policy, seed=seed)
+    T = sample_trajectory(mdp, check_int("n_steps", n_steps, 1), policy=policy, seed=seed)
     G = transition_graph(T, actions=range(mdp.n_actions))
     truth = [frozenset(x * mdp.size + y for x, y in c) for c in mdp.ground_truth]
     positions = {s: divmod(s, mdp.size) for s in canonical_order(G)}
@@ -580,7 +569,7 @@ def four_room_walk(n_steps=30000, *, slip=0.0, seed=None):
     (488, [4])
     """
     maze = FourRoomMaze(slip=slip)
-    n_steps = _check_int("n_steps", n_steps, 1)
+    n_steps = check_int("n_steps", n_steps, 1)
     chosen = np.floor(seed.random(n_steps) * maze.n_actions).astype(np.int64)
     slipped = seed.random(n_steps) < maze.slip
     executed = np.where(slipped, np.floor(seed.random(n_steps) * maze.n_actions), chosen)
