@@ -41,7 +41,7 @@ __all__ = [
     "DISTANCE_OPTIONS",
 ]
 
-#: Values accepted by the ``weight`` argument of :func:`betweenness_bottlenecks`.
+#: Values accepted by the ``distance`` argument of :func:`betweenness_bottlenecks`.
 DISTANCE_OPTIONS = (None, "on_policy", "off_policy")
 
 #: −log p̂ distances are rounded to integer multiples of this many nats (see Notes).
@@ -132,12 +132,13 @@ def betweenness_bottlenecks(
     G,
     *,
     k=None,
-    weights=None,
+    distance=None,
     seed=None,
     radius=1,
     min_score=None,
     normalized=True,
     backend=None,
+    weights=_UNSET,
     weight=_UNSET,
 ):
     r"""Bottleneck states as local maxima of betweenness (Şimşek & Barto 2009).
@@ -150,9 +151,12 @@ def betweenness_bottlenecks(
         Estimate betweenness from ``k`` sampled source states
         (``nx.betweenness_centrality(k=...)``) instead of all of them: about
         ``len(G) / k`` times faster. ``k >= len(G)`` computes the exact values.
-    weights : {None, "on_policy", "off_policy"} or mapping, default None
-        What a shortest path minimises (``weights=`` names a scheme, as everywhere in
-        the package; ``weight=`` is its deprecated old name, removed in 0.3). ``None``: the number of transitions (hop count).
+    distance : {None, "on_policy", "off_policy"} or mapping, default None
+        The length of an edge, which a shortest path minimises: ``distance=``, not
+        ``weights=``, because NetworkX reads these numbers as lengths, not as the
+        affinities that ``weights=`` names everywhere else in the package.
+        ``weights=`` (and ``weight=``, older still) are its deprecated old names, removed
+        in 0.3. ``None``: the number of transitions (hop count).
         ``"on_policy"`` / ``"off_policy"``: the distance :math:`-\log \hat p(s' \mid s)` of
         :func:`transition_distances`, i.e. shortest paths are the most probable paths.
         A mapping ``{(s, s'): distance}`` supplies distances directly (non-negative;
@@ -191,7 +195,7 @@ def betweenness_bottlenecks(
     networkx.NetworkXNotImplemented
         If ``G`` is undirected or a multigraph.
     ValueError
-        For an unknown ``weights`` option, a negative or non-numeric distance, or a bad
+        For an unknown ``distance`` option, a negative or non-numeric distance, or a bad
         ``k``, ``radius`` or ``min_score``.
     ImportError
         If ``backend`` names a NetworkX backend that is not installed.
@@ -239,10 +243,12 @@ def betweenness_bottlenecks(
     .. [1] Ö. Şimşek and A. G. Barto, "Skill characterization based on betweenness",
        NIPS 21, 2009.
     """
-    if weight is not _UNSET:
-        warnings.warn("betweenness_bottlenecks(weight=...) is deprecated and will be removed in "
-                      "0.3; use weights=...", DeprecationWarning, stacklevel=3)
-        weights = weight
+    for old, value in (("weights", weights), ("weight", weight)):
+        if value is not _UNSET:
+            warnings.warn(f"betweenness_bottlenecks({old}=...) is deprecated and will be removed "
+                          "in 0.3; use distance=... (the edge lengths of the shortest paths)",
+                          DeprecationWarning, stacklevel=3)
+            distance = value
     if k is not None:
         if not isinstance(k, Integral) or isinstance(k, bool) or k < 1:
             raise ValueError(f"k must be a positive integer or None, got {k!r}")
@@ -254,7 +260,7 @@ def betweenness_bottlenecks(
         not isinstance(min_score, Real) or isinstance(min_score, bool) or math.isnan(min_score)
     ):
         raise ValueError(f"min_score must be a real number or None, got {min_score!r}")
-    H, attr = _distance_graph(G, weights)
+    H, attr = _distance_graph(G, distance)
     if len(G) == 0:
         return []
     scores = nx.betweenness_centrality(H, k=k, normalized=normalized, weight=attr, seed=seed,
@@ -326,17 +332,18 @@ def _within(G, v, radius):
     return [u for layer in layers for u in layer]
 
 
-def _distance_graph(G, weight):
+def _distance_graph(G, distance):
     """``(graph, attribute name or None)`` to run betweenness on."""
+    weight = distance
     if weight is None:
         return G, None
     if isinstance(weight, Mapping):
         distances = {}
         for e, d in weight.items():
             if e not in G.edges:
-                raise ValueError(f"weights has a distance for {e!r}, which is not an edge of G")
+                raise ValueError(f"distance has a length for {e!r}, which is not an edge of G")
             if isinstance(d, bool) or not isinstance(d, Real) or not d >= 0 or math.isinf(d):
-                raise ValueError(f"weights[{e!r}] = {d!r} is not a finite non-negative distance")
+                raise ValueError(f"distance[{e!r}] = {d!r} is not a finite non-negative distance")
             distances[e] = d
     elif isinstance(weight, str) and weight in DISTANCE_OPTIONS:
         distances = {
@@ -345,7 +352,7 @@ def _distance_graph(G, weight):
         }
     else:
         raise ValueError(
-            f"unknown weights option {weight!r}; expected None (hop count), 'on_policy' or "
+            f"unknown distance option {weight!r}; expected None (hop count), 'on_policy' or "
             "'off_policy' (-log transition probability), or a mapping {(s, s'): distance}"
         )
     H = nx.DiGraph()

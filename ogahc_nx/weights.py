@@ -169,14 +169,15 @@ def edge_weights(G, weights="off_policy", *, scheme=_UNSET):
     return {(u, v): w for u, v, w in weighted_edges(G, weights)}
 
 
-def weighted_edges(G, scheme="off_policy"):
+def weighted_edges(G, weights="off_policy", *, scheme=_UNSET):
     """Iterate ``(s, s', w)`` over the edges of ``G``, validating the counts on the way.
 
     Behind :func:`edge_weights` (the clustering reads the same weights as arrays,
-    :func:`edge_weight_arrays`). ``scheme`` as for :func:`edge_weights`; the weight of
-    each edge is the scheme's function of :data:`SCHEME_WEIGHTS`. The counts are
-    checked in bulk first; only if a check fails are the edges checked one by one, so
-    that the error names the first bad node or edge (edges before it are yielded).
+    :func:`edge_weight_arrays`). ``weights`` as for :func:`edge_weights` (``scheme=`` is
+    its deprecated old name, removed in 0.3); the weight of each edge is the scheme's
+    function of :data:`SCHEME_WEIGHTS`. The counts are checked in bulk first; only if a
+    check fails are the edges checked one by one, so that the error names the first bad
+    node or edge (edges before it are yielded).
 
     Examples
     --------
@@ -186,10 +187,21 @@ def weighted_edges(G, scheme="off_policy"):
     >>> list(weighted_edges(G, "off_policy"))
     [(0, 1, 0.5), (0, 0, 0.5)]
     """
-    if isinstance(scheme, Mapping):
-        yield from ((u, v, w) for (u, v), w in _check_weight_mapping(G, scheme).items())
+    if scheme is not _UNSET:
+        if weights != "off_policy":
+            raise TypeError("weighted_edges() takes weights= or its deprecated alias scheme=, "
+                            "not both")
+        warnings.warn("weighted_edges(G, scheme=...) is deprecated and will be removed in 0.3; "
+                      "use weights=...", DeprecationWarning, stacklevel=2)
+        weights = scheme
+    return _weighted_edges(G, weights)
+
+
+def _weighted_edges(G, weights):
+    if isinstance(weights, Mapping):
+        yield from ((u, v, w) for (u, v), w in _check_weight_mapping(G, weights).items())
         return
-    weight = SCHEME_WEIGHTS[check_scheme(scheme, allow_none=False)]
+    weight = SCHEME_WEIGHTS[check_scheme(weights, allow_none=False)]
     node_counts = _check_node_counts(G)
     lists = _edge_lists(G, node_counts)
     if lists is None or _count_values(lists[2]) is None or not _covered(*lists[2:]):

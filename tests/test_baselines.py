@@ -48,7 +48,7 @@ def test_two_rooms_maxima_are_at_the_door(two_rooms):
     scores = nx.betweenness_centrality(two_rooms)
     assert scores[DOOR] > max(s for v, s in scores.items() if v not in {(2, 4), (2, 6), DOOR})
     for weight in ("on_policy", "off_policy"):
-        assert {m.state for m in betweenness_bottlenecks(two_rooms, weights=weight)} == {
+        assert {m.state for m in betweenness_bottlenecks(two_rooms, distance=weight)} == {
             (2, 4),
             (2, 6),
         }
@@ -117,17 +117,17 @@ def test_frequent_corridor_is_short_with_log_probability_distances():
     assert d["s", "c"] == pytest.approx(-math.log(0.99))
     assert d["c", "t"] == 0.0
     # -log p: the corridor is the most probable path, so c lies on it
-    assert [m.state for m in betweenness_bottlenecks(G, weights="on_policy")] == ["c"]
+    assert [m.state for m in betweenness_bottlenecks(G, distance="on_policy")] == ["c"]
     # hop count: the direct edge is shorter, c is on no shortest path s -> t
     assert nx.betweenness_centrality(G)["c"] == 0
     assert betweenness_bottlenecks(G) == []
     # the pitfall: raw counts read as distances make the busy corridor look far away
     counts = ox.edge_weights(G, "on_policy")
-    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weights=counts)]
+    assert "c" not in [m.state for m in betweenness_bottlenecks(G, distance=counts)]
     # off-policy: each action tried in s counts once, p = 1/2 either way -> direct wins
     d_off = transition_distances(G, "off_policy")
     assert d_off["s", "c"] == pytest.approx(math.log(2)) == d_off["s", "t"]
-    assert "c" not in [m.state for m in betweenness_bottlenecks(G, weights="off_policy")]
+    assert "c" not in [m.state for m in betweenness_bottlenecks(G, distance="off_policy")]
 
 
 def test_transition_distances_normalise_over_self_loops_and_skip_unseen():
@@ -141,11 +141,11 @@ def test_transition_distances_normalise_over_self_loops_and_skip_unseen():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"weights": "counts"}, "unknown weights option"),
-        ({"weights": "weight"}, "unknown weights option"),
-        ({"weights": 1.0}, "unknown weights option"),
-        ({"weights": {(0, 1): -1.0}}, r"weights\[\(0, 1\)\]"),
-        ({"weights": {(0, 5): 1.0}}, "not an edge"),
+        ({"distance": "counts"}, "unknown distance option"),
+        ({"distance": "weight"}, "unknown distance option"),
+        ({"distance": 1.0}, "unknown distance option"),
+        ({"distance": {(0, 1): -1.0}}, r"distance\[\(0, 1\)\]"),
+        ({"distance": {(0, 5): 1.0}}, "not an edge"),
         ({"k": 0}, "k must"),
         ({"k": 2.5}, "k must"),
         ({"radius": 0}, "radius"),
@@ -165,11 +165,14 @@ def test_bad_graph_and_distance_option():
         betweenness_bottlenecks(nx.MultiDiGraph([(0, 1)]))
 
 
-def test_weight_is_a_deprecated_alias_of_weights():
+@pytest.mark.parametrize("old", ["weights", "weight"])
+def test_weights_and_weight_are_deprecated_names_of_distance(old):
     G = corridor()
-    with pytest.warns(DeprecationWarning, match="use weights="):
-        old = betweenness_bottlenecks(G, weight="on_policy")
-    assert old == betweenness_bottlenecks(G, weights="on_policy")
+    with pytest.warns(DeprecationWarning, match=f"betweenness_bottlenecks\\({old}=.*use distance="):
+        got = betweenness_bottlenecks(G, **{old: "on_policy"})
+    assert got == betweenness_bottlenecks(G, distance="on_policy")
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="unknown distance option"):
+        betweenness_bottlenecks(G, **{old: "counts"})  # the old name is not ignored
 
 
 @settings(max_examples=40, deadline=None)

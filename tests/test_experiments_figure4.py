@@ -191,3 +191,19 @@ def test_titles_count_the_runs_of_a_merged_sweep():
     assert _runs(summary) == "3–15"
     summary["settings"][1]["reward"]["n"] = 15
     assert _runs(summary) == "15"
+
+
+def test_a_bad_option_is_a_user_error_and_a_bug_shows_its_traceback(tmp_path, capsys, monkeypatch):
+    import ogahc_nx.experiments.figure4 as figure4
+
+    assert main(["experiment", "multitask", "--out", str(tmp_path), "--slip", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "slip must be a probability in [0, 1], got 2.0" in err and err.count("\n") == 1
+
+    def broken(args):
+        raise ValueError("an error inside the library")
+
+    monkeypatch.setattr(figure4, "run", broken)
+    assert main(["experiment", "multitask", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "internal error (ValueError)" in err

@@ -206,3 +206,14 @@ def test_edge_weights_takes_weights_and_the_deprecated_scheme():
         assert ox.edge_weights(G, scheme="on_policy") == {(0, 1): 9, (0, 2): 1}
     with pytest.raises(TypeError, match="not both"):
         ox.edge_weights(G, weights="uniform", scheme="on_policy")
+
+
+def test_weighted_edges_takes_weights_like_edge_weights_and_the_deprecated_scheme():
+    from ogahc_nx.weights import weighted_edges
+
+    G = ox.transition_graph([(0, "a", 1)] * 9 + [(0, "b", 2)])
+    assert list(weighted_edges(G, weights="on_policy")) == [(0, 1, 9), (0, 2, 1)]
+    with pytest.warns(DeprecationWarning, match=r"weighted_edges\(G, scheme=...\) is deprecated"):
+        assert list(weighted_edges(G, scheme="on_policy")) == [(0, 1, 9), (0, 2, 1)]
+    with pytest.raises(TypeError, match="not both"):
+        weighted_edges(G, weights="uniform", scheme="on_policy")

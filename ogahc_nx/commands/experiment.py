@@ -40,14 +40,9 @@ def _runner(module):
                 raise ParameterError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
         if getattr(args, "seed", 0) < 0:
             raise ParameterError(f"--seed must be a non-negative integer, got {args.seed}")
-        try:
-            summary = module.run(args) or {}
-        except ValueError as err:
-            if isinstance(err, ParameterError):
-                raise
-            # The experiment modules report bad options (and a finished sweep that is
-            # missing for --replot) as ValueError: the user's to fix.
-            raise ParameterError(str(err)) from err
+        # Only user errors (InputError: the experiment modules raise ParameterError for a
+        # bad option at their boundary) are one line; any other error is a bug (cli.main).
+        summary = module.run(args) or {}
         for path in summary.get("outputs", []):
             print(f"wrote {path}")
         wall = summary.get("timing", {}).get("wall_seconds")

@@ -24,6 +24,7 @@ import time
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..agglomerative import agglomerative_clustering
 from ..linkages import PAPER_PSI
 from ..online import OGAHC
@@ -178,9 +179,9 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     rhos = defaults["rhos"] if rhos is None else rhos
     for name, value in (("n_mdps", n_mdps), ("n_transitions", n_transitions), ("every", every)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be a positive int, got {value!r}")
+            raise ParameterError(f"{name} must be a positive int, got {value!r}")
     if n_transitions % every:
-        raise ValueError(f"n_transitions ({n_transitions}) must be a multiple of every ({every})")
+        raise ParameterError(f"n_transitions ({n_transitions}) must be a multiple of every ({every})")
     ms = list(range(every, n_transitions + 1, every)) if ms is None else [int(m) for m in ms]
     params = {
         "n_mdps": n_mdps, "n_transitions": n_transitions, "every": every, "psi": float(psi),

@@ -52,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParameterError
 from .._engine import numba_available
 from .figure4_plots import plot_figure4, plot_learning_curves, plot_slip_sensitivity
 from .figure4_settings import MS, PAPER, PARAMETER, RHOS, T_OS, setting_label
@@ -253,21 +254,21 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     """
     if replot:
         if out is None:
-            raise ValueError("replot needs out, the directory of a finished sweep")
+            raise ParameterError("replot needs out, the directory of a finished sweep")
         return _replot(out, seed)
     defaults = _QUICK if quick else _FULL
     runs = defaults["runs"] if runs is None else runs
     episodes = defaults["episodes"] if episodes is None else episodes
     for name, value in (("runs", runs), ("episodes", episodes)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be a positive int, got {value!r}")
+            raise ParameterError(f"{name} must be a positive int, got {value!r}")
     grid = {k: tuple(defaults[k] if v is None else v) for k, v in (("rhos", rhos), ("t_os", t_os), ("ms", ms))}
     for name, values in grid.items():
         for v in values:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= (0 if name == "rhos" else 1):
-                raise ValueError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}")
+                raise ParameterError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}")
     if isinstance(slip, bool) or not isinstance(slip, (int, float)) or not 0.0 <= slip <= 1.0:
-        raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
+        raise ParameterError(f"slip must be a probability in [0, 1], got {slip!r}")
     slip = float(slip)
     sweep = settings(**grid)
     params = {
@@ -403,7 +404,7 @@ def _replot(out, seed):
             old = json.load(f)
     results = load_results(out)
     if not results:
-        raise ValueError(f"{out / 'multitask_runs.csv'} has no runs")
+        raise ParameterError(f"{out / 'multitask_runs.csv'} has no runs")
     runs = 1 + max(r["row"]["run"] for r in results)
     episodes = int(results[0]["rewards"].size)
     params = dict(old.get("parameters") or {})

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..atomic import atomic_path, staged_files
 from ..persistence import jsonable
 
@@ -132,7 +133,7 @@ def _key_int(key):
 
 def _check_seed(seed):
     if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
-        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+        raise ParameterError(f"seed must be a non-negative int, got {seed!r}")
     return int(seed)
 
 
@@ -193,7 +194,7 @@ def make_executor(*, workers=None, scheduler=None):
     """
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler:
-            raise ValueError(f"scheduler must be a Dask scheduler address string, got {scheduler!r}")
+            raise ParameterError(f"scheduler must be a Dask scheduler address string, got {scheduler!r}")
         try:
             from distributed import Client
         except ImportError:
@@ -204,7 +205,7 @@ def make_executor(*, workers=None, scheduler=None):
         try:
             client = Client(scheduler)
         except OSError as err:  # unreachable or not a scheduler: the user's address
-            raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: {err}") from None
+            raise ParameterError(f"cannot connect to the Dask scheduler at {scheduler!r}: {err}") from None
         try:
             yield client.get_executor()
         finally:
@@ -226,7 +227,7 @@ def _check_workers(workers):
     if workers is None:
         return _default_workers()
     if isinstance(workers, bool) or not isinstance(workers, Integral) or workers < 1:
-        raise ValueError(f"workers must be a positive int, got {workers!r}")
+        raise ParameterError(f"workers must be a positive int, got {workers!r}")
     return int(workers)
 
 
@@ -304,7 +305,7 @@ def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progr
     try:
         if executor is not None:
             if workers is not None or scheduler is not None:
-                raise ValueError("give either executor or workers/scheduler, not both")
+                raise ParameterError("give either executor or workers/scheduler, not both")
             if not isinstance(executor, Executor):
                 raise TypeError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
             _run_on(executor, func, tasks, todo, done)
@@ -603,7 +604,7 @@ def task_store(out, name, parameters, seed, *, resume=False):
     """
     if out is None:
         if resume:
-            raise ValueError("resume needs out, the output directory of the interrupted run")
+            raise ParameterError("resume needs out, the output directory of the interrupted run")
         return None
     from .checkpoint import TaskStore
 

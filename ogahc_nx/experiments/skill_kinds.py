@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from ..errors import ParameterError
 from .figure4 import multitask_task
 from .runner import add_runner_arguments, mean_sem, new_figure, run_tasks, task_seeds, task_store, write_experiment_outputs
 
@@ -72,10 +73,10 @@ def skill_kinds_experiment(*, runs=15, episodes=1000, t_o=20, slips=(0.0, 0.175)
     """
     for name, value in (("runs", runs), ("episodes", episodes), ("t_o", t_o)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"{name} must be a positive int, got {value!r}")
+            raise ParameterError(f"{name} must be a positive int, got {value!r}")
     slips = [float(p) for p in slips]
     if not slips or not all(0.0 <= p <= 1.0 for p in slips):
-        raise ValueError(f"slips must be probabilities in [0, 1], got {slips!r}")
+        raise ParameterError(f"slips must be probabilities in [0, 1], got {slips!r}")
     params = {"runs": runs, "episodes": episodes, "t_o": t_o, "slips": slips,
               "settings": [{"label": lab, "strategy": st, "params": extra} for lab, st, _, extra in SETTINGS]}
     seqs = task_seeds(seed, runs)
@@ -148,7 +149,7 @@ def run(args):
     try:
         slips = [float(x) for x in args.slips.split(",") if x.strip()]
     except ValueError:
-        raise ValueError(f"--slips must be comma-separated numbers, got {args.slips!r}") from None
+        raise ParameterError(f"--slips must be comma-separated numbers, got {args.slips!r}") from None
     runs = args.runs if args.runs is not None else (2 if args.quick else 15)
     episodes = args.episodes if args.episodes is not None else (20 if args.quick else 1000)
     return skill_kinds_experiment(runs=runs, episodes=episodes, t_o=args.t_o, slips=slips, seed=args.seed,
