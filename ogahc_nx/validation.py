@@ -175,23 +175,24 @@ def check_stop(psi, n_clusters, *, required):
     return psi, n_clusters
 
 
-def check_rho(rho):
-    """ρ of SMOOTH: a finite real number >= 0.
+def check_rho(rho, *, name="rho"):
+    """ρ of SMOOTH: a finite real number >= 0 (returned as given); ``name`` for the message.
+
+    The one check of ρ: :func:`ogahc_nx.smooth`, :class:`ogahc_nx.OGAHC` and
+    :func:`ogahc_nx.analysis.check_parameters` (with ``name="--rho"`` for the command
+    line, whose ``--rho`` is not checked again by its parser) call it.
 
     Examples
     --------
     >>> from ogahc_nx.validation import check_rho
     >>> check_rho(2)
     2
-    >>> check_rho(-1)
+    >>> check_rho(-1, name="--rho")
     Traceback (most recent call last):
     ...
-    ValueError: rho must be a finite number >= 0, got -1
+    ogahc_nx.errors.ParameterError: --rho must be a finite number >= 0, got -1
     """
-    if isinstance(rho, bool) or not isinstance(rho, Real):
-        raise TypeError(f"rho must be a real number, got {rho!r}")
-    if math.isnan(rho) or rho < 0 or math.isinf(rho):
-        raise ValueError(f"rho must be a finite number >= 0, got {rho!r}")
+    validate_parameters(_RHO, {"rho": rho}, names={"rho": name})
     return rho
 
 
@@ -264,7 +265,8 @@ class Interval:
     ``None`` for a bound leaves that side open to infinity (where an infinite real is
     allowed); ``closed`` is ``"both"``, ``"left"``, ``"right"`` or ``"neither"``. Booleans
     are never numbers here, and NaN is in no interval. A value that satisfies it is
-    returned as an ``int`` or a ``float``.
+    returned as an ``int`` or a ``float``. ``description`` replaces the words of messages
+    (``"a finite number >= 0"``).
 
     Examples
     --------
@@ -276,12 +278,13 @@ class Interval:
     (True, False)
     """
 
-    def __init__(self, kind, left, right, *, closed="both"):
+    def __init__(self, kind, left, right, *, closed="both", description=None):
         if kind not in (Integral, Real):
             raise TypeError(f"kind must be numbers.Integral or numbers.Real, got {kind!r}")
         if closed not in ("both", "left", "right", "neither"):
             raise ValueError(f"closed must be 'both', 'left', 'right' or 'neither', got {closed!r}")
         self.kind, self.left, self.right, self.closed = kind, left, right, closed
+        self.description = description
 
     def is_satisfied_by(self, value):
         if isinstance(value, bool) or not isinstance(value, self.kind) or value != value:
@@ -296,6 +299,8 @@ class Interval:
         return int(value) if self.kind is Integral else float(value)
 
     def __str__(self):
+        if self.description is not None:
+            return self.description
         what = "an integer" if self.kind is Integral else "a real number"
         if self.left is None and self.right is None:
             return what
@@ -368,6 +373,10 @@ def _numpy_bool():
 
     np = sys.modules.get("numpy")
     return (np.bool_,) if np is not None else ()
+
+
+#: ρ of SMOOTH: finite and >= 0 (checked by :func:`check_rho`).
+_RHO = {"rho": [Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")]}
 
 
 def _constraint(c):

@@ -144,3 +144,14 @@ def test_user_error_types():
     assert cli.is_user_error(FileNotFoundError(2, "no such file", "x.csv"))
     assert not cli.is_user_error(ValueError("bug"))
     assert not cli.is_user_error(nx.NetworkXError("bug"))
+
+
+@pytest.mark.parametrize("value", ["-1", "inf"])
+def test_rho_is_checked_once_and_its_error_names_the_option(tmp_path, capsys, value):
+    log = tmp_path / "t.csv"
+    log.write_text("state,action,next_state\n0,0,1\n1,0,0\n")
+    code, _, err = run_cli(["analyse", str(log), f"--rho={value}", "--no-plot", "--out",
+                            str(tmp_path / "o")], capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert f"error: --rho must be a finite number >= 0, got {float(value)!r}" in err
+    assert not (tmp_path / "o").exists()

@@ -14,7 +14,7 @@ ROOMS = [(u, 0 if v > u else 1, v) for r in ((0, 1, 2), (3, 4, 5)) for u in r fo
 @pytest.mark.parametrize("name, value, exc, match", [
     ("rho", -5, ValueError, "rho must be a finite number >= 0, got -5"),
     ("rho", math.inf, ValueError, "rho must be a finite number >= 0"),
-    ("rho", "1", TypeError, "rho must be a real number"),
+    ("rho", "1", TypeError, "rho must be a finite number >= 0, got '1'"),
     ("psi", math.nan, ValueError, "psi must not be NaN"),
     ("psi", None, TypeError, "psi must be a real number"),
 ])

@@ -113,7 +113,7 @@ def test_untried_actions_get_pseudo_counts():
     [
         (-1, {}, ValueError, "rho must be a finite number >= 0"),
         (math.nan, {}, ValueError, "rho must be"),
-        ("2", {}, TypeError, "rho must be a real number"),
+        ("2", {}, TypeError, "rho must be a finite number >= 0, got .2."),
         (1, {"neighbors": "manhattan"}, ValueError, "neighbors must be one of"),
         (1, {"neighbors": lambda G, s, k: ["nowhere"]}, ValueError, "not in G"),
         (1, {"neighbors": lambda G, s, k: [1, 1]}, ValueError, "duplicate"),

@@ -415,7 +415,7 @@ def _cluster(H, *, kept, criterion, weights, psi, n_clusters, engine, refine):
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
                      online_every=None, betweenness_k=None, seed=None, tolerance=1,
                      terminal="attach", engine="auto", nx_backend=None, refine=False,
-                     compare=None):
+                     compare=None, names=None):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -426,6 +426,9 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     ----------
     criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal, engine, nx_backend, refine, compare
         As for :func:`analyse_transitions`.
+    names : dict, optional
+        ``{parameter: name}`` for the messages, e.g. the command line's options
+        (``{"rho": "--rho"}``); so far used for ``rho``.
 
     Returns
     -------
@@ -466,7 +469,8 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
                 "n_clusters cannot be used with online_every: online clustering stops at "
                 "the threshold psi, so that clusters refine as data arrives"
             )
-    rho = (0 if online_every is None else 1) if rho is None else _as_parameter_error(check_rho, rho)
+    rho = (0 if online_every is None else 1) if rho is None else check_rho(
+        rho, name=(names or {}).get("rho", "rho"))
     if compare is not None:
         from ..partition_baselines import check_methods
 

@@ -187,7 +187,7 @@ def add_clustering_options(p):
                         "the k-way Ncut (offline, ncut only)")
     g.add_argument("--n-clusters", type=positive_int, metavar="K", default=None,
                    help="stop at K clusters instead of using psi (offline only)")
-    g.add_argument("--rho", type=non_negative_real, metavar="RHO", default=None,
+    g.add_argument("--rho", type=real, metavar="RHO", default=None,
                    help="smoothing rho (default: 0 offline, 1 with --online-every)")
     g.add_argument("--online-every", type=positive_int, metavar="M", default=None,
                    help="cluster online (OGAHC), re-clustering every M transitions")
@@ -498,7 +498,7 @@ def clustering_parameters(args):
         betweenness_k=args.betweenness_k, seed=args.seed,
         terminal=getattr(args, "terminal", "attach"),
         engine=args.engine, nx_backend=args.nx_backend, refine=args.refine,
-        compare=args.compare,
+        compare=args.compare, names={"rho": "--rho"},
     )
 
 
@@ -571,13 +571,6 @@ def positive_real(text):
     x = real(text)
     if x <= 0 or math.isinf(x):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return x
-
-
-def non_negative_real(text):
-    x = real(text)
-    if x < 0 or math.isinf(x):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
     return x
 
 
