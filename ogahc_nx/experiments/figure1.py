@@ -192,7 +192,7 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     >>> linkage_experiment(n_mdps=0)
     Traceback (most recent call last):
     ...
-    ValueError: n_mdps must be a positive int, got 0
+    ogahc_nx.errors.ParameterError: n_mdps must be a positive int, got 0
     """
     defaults = _QUICK if quick else _FULL
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps

@@ -171,7 +171,7 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     >>> online_experiment(n_transitions=1200)
     Traceback (most recent call last):
     ...
-    ValueError: n_transitions (1200) must be a multiple of every (500)
+    ogahc_nx.errors.ParameterError: n_transitions (1200) must be a multiple of every (500)
     """
     defaults = _QUICK if quick else _FULL
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps
