@@ -8,9 +8,11 @@ import pytest
 
 import ogahc_nx as ox
 from ogahc_nx import persistence
-from ogahc_nx.analysis import (EXACT_BETWEENNESS_LIMIT, analyse_transitions, check_output_dir,
-                               write_outputs)
+from ogahc_nx.analysis import (EXACT_BETWEENNESS_LIMIT, SAMPLED_BETWEENNESS_K, analyse_transitions,
+                               check_output_dir, write_outputs)
 from ogahc_nx.analysis import outputs as outputs_module
+from ogahc_nx.analysis import pipeline as pipeline_module
+from ogahc_nx.analysis.pipeline import DEFAULT_BETWEENNESS_SEED
 from ogahc_nx.errors import ParameterError, StateFileError
 from ogahc_nx.io import read_transitions
 from cli_helpers import TABLES, run_cli
@@ -228,23 +230,27 @@ def test_negative_psi_is_an_argument(tmp_path, capsys, value):
 
 # -- 12. sampled betweenness is reproducible --------------------------------------------------
 
-def test_sampled_betweenness_has_a_default_seed_and_says_so(tmp_path):
-    side = 46  # 2,116 states: above the exact limit
-    assert side * side > EXACT_BETWEENNESS_LIMIT
+def test_sampled_betweenness_has_a_default_seed_and_says_so(monkeypatch):
+    # The documented defaults; the run below scales them down (the same code path, on a
+    # 144-state graph instead of 2,116 states, where 500 sampled sources take minutes).
+    assert (EXACT_BETWEENNESS_LIMIT, SAMPLED_BETWEENNESS_K, DEFAULT_BETWEENNESS_SEED) == (2000, 500, 0)
+    monkeypatch.setattr(pipeline_module, "EXACT_BETWEENNESS_LIMIT", 100)
+    monkeypatch.setattr(pipeline_module, "SAMPLED_BETWEENNESS_K", 50)
+    side = 12  # 144 states: above the (scaled) exact limit
     rng = np.random.default_rng(0)
-    moves = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)])
-    rows, s = [], np.array([0, 0])
-    for a in rng.integers(0, 4, 60000).tolist():
-        t = np.clip(s + moves[a], 0, side - 1)
-        rows.append((int(s[0] * side + s[1]), a, int(t[0] * side + t[1])))
-        s = t
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    rows, (x, y) = [], (0, 0)
+    for a in rng.integers(0, 4, 6000).tolist():
+        u, v = min(max(x + moves[a][0], 0), side - 1), min(max(y + moves[a][1], 0), side - 1)
+        rows.append((x * side + y, a, u * side + v))
+        x, y = u, v
     G = ox.transition_graph(rows)
-    assert G.number_of_nodes() > EXACT_BETWEENNESS_LIMIT
+    assert G.number_of_nodes() > 100
     runs = [analyse_transitions(G, betweenness_k=None, n_clusters=4) for _ in range(2)]
     assert [m.state for m in runs[0].betweenness] == [m.state for m in runs[1].betweenness]
     p = runs[0].parameters
-    assert p["seed"] == 0 and p["betweenness_k"] == 500
-    assert p["betweenness"].startswith("sampled from 500 of") and "seed 0" in p["betweenness"]
+    assert p["seed"] == 0 and p["betweenness_k"] == 50
+    assert p["betweenness"].startswith("sampled from 50 of") and "seed 0" in p["betweenness"]
     assert any("seed 0" in n for n in runs[0].notes)
     other = analyse_transitions(G, seed=7, n_clusters=4).parameters
     assert other["seed"] == 7 and "seed 7" in other["betweenness"]
