@@ -23,10 +23,14 @@ from ogahc_nx.experiments.figure4 import (
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
-    """One ``ogahc-nx experiment multitask --quick`` run (seed 0), shared by the tests."""
+    """One ``ogahc-nx experiment multitask --quick`` run (seed 0), shared by the tests.
+
+    With 20 episodes instead of --quick's 40: every claim below already holds then, and
+    the run takes half the time (the settings, runs and workers are --quick's).
+    """
     out = tmp_path_factory.mktemp("multitask")
-    rc = main(["experiment", "multitask", "--quick", "--out", str(out), "--seed", "0",
-               "--workers", "2", "--no-progress"])
+    rc = main(["experiment", "multitask", "--quick", "--episodes", "20", "--out", str(out),
+               "--seed", "0", "--workers", "2", "--no-progress"])
     assert rc == 0
     with open(out / "multitask.json", encoding="utf-8") as f:
         summary = json.load(f)
@@ -84,8 +88,9 @@ def test_quick_run_writes_every_output(quick):
 
 def test_settings_are_independent_of_workers_and_of_the_sweep(quick):
     """Run r of a setting depends on (seed, r, setting) only: rerun two settings in-process."""
-    out, _ = quick
-    again = multitask_experiment(quick=True, rhos=(), t_os=(), ms=(), workers=1, progress=False)
+    out, summary = quick
+    again = multitask_experiment(quick=True, episodes=summary["parameters"]["episodes"], rhos=(), t_os=(),
+                                 ms=(), workers=1, progress=False)
     rows = {(r["strategy"], int(r["run"])): r for r in _read(out / "multitask_runs.csv")}
     for e in again["settings"]:
         assert e["reward"]["mean"] == pytest.approx(np.mean(
