@@ -219,7 +219,7 @@ def test_a_clusterer_pickles_and_copies_with_its_history():
 
 @pytest.mark.parametrize("history", [None, 0, 4])
 def test_save_load_continue_is_exact(tmp_path, history):
-    chunks = chunks_of(1)
+    chunks = chunks_of(1, n_states=12)  # 12 states: the literal Algorithm 2 takes 1 s, not 15
     full = ox.OGAHC(rho=2, psi=-0.2, history=history)
     half = ox.OGAHC(rho=2, psi=-0.2, history=history)
     for chunk in chunks:
