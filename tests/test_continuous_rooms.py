@@ -1,6 +1,8 @@
 """A continuous-state maze (four rooms joined by doorways, continuous moves): the default
 pipeline — a grid or k-means abstraction, self-loops dropped, one action label — gives
 back the rooms."""
+import functools
+
 import numpy as np
 import pytest
 
@@ -9,6 +11,7 @@ from ogahc_nx.abstractions import abstract_transitions
 from ogahc_nx.envs import ContinuousRooms
 
 
+@functools.lru_cache(maxsize=None)  # the same walk serves several tests; they only read it
 def rooms_walk(n=60_000, seed=0, step=0.01):
     rooms = ContinuousRooms(step=step)
     ep = rooms.random_walk(n, repeat=5, seed=seed)
