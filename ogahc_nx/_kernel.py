@@ -30,6 +30,7 @@ This module imports Numba; it is imported only when ``engine`` resolves to ``"nu
 (see :mod:`ogahc_nx._engine`). Compiled functions are cached on disk (``cache=True``).
 """
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -58,6 +59,15 @@ _END0, _END1, _C01, _C10, _FLAGS, _V = range(6)
 _SEPARATED = 4
 # meta: clusters left, merges done, heap size, pool cells used.
 _CLUSTERS, _MERGES, _HEAP, _POOL = range(4)
+# The state the loop carries between runs: the arrays above, the heap (HK, Hx, below) and
+# mark, a scratch array of one entry per slot (-1 between merges; during a merge into a,
+# mark[y] is the row of the pair {a, y}).
+State = namedtuple("State", ["S", "L", "R", "N", "HK", "Hx", "meta", "mark"])
+# The clusters' ids and the merges, as the Python engine records them: stamp[x], the merge
+# that last changed slot x (-1: none); sid[x], the id of x's cluster (n + t after merge t);
+# per merge t: ids[t] (least first), values[t] (its linkage), sizes[t], masses[t] =
+# (c(first, second), c(second, first)).
+History = namedtuple("History", ["stamp", "sid", "ids", "values", "sizes", "masses"])
 
 
 # -- the heap of slots ----------------------------------------------------------------------
@@ -256,7 +266,7 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     for i in range(size // 2 - 1, -1, -1):
         _sift_down(HK, Hx, L, size, i)
     meta = np.array([n, 0, size, total], dtype=np.int64)
-    return S, L, R, N, HK, Hx, meta, np.full(n, -1, dtype=np.int64)
+    return State(S, L, R, N, HK, Hx, meta, np.full(n, -1, dtype=np.int64))
 
 
 @njit(cache=True)
@@ -304,11 +314,11 @@ def _rescan(S, L, R, N, n, y):
 
 
 @njit(cache=True)
-def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
+def _contract(state, hist, labels, logs, psi, stop_at, ncut):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
     S, L, R, N, HK, Hx, meta, mark = state
-    stamp, sid, merge_ids, merge_vals, merge_size, merge_mass = clusters
+    stamp, sid, merge_ids, merge_vals, merge_size, merge_mass = hist
     n = len(S)
     n_labels = labels.shape[0]
     while True:
@@ -452,7 +462,7 @@ def _contract(state, clusters, labels, logs, psi, stop_at, ncut):
                 _heap_set(HK, Hx, L, S, meta, y)
         L[a, _LENGTH] = w - start_a
         _heap_set(HK, Hx, L, S, meta, a)
-    return S, L, R, N, HK, Hx, meta, mark
+    return State(S, L, R, N, HK, Hx, meta, mark)
 
 
 @njit(cache=True)
@@ -496,11 +506,10 @@ class Kernel:
         order = np.argsort(pair, kind="stable")
         self._state = _initial_state(n, I, J, W, pair, order, volume, self.ncut, self.labels)
         rows = max(n - 1, 1)
-        self._clusters = (
-            np.full(n, -1, dtype=np.int64), np.arange(n, dtype=np.int64),
-            np.zeros((rows, 2), dtype=np.int64), np.zeros(rows), np.zeros(rows, dtype=np.int64),
-            np.zeros((rows, 2)),
-        )
+        self._hist = History(
+            stamp=np.full(n, -1, dtype=np.int64), sid=np.arange(n, dtype=np.int64),
+            ids=np.zeros((rows, 2), dtype=np.int64), values=np.zeros(rows),
+            sizes=np.zeros(rows, dtype=np.int64), masses=np.zeros((rows, 2)))
         if self.ncut:
             self._logs = np.zeros(1)
         else:  # math.log, as the Python engine: numpy's log may round differently
@@ -508,13 +517,13 @@ class Kernel:
 
     @property
     def _meta(self):
-        return self._state[6]
+        return self._state.meta
 
     def run(self, psi, n_clusters):
         """Merge until the stopping rule of :meth:`ogahc_nx.Agglomeration.steps` holds."""
         above = math.inf if psi is None else float(psi)
         self._state = _contract(
-            self._state, self._clusters, self.labels, self._logs, above,
+            self._state, self._hist, self.labels, self._logs, above,
             0 if n_clusters is None else int(n_clusters), self.ncut)
 
     # -- results, as arrays ------------------------------------------------------------
@@ -528,32 +537,31 @@ class Kernel:
 
     def merges(self):
         """``(ids (k, 2), linkage values (k,), sizes (k,))`` of the merges so far."""
-        k = self.n_merges
-        ids, values, sizes = self._clusters[2:5]
-        return ids[:k], values[:k], sizes[:k]
+        k, hist = self.n_merges, self._hist
+        return hist.ids[:k], hist.values[:k], hist.sizes[:k]
 
     def merge_masses(self):
         """``(k, 2)`` array: :math:`c(first, second)`, :math:`c(second, first)` per merge."""
-        return self._clusters[5][:self.n_merges]
+        return self._hist.masses[:self.n_merges]
 
     def slots(self):
         """``(alive, size, volume, key, sid)`` per slot."""
-        S = self._state[0]
+        S = self._state.S
         return (S[:, _ALIVE] != 0, S[:, _SIZE].astype(np.int64), S[:, _VOLUME].copy(),
-                S[:, _KEY].astype(np.int64), self._clusters[1])
+                S[:, _KEY].astype(np.int64), self._hist.sid)
 
     def stamps(self):
         """The merge that last changed each slot (-1: none)."""
-        return self._clusters[0]
+        return self._hist.stamp
 
     def leaf_clusters(self):
         """The current cluster id of each leaf."""
-        return _leaf_clusters(self.n, self._clusters[2], self.n_merges)
+        return _leaf_clusters(self.n, self._hist.ids, self.n_merges)
 
     def masses(self):
         """``(i, j, c(i, j))`` arrays of the cluster graph's masses between live slots,
         ordered by ``(i, j)``."""
-        S, R = self._state[0], self._state[2]
+        S, R = self._state.S, self._state.R
         ends = R[:, [_END0, _END1]].astype(np.int64)
         R = R[(S[ends[:, 0], _ALIVE] != 0) & (S[ends[:, 1], _ALIVE] != 0)]
         ends = R[:, [_END0, _END1]].astype(np.int64)
