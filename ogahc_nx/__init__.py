@@ -3,8 +3,9 @@ r"""ogahc_nx — skills and bottlenecks in RL state-transition graphs (OGAHC) on
 The public face is :data:`__all__`: the functions and classes a user needs, plus the
 subpackages :mod:`ogahc_nx.draw` (pictures), :mod:`ogahc_nx.envs` (the paper's
 environments), :mod:`ogahc_nx.agents` (the hierarchical agent of Section 5),
-:mod:`ogahc_nx.io` (transition logs) and :mod:`ogahc_nx.experiments` (the paper's
-figures). ``docs/architecture.md`` says which module owns what.
+:mod:`ogahc_nx.io` (transition logs), and, loaded on first access,
+:mod:`ogahc_nx.analysis` (what ``ogahc-nx analyse`` runs) and :mod:`ogahc_nx.experiments`
+(the paper's figures). ``docs/architecture.md`` says which module owns what.
 
 Importing the package imports neither Gymnasium nor pandas/pyarrow: the
 :class:`TransitionRecorder` loads Gymnasium on first access, and the environments'
@@ -127,9 +128,16 @@ _MOVED = {
 }
 
 
+#: Documented subpackages loaded on first access (``ox.analysis.analyse_transitions``):
+#: they import Matplotlib's pyplot or the experiments' dependencies only when used.
+_LAZY_SUBPACKAGES = ("analysis", "experiments")
+
+
 def __getattr__(name):
     if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
+    if name in _LAZY_SUBPACKAGES:
+        return importlib.import_module(f"ogahc_nx.{name}")
     if name in _MOVED:
         warnings.warn(
             f"ogahc_nx.{name} is deprecated and will be removed in 0.3; "
@@ -142,4 +150,4 @@ def __getattr__(name):
 
 
 def __dir__():
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(globals()) | set(__all__) | set(_LAZY_SUBPACKAGES))
