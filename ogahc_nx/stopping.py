@@ -329,10 +329,14 @@ def door_ratio_profile(agg, *, min_size=MIN_ROOM_SIZE):
     [(6, 1.0), (5, 1.0), (4, 0.67), (3, 0.67), (2, 0.341), (1, 1.0)]
     """
     tree = _Tree(agg)
-    n, T, linkage = tree.n, tree.T, tree.linkage
-    universe = tree.parent == np.arange(n + T)  # the top-level clusters
+    universe = tree.parent == np.arange(tree.n + tree.T)  # the top-level clusters
     top = tree.tops(universe)
-    d_weighted, d_total = tree.deltas(top, tree.ratios(top, min_size))
+    return _profile(tree, *tree.deltas(top, tree.ratios(top, min_size)))
+
+
+def _profile(tree, d_weighted, d_total):
+    """The :class:`LevelProfile` of the top-level deltas of :meth:`_Tree.deltas`."""
+    n, T, linkage = tree.n, tree.T, tree.linkage
     # Levels from the top down: level t has the merges t, t + 1, ... undone.
     weighted = np.append(np.cumsum(d_weighted[::-1])[::-1], 0.0)
     total = np.append(np.cumsum(d_total[::-1])[::-1], 0.0)
@@ -390,9 +394,14 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, nested_threshold=NESTED_
     universe = tree.parent == np.arange(n + T)  # the top-level clusters
     weighted = total = 0.0
     depth = 0
+    top = tree.tops(universe)
+    deltas = tree.deltas(top, tree.ratios(top, min_size))
+    profile = _profile(tree, *deltas)
     while universe[n:].any():
-        top = tree.tops(universe)
-        d_weighted, d_total = tree.deltas(top, tree.ratios(top, min_size))
+        if depth:
+            top = tree.tops(universe)
+            deltas = tree.deltas(top, tree.ratios(top, min_size))
+        d_weighted, d_total = deltas
         cut, w, t = _cut_universes(top[n:], d_weighted, d_total,
                                    threshold if depth == 0 else nested_threshold)
         if not cut.any():
@@ -412,7 +421,6 @@ def choose_stop(agg, *, threshold=DOOR_RATIO_THRESHOLD, nested_threshold=NESTED_
     k = int(kept.sum())
     n_clusters = n - k
     # the same partition as a prefix of the merges (a level), if it is one
-    profile = door_ratio_profile(agg, min_size=min_size)
     prefix = bool(kept[:k].all())
     rng = ((float(profile.psi_low[k]), float(profile.psi_high[k]))
            if prefix and profile.reachable_by_psi(k) else None)
