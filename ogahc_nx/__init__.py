@@ -39,7 +39,7 @@ from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .partition_baselines import community_partition, compare_partitions
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
-from .io import from_episodes, read_minari, read_transitions
+from .io import from_episodes, read_minari, read_partition, read_transitions
 from .abstractions import GridAbstraction, KMeansAbstraction
 from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
@@ -55,6 +55,7 @@ __all__ = [
     "TransitionRecorder",
     "TransitionFileError",
     "read_minari",
+    "read_partition",
     # continuous observations and terminal states
     "GridAbstraction",
     "KMeansAbstraction",

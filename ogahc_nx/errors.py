@@ -8,7 +8,8 @@ before they had types of their own, so ``except ValueError`` keeps working.
 """
 import os
 
-__all__ = ["InputError", "TransitionFileError", "StateFileError", "ParameterError"]
+__all__ = ["InputError", "TransitionFileError", "PartitionFileError", "StateFileError",
+           "ParameterError"]
 
 
 class InputError(Exception):
@@ -76,6 +77,26 @@ class TransitionFileError(InputError, ValueError):
 
 def _transition_file_error(path, problem, location, column):
     return TransitionFileError(path, problem, location=location, column=column)
+
+
+class PartitionFileError(TransitionFileError):
+    """A partition file (state columns, then ``cluster``) cannot be read.
+
+    Named like :class:`TransitionFileError`: file, line, column.
+
+    Examples
+    --------
+    >>> from ogahc_nx.errors import PartitionFileError
+    >>> print(PartitionFileError("truth.csv", "empty value", location="line 4", column="x"))
+    truth.csv, line 4, column 'x': empty value
+    """
+
+    def __reduce__(self):
+        return _partition_file_error, (self.path, self.problem, self.location, self.column)
+
+
+def _partition_file_error(path, problem, location, column):
+    return PartitionFileError(path, problem, location=location, column=column)
 
 
 class StateFileError(InputError, ValueError):

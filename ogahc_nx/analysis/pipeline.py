@@ -35,7 +35,7 @@ from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
 from ..validation import check_criterion
-from ..metrics import accordance
+from ..metrics import accordance, adjusted_rand_index
 from ..online import OGAHC
 from ..sample_graph import add_transitions
 from ..smoothing import smooth
@@ -89,6 +89,8 @@ class AnalysisResult:
     ground_truth_accordance : float or None
         :func:`ogahc_nx.accordance` of the partition and the ground truth over the
         visited states.
+    ground_truth_ari : float or None
+        :func:`ogahc_nx.adjusted_rand_index` of the same.
     source : dict
         Where the transitions came from (file and columns, or environment and steps).
     state_columns : list of str or None
@@ -135,6 +137,7 @@ class AnalysisResult:
     n_transitions: int
     history: list = None
     ground_truth_accordance: float = None
+    ground_truth_ari: float = None
     source: dict = field(default_factory=dict)
     state_columns: list = None
     cells: dict = None
@@ -350,9 +353,10 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
     comparison = compare_bottlenecks(
         G, partition, maxima or [], ground_truth=ground_truth, tolerance=tolerance
     )
-    acc = None
+    acc = ari = None
     if ground_truth is not None:
         acc = accordance(partition, ground_truth, nodes=G.nodes)
+        ari = adjusted_rand_index(partition, ground_truth, nodes=G.nodes)
     baselines = []
     if p.get("compare"):
         from ..partition_baselines import compare_partitions
@@ -387,6 +391,7 @@ def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, pr
         graph=G, partition=partition, bottlenecks=pairs, betweenness=maxima,
         comparison=comparison, parameters=parameters, timings=timings,
         n_transitions=int(n_transitions), history=history, ground_truth_accordance=acc,
+        ground_truth_ari=ari,
         notes=notes, terminal_states=terminal, stop=stop, degenerate=degenerate,
         suggestions=suggestions, partition_baselines=baselines,
     )

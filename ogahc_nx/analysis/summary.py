@@ -72,6 +72,7 @@ def summary_dict(result):
     if result.ground_truth_accordance is not None:
         out["ground_truth"] = {
             "accordance": jsonable(result.ground_truth_accordance),
+            "adjusted_rand_index": jsonable(result.ground_truth_ari),
             "n_true_doors": comp.get("n_true"),
             "tolerance": result.parameters.get("tolerance"),
             "precision_boundary": comp.get("precision_boundary"),
@@ -190,7 +191,9 @@ def format_summary(result, *, out_dir=None, files=None):
             lines.append(f"compare      {format_comparison(row)}")
     if result.ground_truth_accordance is not None:
         tol = p["tolerance"]
-        lines.append(f"truth        accordance {result.ground_truth_accordance:.3f} with the true partition")
+        ari = "" if result.ground_truth_ari is None else f", ARI {result.ground_truth_ari:.3f}"
+        lines.append(f"truth        accordance {result.ground_truth_accordance:.3f}{ari} with the "
+                     "true partition")
         lines.append(f"doors        {count(s['n_true'], 'true door state')} (matched within "
                      f"{count(tol, 'hop')}): boundaries precision "
                      f"{_ratio(s['precision_boundary'])}, recall {_ratio(s['recall_boundary'])}")

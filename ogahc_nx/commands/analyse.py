@@ -165,6 +165,10 @@ def add_parser(subparsers):
     add_clustering_options(p)
     out = p.add_argument_group("output")
     out.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    out.add_argument("--ground-truth", metavar="FILE", default=None,
+                     help="a known partition, as a CSV in the format of partition.csv (state "
+                          "columns, then cluster): scores the clusters (accordance, adjusted "
+                          "Rand index) and the boundaries and betweenness maxima against it")
     out.add_argument("--no-plot", action="store_true", help="do not draw the PNG files")
     p.set_defaults(func=run)
     return p
@@ -214,7 +218,12 @@ def run(args):
     """Run ``ogahc-nx analyse``; return the exit code."""
     start = time.perf_counter()
     parameters = clustering_parameters(args)
-    check_output_dir(args.out, reads=[args.path])  # before a long analysis, not after it
+    check_output_dir(args.out, reads=[args.path, args.ground_truth])  # before a long analysis
+    truth = None
+    if args.ground_truth is not None:
+        from ..io import read_partition
+
+        truth = read_partition(args.ground_truth)
     sources = [x for x in (args.path, args.env, args.minari) if x is not None]
     if len(sources) != 1:
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")
@@ -305,6 +314,7 @@ def run(args):
         actions=actions, cells=cells, state_columns=state_columns, title=title,
         read_key="record" if args.env is not None else "read", terminal_states=terminal,
         abstraction=abstraction, preprocessing=preprocessing, listing=True,
+        ground_truth=truth, ground_truth_path=args.ground_truth,
     )
     return 0
 
@@ -505,7 +515,7 @@ def clustering_parameters(args):
 def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=None,
                        cells=None, state_columns=None, title=None, ground_truth=None, out=None,
                        header=True, read_key="read", terminal_states=None, abstraction=None,
-                       preprocessing=None, listing=False):
+                       preprocessing=None, listing=False, ground_truth_path=None):
     """Analyse ``data`` with the checked ``parameters``, write the files, print the summary.
 
     Returns the result (an :class:`ogahc_nx.analysis.AnalysisResult`).
@@ -513,6 +523,8 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     out = sys.stdout if out is None else out
     result = run_analysis(data, parameters, actions=actions, ground_truth=ground_truth,
                           progress=True, terminal_states=terminal_states)
+    if ground_truth_path is not None:
+        _check_truth_covers(ground_truth, result.graph, ground_truth_path)
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     result.abstraction, result.preprocessing = abstraction, preprocessing
@@ -535,6 +547,18 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
         print(file=out)
         print(console_text(format_clusters(result)), file=out)
     return result
+
+
+def _check_truth_covers(truth, G, path):
+    """Refuse a ground truth that has no cluster for some states of the analysed graph."""
+    known = set().union(*truth)
+    missing = [v for v in G if v not in known]
+    if missing:
+        shown = ", ".join(repr(v) for v in missing[:3]) + (", ..." if len(missing) > 3 else "")
+        raise ParameterError(
+            f"--ground-truth {path}: no cluster for {len(missing):,} of the "
+            f"{G.number_of_nodes():,} states of the log ({shown}); its states must be those "
+            "of partition.csv (the same columns and values)")
 
 
 def _one(columns):

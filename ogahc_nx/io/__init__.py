@@ -53,6 +53,7 @@ from ..errors import TransitionFileError
 from .episodes import episode_transitions, from_episodes
 from .transitions import DEFAULT_CHUNK_SIZE, iter_transition_chunks, read_transitions
 from .minari import read_minari
+from .partitions import read_partition
 
 __all__ = [
     "TransitionFileError",
@@ -61,5 +62,6 @@ __all__ = [
     "episode_transitions",
     "from_episodes",
     "read_minari",
+    "read_partition",
     "DEFAULT_CHUNK_SIZE",
 ]
