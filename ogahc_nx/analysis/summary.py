@@ -240,8 +240,46 @@ def _numbers(values):
     return values[0] if len(values) == 1 else "x".join(f"{v:g}" for v in values)
 
 
-def format_clusters(result, *, max_states=6):
+#: The listing shows this many clusters; partition.csv has every state.
+LISTED_CLUSTERS = 30
+
+
+def state_warning(result, *, max_components=16, distinct=0.9):
+    """A warning when the states look like raw observations rather than states, or None.
+
+    States with more than ``max_components`` components, or a log where nearly every
+    transition (``distinct``) has a state not seen before, are rarely what the clustering
+    should see: pick components, make cells or centres, or decode the observation.
+
+    Examples
+    --------
+    >>> from ogahc_nx.analysis import analyse_transitions
+    >>> from ogahc_nx.analysis.summary import state_warning
+    >>> moves = [(tuple([s] * 20), 0, tuple([s + 1] * 20)) for s in range(5)]
+    >>> print(state_warning(analyse_transitions(moves, n_clusters=1, betweenness_k=0)))
+    ... # doctest: +NORMALIZE_WHITESPACE
+    warning: the states have 20 components; are they raw observations? --state-dims I J ...
+    picks components, --cell-size H or --kmeans N makes cells or centres
+    """
+    G = result.graph
+    widths = {len(v) for v in G if isinstance(v, tuple)}
+    n = G.number_of_nodes()
+    if widths and max(widths) > max_components:
+        why = f"the states have {max(widths)} components"
+    elif n >= 100 and n >= distinct * result.n_transitions:
+        why = (f"{n:,} states for {result.n_transitions:,} transitions: nearly every observation "
+               "is new")
+    else:
+        return None
+    return (f"warning: {why}; are they raw observations? --state-dims I J ... picks "
+            "components, --cell-size H or --kmeans N makes cells or centres")
+
+
+def format_clusters(result, *, max_states=6, max_clusters=LISTED_CLUSTERS):
     """One line per cluster: size, extent (numeric tuple states) or first states, neighbours.
+
+    At most ``max_clusters`` lines (a last line says how many more), states cut to 40
+    characters and at most 12 neighbours each, so the listing stays short for any input.
 
     Examples
     --------
@@ -260,9 +298,17 @@ def format_clusters(result, *, max_states=6):
     lines = ["clusters:"]
     width = len(str(max((len(c) for c in result.partition), default=0)))
     terminal = result.terminal_states
+    neighbours = {}
+    for p in result.bottlenecks:
+        for j in p:
+            neighbours.setdefault(j, set()).update(p)
     for i, c in enumerate(result.partition):
+        if i == max_clusters:
+            lines.append(f"  ... {len(result.partition) - i:,} more clusters "
+                         "(partition.csv lists every state)")
+            break
         states = canonical_order(c)
-        nbrs = sorted({j for p in result.bottlenecks for j in p if i in p} - {i})
+        nbrs = sorted(neighbours.get(i, set()) - {i})
         dims = {len(v) if isinstance(v, tuple) else None for v in states}
         if len(dims) == 1 and None not in dims and len(states) > max_states and all(
                 isinstance(x, Real) for v in states for x in v):
@@ -271,13 +317,18 @@ def format_clusters(result, *, max_states=6):
                               for k in range(d))
             what = f"components {where}"
         else:
-            shown = ", ".join(map(str, states[:max_states]))
+            shown = ", ".join(_cut(str(v)) for v in states[:max_states])
             what = shown + (", ..." if len(states) > max_states else "")
         n_term = sum(1 for v in c if v in terminal)
         term = f" ({n_term} terminal)" if n_term else ""
+        borders = ", ".join(map(str, nbrs[:12])) + (", ..." if len(nbrs) > 12 else "")
         lines.append(f"  {i}: {len(c):{width}d} states{term}: {what}; "
-                     f"borders {', '.join(map(str, nbrs)) or 'none'}")
+                     f"borders {borders or 'none'}")
     return "\n".join(lines)
+
+
+def _cut(text, limit=40):
+    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def console_text(text):

@@ -30,7 +30,7 @@ from ..abstractions import ACTION_ABSTRACTIONS, SELF_LOOPS, abstract_transitions
 from ..absorbing import TERMINAL_HANDLING
 from ..analysis.pipeline import DEFAULT_BETWEENNESS_SEED
 from ..analysis.recording import refuse_only_self_loops
-from ..analysis.summary import console_text, format_clusters
+from ..analysis.summary import console_text, format_clusters, state_warning
 from ..errors import ParameterError
 from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
 
@@ -525,6 +525,9 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
                           progress=True, terminal_states=terminal_states)
     if ground_truth_path is not None:
         _check_truth_covers(ground_truth, result.graph, ground_truth_path)
+    warning = state_warning(result)
+    if warning:
+        print(console_text(warning), file=sys.stderr)
     result.timings[read_key] = read_seconds
     result.source, result.cells, result.state_columns = source, cells, state_columns
     result.abstraction, result.preprocessing = abstraction, preprocessing
