@@ -32,7 +32,8 @@ hierarchy of clear doors (rooms in wings, Hanoi's levels) is cut at its finest l
 
 The rule is scale-free but not sample-size-free: a short random walk that covers a third
 of an open room leaves a trail with real narrow places in the *sample*, and the rule
-finds them (SMOOTH, ``rho``, is the paper's remedy for under-explored states).
+finds them; more data is the remedy (offline smoothing with ``rho`` did not help
+reliably, measured in ``docs/quality.md``).
 
 All masses come from the agglomeration's own weights, so the rule serves both linkage
 criteria; for N̂cut the room of a merge is minus its linkage value, bit for bit. The cost
