@@ -71,8 +71,8 @@ def test_draw_partition_colours_rings_and_stars(two_rooms):
     assert ax.get_xlabel() == "column" and ax.get_ylabel() == "row"
     assert ax.yaxis_inverted()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    # clusters in the canonical order of their first state: (0, 0), (0, 6), (2, 5)
-    assert labels == ["cluster 2", "cluster 0", "cluster 1", "boundary state",
+    # clusters in the numeric order of their indices (not of their first states)
+    assert labels == ["cluster 0", "cluster 1", "cluster 2", "boundary state",
                       "betweenness maximum"]
     assert ax.get_title() == "3 clusters, 3 boundary states\n2 betweenness maxima"
 

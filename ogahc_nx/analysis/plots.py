@@ -62,8 +62,10 @@ def _terminal(result):
 def plot_partition(result, path, title):
     """Draw the clusters, boundary states and betweenness maxima of ``result`` to ``path``.
 
-    States that are pairs of numbers (or have ``result.cells``) are drawn as grid cells,
-    others with a spring layout; ``title`` (optional) prefixes the plot's title.
+    States that are pairs of numbers (or have ``result.cells``, e.g. from
+    :func:`ogahc_nx.draw.grid_shape_cells`) are drawn as grid cells, others with
+    :func:`ogahc_nx.draw.cluster_layout` (the clusters first, then their states);
+    ``title`` (optional) prefixes the plot's title.
 
     Examples
     --------
@@ -80,10 +82,10 @@ def plot_partition(result, path, title):
 
     from ..draw import draw_partition
 
+    from ..draw import grid_positions
+
     G, P, maxima, coords = _drawable(result)
-    grid = result.abstraction is None and (result.cells is not None or all(
-        isinstance(v, tuple) and len(v) == 2 for v in G
-    ))
+    grid = result.abstraction is None and grid_positions(G, coords) is not None
     if grid:
         xs = [v[1] if coords == "rowcol" else v[0] for v in G]
         ys = [v[0] if coords == "rowcol" else v[1] for v in G]

@@ -21,7 +21,7 @@ Modules: ``partition``, ``cluster_graph``, ``online``, ``dendrogram``, ``profile
 """
 from .cluster_graph import draw_cluster_graph
 from .dendrogram import draw_dendrogram
-from .layout import KAMADA_KAWAI_LIMIT, grid_positions
+from .layout import KAMADA_KAWAI_LIMIT, cluster_layout, grid_positions, grid_shape_cells
 from .online import draw_online
 from .partition import draw_partition
 from .profile import draw_profile
@@ -29,7 +29,7 @@ from .styles import GLYPHS, KELLY_COLORS, LABEL_LIMIT, LEGEND_LIMIT, cluster_sty
 from .teaching import draw_accordance_curves, draw_contraction, draw_skill_prototype, explore
 
 __all__ = ["draw_partition", "draw_cluster_graph", "draw_online", "draw_dendrogram", "draw_profile",
-           "grid_positions", "cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT",
+           "grid_positions", "grid_shape_cells", "cluster_layout", "cluster_styles", "KELLY_COLORS", "GLYPHS", "LEGEND_LIMIT",
            "LABEL_LIMIT",
            "KAMADA_KAWAI_LIMIT", "draw_contraction", "draw_accordance_curves", "draw_skill_prototype",
            "explore"]

@@ -9,8 +9,10 @@ from numbers import Real
 import networkx as nx
 import numpy as np
 
+from ..errors import ParameterError
+from ..partitions import canonical_order
 
-__all__ = ["grid_positions", "KAMADA_KAWAI_LIMIT"]
+__all__ = ["grid_positions", "grid_shape_cells", "cluster_layout", "KAMADA_KAWAI_LIMIT"]
 
 #: Graphs up to this many nodes are laid out with Kamada-Kawai, larger ones with spring.
 KAMADA_KAWAI_LIMIT = 300
@@ -51,6 +53,188 @@ def grid_positions(nodes, coords="xy"):
             return None
         pos[v] = (v[1], v[0]) if coords == "rowcol" else (v[0], v[1])
     return pos if pos else None
+
+
+def grid_shape_cells(nodes, shape):
+    """The cell ``(row, col)`` of every integer state of a ``rows x cols`` grid.
+
+    State ``s`` is the cell at row ``s // cols``, column ``s % cols`` (row-major, as
+    FrozenLake, Taxi's positions or ``numpy.ravel_multi_index`` number them). The result
+    is what :attr:`ogahc_nx.analysis.AnalysisResult.cells` holds, so the pictures draw the
+    states as a map: ``result.cells = grid_shape_cells(result.graph, (8, 8))``.
+
+    Parameters
+    ----------
+    nodes : iterable of int
+        The states.
+    shape : (int, int)
+        ``(rows, cols)``, both positive.
+
+    Returns
+    -------
+    dict
+        ``{state: (row, col)}``.
+
+    Raises
+    ------
+    ogahc_nx.errors.ParameterError
+        For a bad ``shape``, or a state that is not an integer in ``0 .. rows*cols - 1``
+        (the message names the state).
+
+    Examples
+    --------
+    >>> from ogahc_nx.draw import grid_shape_cells
+    >>> grid_shape_cells([0, 5, 7], (2, 4))
+    {0: (0, 0), 5: (1, 1), 7: (1, 3)}
+    >>> grid_shape_cells([0, 8], (2, 4))
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: grid shape 2 x 4: state 8 is outside the grid (states 0 to 7)
+    """
+    try:
+        rows, cols = (int(x) for x in shape)
+        ok = rows >= 1 and cols >= 1 and all(float(x) == int(x) for x in shape)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ParameterError(f"grid shape must be two positive integers (rows, cols), got {shape!r}")
+    n = rows * cols
+    cells = {}
+    for s in nodes:
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
+            raise ParameterError(f"grid shape {rows} x {cols}: state {s!r} is not an integer; "
+                                 f"--grid-shape draws integer states only")
+        if not 0 <= s < n:
+            raise ParameterError(f"grid shape {rows} x {cols}: state {s!r} is outside the grid "
+                                 f"(states 0 to {n - 1})")
+        cells[s] = (int(s) // cols, int(s) % cols)
+    return cells
+
+
+def cluster_layout(G, partition, *, weights=None):
+    """Positions that show the clusters: the cluster graph first, then each cluster's states.
+
+    The clusters are placed by a layout of the cluster graph (one node per cluster; two
+    clusters joined by a transition are drawn closer the larger their connectivity mass
+    and the smaller they are). Each cluster's states are then laid out (the layout of its
+    induced subgraph, undirected) in a disc around its place, of a radius that grows with
+    the square root of its size, but stays below 0.45 of the distance to the nearest
+    other cluster, so the clusters never overlap. States of ``G`` in no cluster are laid
+    out as one more cluster. The positions depend only on the graph and the partition,
+    not on the order of nodes, edges or clusters.
+
+    Parameters
+    ----------
+    G : networkx.Graph
+        The (sample transition) graph.
+    partition : list of sets
+        Clusters of states of ``G``.
+    weights : mapping, optional
+        ``{(u, v): weight}`` of the edges, summed into the connectivity masses between
+        clusters (e.g. :func:`ogahc_nx.edge_weights`); by default every edge weighs 1.
+
+    Returns
+    -------
+    dict
+        ``{state: (x, y)}``.
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from ogahc_nx.draw import cluster_layout
+    >>> G = nx.barbell_graph(5, 0)
+    >>> pos = cluster_layout(G, [set(range(5)), set(range(5, 10))])
+    >>> sorted(pos) == list(range(10))
+    True
+    >>> max(pos[v][0] for v in range(5)) < min(pos[v][0] for v in range(5, 10))
+    True
+    """
+    clusters = [canonical_order(c) for c in partition if c]
+    covered = set().union(*clusters)
+    rest = [v for v in canonical_order(G) if v not in covered]
+    if rest:
+        clusters.append(rest)
+    if not clusters:
+        return {}
+    rank = {v: r for r, v in enumerate(canonical_order([c[0] for c in clusters]))}
+    clusters.sort(key=lambda c: rank[c[0]])
+    label = {v: i for i, c in enumerate(clusters) for v in c}
+    w = weights if weights is not None else {e: 1.0 for e in G.edges()}
+    mass = {}
+    for (u, v), x in w.items():
+        a, b = label.get(u), label.get(v)
+        if a is None or b is None or a == b or not x:
+            continue
+        key = (min(a, b), max(a, b))
+        mass[key] = mass.get(key, 0.0) + float(x)
+    k = len(clusters)
+    root = np.sqrt([len(c) for c in clusters])
+    centres = _cluster_centres(k, mass, root)
+    if k > 1:
+        from scipy.spatial import cKDTree
+
+        d = cKDTree(centres).query(centres, k=2)[0][:, 1]
+        d = np.where(d > 0, d, np.median(d[d > 0]) if (d > 0).any() else 1.0)
+        unit = float(np.median(0.45 * d / root))
+        radius = np.minimum(unit * root, 0.45 * d)
+    else:
+        radius = np.ones(1)
+    U = G.to_undirected(as_view=True) if G.is_directed() else G
+    pos = {}
+    for i, c in enumerate(clusters):
+        pts = _local_layout(U, c)
+        pts -= pts.mean(axis=0)
+        extent = np.sqrt((pts ** 2).sum(axis=1)).max()
+        if extent > 0:
+            pts *= radius[i] / extent
+        for v, p in zip(c, pts + centres[i]):
+            pos[v] = (float(p[0]), float(p[1]))
+    return pos
+
+
+def _cluster_centres(k, mass, root):
+    """Places of ``k`` clusters: Kamada-Kawai with edge lengths from sizes and masses."""
+    if k == 1:
+        return np.zeros((1, 2))
+    if k == 2:
+        return np.array([[-1.0, 0.0], [1.0, 0.0]])
+    top = max(mass.values()) if mass else 1.0
+    Q = nx.Graph()
+    Q.add_nodes_from(range(k))
+    for (a, b), m in sorted(mass.items()):
+        Q.add_edge(a, b, length=(root[a] + root[b]) * (1.5 - 0.5 * m / top))
+    if k > KAMADA_KAWAI_LIMIT:
+        start = nx.spectral_layout(Q) if mass else nx.circular_layout(Q)
+        pos = nx.spring_layout(Q, pos=start, seed=0, iterations=30 if k > 1000 else 50)
+    else:
+        pos = nx.kamada_kawai_layout(Q, dist=_filled_distances(Q, "length"))
+    return np.array([pos[i] for i in range(k)], dtype=float)
+
+
+def _filled_distances(H, weight):
+    """Shortest-path lengths of ``H``, pairs in different components at the longest plus one."""
+    dist = dict(nx.shortest_path_length(H, weight=weight))
+    longest = max((d for row in dist.values() for d in row.values()), default=0.0)
+    far = longest + (1.0 if weight is None else longest * 0.5 + 1.0)
+    return {u: {v: dist[u].get(v, far) for v in H} for u in H}
+
+
+def _local_layout(U, nodes):
+    """A layout of the subgraph of ``U`` induced by ``nodes`` (in that order), as an array."""
+    if len(nodes) == 1:
+        return np.zeros((1, 2))
+    if len(nodes) == 2:
+        return np.array([[-1.0, 0.0], [1.0, 0.0]])
+    index = {v: i for i, v in enumerate(nodes)}
+    H = nx.Graph()
+    H.add_nodes_from(range(len(nodes)))
+    H.add_edges_from(sorted((min(index[u], index[v]), max(index[u], index[v]))
+                            for u, v in U.subgraph(nodes).edges() if u != v))
+    if len(H) <= KAMADA_KAWAI_LIMIT:
+        pos = nx.kamada_kawai_layout(H, dist=_filled_distances(H, None))
+    else:
+        pos = _force_layout(H)
+    return np.array([pos[i] for i in range(len(nodes))], dtype=float)
 
 
 def _is_real(x):

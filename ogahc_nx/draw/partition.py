@@ -8,7 +8,8 @@ from ..absorbing import movement_graph
 from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
-from .layout import _center_positions, _check_coords, _default_size, _positions
+from .layout import (_center_positions, _check_coords, _default_size, _positions, cluster_layout,
+                     grid_positions)
 from .styles import (LABEL_LIMIT, LEGEND_LIMIT, _UNCLUSTERED, _count, _draw_glyphs, _handle_label,
                      _label_clusters, _legend_handles, cluster_styles)
 
@@ -52,8 +53,8 @@ def draw_partition(
     pos : dict, callable or None
         Node positions ``{s: (x, y)}``, or a layout function called with the undirected
         view of ``G`` (e.g. ``nx.spectral_layout``). By default grid positions when every
-        state is a pair of numbers (see ``coords``), else ``nx.kamada_kawai_layout`` for
-        graphs up to 300 states and ``nx.spring_layout(seed=0)`` for larger ones.
+        state is a pair of numbers (see ``coords``), else :func:`cluster_layout`: the
+        cluster graph laid out first, then each cluster's states around its place.
     coords : {"xy", "rowcol"}, default "xy"
         How grid states are read (see :func:`grid_positions`); ``"rowcol"`` for mazes
         indexed ``(row, col)``, drawn with row 0 at the top.
@@ -82,7 +83,8 @@ def draw_partition(
     title : str, optional
         By default the number of clusters, boundary states and maxima; ``""`` for none.
     legend : bool, default True
-        Legend for the markers and the clusters (up to :data:`LEGEND_LIMIT` clusters).
+        Legend for the markers and the clusters (up to :data:`LEGEND_LIMIT` clusters, in
+        the numeric order of their indices).
     terminal_states : collection of states, optional
         Mark these states with a black cross (e.g. the holes and the goal of FrozenLake);
         the boundary states ringed by ``bottlenecks=True`` are then taken over the moves
@@ -135,6 +137,10 @@ def draw_partition(
         if pos is not None:
             raise ValueError("give pos or abstraction, not both")
         pos = _center_positions(G, abstraction)
+    elif pos is None and len(G) and grid_positions(G, coords) is None:
+        pos = cluster_layout(G, clusters,
+                             weights=edge_weights(G, weights) if G.is_directed() and weights
+                             else None)
     positions, on_grid = _positions(G, pos, coords)
     if ax is None:
         width = 7.5 if legend else 6.0
@@ -220,7 +226,7 @@ def draw_partition(
     if title:
         ax.set_title(title)
     if legend:
-        entries = ([(color_of[i], f"cluster {i}", glyph_of[i]) for i in order]
+        entries = ([(color_of[i], f"cluster {i}", glyph_of[i]) for i in range(len(clusters))]
                    if len(clusters) <= LEGEND_LIMIT else [])
         handles = _legend_handles(
             shape, entries, bool(ringed), bool(maxima), len(label) < n, "unclustered",
