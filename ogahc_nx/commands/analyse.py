@@ -170,6 +170,9 @@ def add_parser(subparsers):
                           "columns, then cluster): scores the clusters (accordance, adjusted "
                           "Rand index) and the boundaries and betweenness maxima against it")
     out.add_argument("--no-plot", action="store_true", help="do not draw the PNG files")
+    out.add_argument("--grid-shape", nargs=2, type=positive_int, metavar=("ROWS", "COLS"),
+                     default=None, help="draw integer states as the cells of a ROWS x COLS "
+                     "grid: state s at row s // COLS, column s %% COLS")
     p.set_defaults(func=run)
     return p
 
@@ -529,6 +532,10 @@ def analyse_and_report(data, parameters, args, *, source, read_seconds, actions=
     if warning:
         print(console_text(warning), file=sys.stderr)
     result.timings[read_key] = read_seconds
+    if getattr(args, "grid_shape", None) is not None:
+        from ..draw import grid_shape_cells
+
+        cells = grid_shape_cells(result.graph, args.grid_shape)
     result.source, result.cells, result.state_columns = source, cells, state_columns
     result.abstraction, result.preprocessing = abstraction, preprocessing
     note = _cluster_count_note(result)

@@ -193,22 +193,56 @@ def cluster_layout(G, partition, *, weights=None):
 
 
 def _cluster_centres(k, mass, root):
-    """Places of ``k`` clusters: Kamada-Kawai with edge lengths from sizes and masses."""
-    if k == 1:
-        return np.zeros((1, 2))
-    if k == 2:
-        return np.array([[-1.0, 0.0], [1.0, 0.0]])
+    """Places of ``k`` clusters: Kamada-Kawai with edge lengths from sizes and masses.
+
+    Two clusters joined by a transition should lie ``(√|A| + √|B|)(1.5 - m/(2 m_max))``
+    apart (m their connectivity mass). Connected components of the cluster graph are laid
+    out one by one, in those units, and packed in rows, largest first.
+    """
     top = max(mass.values()) if mass else 1.0
     Q = nx.Graph()
     Q.add_nodes_from(range(k))
     for (a, b), m in sorted(mass.items()):
         Q.add_edge(a, b, length=(root[a] + root[b]) * (1.5 - 0.5 * m / top))
-    if k > KAMADA_KAWAI_LIMIT:
-        start = nx.spectral_layout(Q) if mass else nx.circular_layout(Q)
-        pos = nx.spring_layout(Q, pos=start, seed=0, iterations=30 if k > 1000 else 50)
+    comps = sorted((sorted(c) for c in nx.connected_components(Q)), key=lambda c: (-len(c), c))
+    gap = float(np.median([x for _, _, x in Q.edges(data="length")])) if mass else 2 * root.max()
+    pieces = []
+    for comp in comps:
+        pts = _component_centres(Q.subgraph(comp), comp)
+        pad = root[comp][:, None] * np.ones((1, 2))  # room for the cluster around its place
+        lo, hi = (pts - pad).min(axis=0), (pts + pad).max(axis=0)
+        pieces.append((comp, pts - lo, hi - lo))
+    total = sum(float(np.prod(size + gap)) for _, _, size in pieces)
+    width = max(np.sqrt(total) * 1.2, max(size[0] for _, _, size in pieces))
+    centres = np.zeros((k, 2))
+    x = y = row_height = 0.0
+    for comp, pts, size in pieces:
+        if x > 0 and x + size[0] > width:
+            x, y, row_height = 0.0, y - row_height - gap, 0.0
+        centres[comp] = pts + np.array([x, y - size[1]])
+        x += size[0] + gap
+        row_height = max(row_height, size[1])
+    return centres
+
+
+def _component_centres(H, comp):
+    """Places of the clusters ``comp`` of one connected component ``H``, in length units."""
+    if len(comp) == 1:
+        return np.zeros((1, 2))
+    if len(comp) == 2:
+        return np.array([[0.0, 0.0], [H.edges[comp[0], comp[1]]["length"], 0.0]])
+    if len(comp) > KAMADA_KAWAI_LIMIT:
+        U = nx.Graph()
+        U.add_nodes_from(comp)
+        U.add_edges_from(sorted(H.edges()))
+        pos = _force_layout(U)
     else:
-        pos = nx.kamada_kawai_layout(Q, dist=_filled_distances(Q, "length"))
-    return np.array([pos[i] for i in range(k)], dtype=float)
+        pos = nx.kamada_kawai_layout(H, dist=dict(nx.shortest_path_length(H, weight="length")))
+    pts = np.array([pos[i] for i in comp], dtype=float)
+    want = np.array([x for _, _, x in H.edges(data="length")])
+    index = {v: j for j, v in enumerate(comp)}
+    got = np.array([np.linalg.norm(pts[index[u]] - pts[index[v]]) for u, v in H.edges()])
+    return pts * (want.mean() / got.mean() if got.mean() > 0 else 1.0)
 
 
 def _filled_distances(H, weight):
