@@ -6,12 +6,16 @@ import networkx as nx
 from .summary import count
 
 __all__ = ["plot_skipped", "plot_partition", "plot_clusters", "plot_online", "plot_profile",
-           "PLOT_LIMIT_LAYOUT",
+           "PLOT_LIMIT_LAYOUT", "PLOT_DPI",
            "PLOT_LIMIT_GRID"]
 
 
-#: Without grid coordinates, graphs larger than this are not drawn (the layout is slow).
-PLOT_LIMIT_LAYOUT = 3000
+#: Without grid coordinates, graphs larger than this are not drawn (the layout is slow:
+#: about 5 s for 5,000 states in 25 clusters, 20 s if they were one cluster).
+PLOT_LIMIT_LAYOUT = 6000
+#: Dots per inch of ``partition.png`` and ``clusters.png``: a picture of a graph without
+#: positions is 8.5 x 7 inches, about 935 x 770 pixels (cut to what is drawn).
+PLOT_DPI = 110
 #: With grid coordinates, graphs larger than this are not drawn.
 PLOT_LIMIT_GRID = 40000
 
@@ -111,7 +115,7 @@ def plot_partition(result, path, title):
         ax.set_xlim(min(xs) - 0.7, max(xs) + 0.7)
         lo, hi = min(ys) - 0.7, max(ys) + 0.7
         ax.set_ylim((hi, lo) if coords == "rowcol" else (lo, hi))
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    fig.savefig(path, dpi=PLOT_DPI, bbox_inches="tight")
 
 
 def plot_clusters(result, path, title):
@@ -143,7 +147,7 @@ def plot_clusters(result, path, title):
                        weights=result.parameters.get("weights") or "off_policy",
                        title=f"{head}{count(n, 'cluster')}: size ~ states, "
                              "line ~ connectivity mass c(A, B)")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    fig.savefig(path, dpi=PLOT_DPI, bbox_inches="tight")
 
 
 def plot_online(result, path, title):
