@@ -103,7 +103,7 @@ def grid_shape_cells(nodes, shape):
     for s in nodes:
         if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
             raise ParameterError(f"grid shape {rows} x {cols}: state {s!r} is not an integer; "
-                                 f"--grid-shape draws integer states only")
+                                 f"a grid shape places integer states only")
         if not 0 <= s < n:
             raise ParameterError(f"grid shape {rows} x {cols}: state {s!r} is outside the grid "
                                  f"(states 0 to {n - 1})")
