@@ -97,7 +97,8 @@ def grid_shape_cells(nodes, shape):
     except (TypeError, ValueError):
         ok = False
     if not ok:
-        raise ParameterError(f"grid shape must be two positive integers (rows, cols), got {shape!r}")
+        raise ParameterError(
+            f"grid shape must be two positive integers (rows, cols), got {shape!r}")
     n = rows * cols
     cells = {}
     for s in nodes:
