@@ -107,17 +107,27 @@ class LevelProfile:
         return bool(self.psi_low[t] < self.psi_high[t])
 
     def psi_for(self, t):
-        """A ψ that stops at level ``t`` (the middle of its range), or None."""
+        """A short ψ that stops at level ``t`` (near the middle of its range), or None.
+
+        The fewest significant digits that still fall in ``[psi_low, psi_high)``, so that
+        the ψ a user types gives exactly this level.
+        """
         if not self.reachable_by_psi(t):
             return None
-        lo, hi = self.psi_low[t], self.psi_high[t]
+        lo, hi = float(self.psi_low[t]), float(self.psi_high[t])
         if math.isinf(lo) and math.isinf(hi):
             return 0.0
         if math.isinf(lo):
-            return float(hi - max(1.0, abs(hi)) * 0.01)
-        if math.isinf(hi):
-            return float(lo)
-        return float((lo + hi) / 2)
+            target = hi - max(1.0, abs(hi)) * 0.01
+        elif math.isinf(hi):
+            target = lo + max(1.0, abs(lo)) * 0.01
+        else:
+            target = (lo + hi) / 2
+        for digits in range(3, 18):
+            x = float(f"{target:.{digits}g}")
+            if lo <= x < hi:
+                return x
+        return target
 
 
 @dataclass(frozen=True)
@@ -170,7 +180,8 @@ class StopChoice:
         Returns
         -------
         list of dict
-            ``n_clusters``, ``door_ratio`` and ``psi_range`` (None if no ψ reaches it).
+            ``n_clusters``, ``door_ratio``, ``psi_range`` and ``psi`` (a ψ in that range,
+            :meth:`LevelProfile.psi_for`); both None if no ψ reaches the level.
         """
         p = self.profile
         order = np.lexsort((-np.arange(len(p.door_ratio)), p.door_ratio))
@@ -182,7 +193,8 @@ class StopChoice:
             seen.add(k)
             rng = ((float(p.psi_low[t]), float(p.psi_high[t]))
                    if p.reachable_by_psi(t) else None)
-            out.append({"n_clusters": k, "door_ratio": float(p.door_ratio[t]), "psi_range": rng})
+            out.append({"n_clusters": k, "door_ratio": float(p.door_ratio[t]), "psi_range": rng,
+                        "psi": p.psi_for(t)})
             if len(out) == limit:
                 break
         return out
@@ -522,6 +534,6 @@ def alternatives(choice, current, *, limit=3):
             where, option = f"n_clusters={k}", f"--n-clusters {k}"
         else:
             lo, hi = c["psi_range"]
-            where, option = f"psi from {lo:.3g} to {hi:.3g}", f"--psi {(lo + hi) / 2:.3g}"
+            where, option = f"psi from {lo:.3g} to {hi:.3g}", f"--psi {c['psi']:g}"
         out.append(f"{where} gives {k} clusters (door ratio {c['door_ratio']:.2f}; {option})")
     return out[:limit]

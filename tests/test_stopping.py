@@ -125,6 +125,9 @@ def test_the_choice_records_a_psi_that_reproduces_it():
         assert ox.agglomerative_clustering(G, psi=psi) == P
     assert ox.agglomerative_clustering(G, n_clusters=choice.n_clusters) == P
     assert agg.partition_at(choice.n_merges) == P
+    for c in choice.candidates(10):  # the psi offered for a level gives that level
+        if c["psi"] is not None:
+            assert len(ox.agglomerative_clustering(G, psi=c["psi"])) == c["n_clusters"]
     d = choice.to_dict()
     assert d["n_clusters"] == 3 and d["candidates"][0]["n_clusters"] == 3
     assert "3 clusters" in choice.describe()
