@@ -30,6 +30,7 @@ from networkx.utils import not_implemented_for
 from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
 from .sample_graph import undirected_bfs_layers
+from .validation import caller_stacklevel
 from .weights import edge_weights
 
 __all__ = [
@@ -247,7 +248,7 @@ def betweenness_bottlenecks(
         if value is not _UNSET:
             warnings.warn(f"betweenness_bottlenecks({old}=...) is deprecated and will be removed "
                           "in 0.3; use distance=... (the edge lengths of the shortest paths)",
-                          DeprecationWarning, stacklevel=3)
+                          DeprecationWarning, stacklevel=caller_stacklevel())
             distance = value
     if k is not None:
         if not isinstance(k, Integral) or isinstance(k, bool) or k < 1:

@@ -57,7 +57,7 @@ import scipy.sparse.linalg
 from .linkages import ncut_linkage_values
 from .partitions import canonical_order
 from .errors import ParameterError
-from .validation import PAPER_PSI, Interval, validate_parameters
+from .validation import PAPER_PSI, Interval, caller_stacklevel, validate_parameters
 
 __all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning", "lgp_psi"]
 
@@ -469,7 +469,7 @@ def lgp_psi(psi, *, name="psi"):
     if psi == -PAPER_PSI:
         warnings.warn(f"{name}={psi!r} for LGP is deprecated: LGP's psi now has the package's "
                       f"sign (a cut is accepted when -Ncut > psi); give {name}={-psi!r}",
-                      DeprecationWarning, stacklevel=3)
+                      DeprecationWarning, stacklevel=caller_stacklevel())
         return -psi
     if psi > 0:
         raise ParameterError(f"{name} must be <= 0 (a cut is accepted when -Ncut > {name}, "

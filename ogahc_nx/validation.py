@@ -18,6 +18,8 @@ References
    Sections 3.2-3.4 and 4 (ψ = -0.075; ψ_M = 50 is the experiments' value for M).
 """
 import math
+import os
+import sys
 from numbers import Integral, Real
 
 import networkx as nx
@@ -471,3 +473,26 @@ def check_real(name, value, low=None, high=None, *, closed="both"):
     ogahc_nx.errors.ParameterError: alpha must be a real number in (0, 1], got 0
     """
     return validate_parameters({name: [Interval(Real, low, high, closed=closed)]}, {name: value})[name]
+
+
+def caller_stacklevel():
+    """The ``stacklevel`` for :func:`warnings.warn` that points at the user's code.
+
+    The first frame outside ogahc_nx and networkx (whose ``not_implemented_for``
+    wrappers add a number of frames that differs between the first call and later ones),
+    counted from the function that calls :func:`warnings.warn`.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from ogahc_nx.validation import caller_stacklevel
+    >>> caller_stacklevel() >= 1
+    True
+    """
+    inside = (os.path.dirname(os.path.abspath(__file__)),
+              os.path.dirname(os.path.abspath(nx.__file__)))
+    frame, level = sys._getframe(1), 1  # the frame that will call warnings.warn
+    while frame is not None and (frame.f_code.co_filename.startswith(inside)
+                                 or "networkx.utils.decorators.argmap" in frame.f_code.co_filename):
+        frame, level = frame.f_back, level + 1
+    return level

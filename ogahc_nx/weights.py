@@ -34,7 +34,7 @@ import numpy as np
 from networkx.utils import not_implemented_for
 
 from .sample_graph import is_count
-from .validation import WEIGHT_SCHEMES, check_scheme, check_transition_graph
+from .validation import WEIGHT_SCHEMES, caller_stacklevel, check_scheme, check_transition_graph
 
 __all__ = ["edge_weights", "weighted_edges", "WEIGHT_SCHEMES", "SCHEME_WEIGHTS",
            "uniform_weight", "on_policy_weight", "off_policy_weight"]
@@ -157,13 +157,7 @@ def edge_weights(G, weights="off_policy", *, scheme=_UNSET):
     >>> ox.edge_weights(G, "uniform")
     {(0, 1): 1, (0, 2): 1}
     """
-    if scheme is not _UNSET:
-        if weights != "off_policy":
-            raise TypeError("edge_weights() takes weights= or its deprecated alias scheme=, "
-                            "not both")
-        warnings.warn("edge_weights(G, scheme=...) is deprecated and will be removed in 0.3; "
-                      "use weights=...", DeprecationWarning, stacklevel=3)
-        weights = scheme
+    weights = _scheme_alias("edge_weights", weights, scheme)
     if isinstance(weights, Mapping):
         return _check_weight_mapping(G, weights)
     return {(u, v): w for u, v, w in weighted_edges(G, weights)}
@@ -187,14 +181,19 @@ def weighted_edges(G, weights="off_policy", *, scheme=_UNSET):
     >>> list(weighted_edges(G, "off_policy"))
     [(0, 1, 0.5), (0, 0, 0.5)]
     """
-    if scheme is not _UNSET:
-        if weights != "off_policy":
-            raise TypeError("weighted_edges() takes weights= or its deprecated alias scheme=, "
-                            "not both")
-        warnings.warn("weighted_edges(G, scheme=...) is deprecated and will be removed in 0.3; "
-                      "use weights=...", DeprecationWarning, stacklevel=2)
-        weights = scheme
-    return _weighted_edges(G, weights)
+    return _weighted_edges(G, _scheme_alias("weighted_edges", weights, scheme))
+
+
+def _scheme_alias(function, weights, scheme):
+    """``weights``, or the deprecated ``scheme=`` given instead of it (with a warning
+    that points at the first caller outside this package and networkx's decorators)."""
+    if scheme is _UNSET:
+        return weights
+    if weights != "off_policy":
+        raise TypeError(f"{function}() takes weights= or its deprecated alias scheme=, not both")
+    warnings.warn(f"{function}(G, scheme=...) is deprecated and will be removed in 0.3; "
+                  "use weights=...", DeprecationWarning, stacklevel=caller_stacklevel())
+    return scheme
 
 
 def _weighted_edges(G, weights):

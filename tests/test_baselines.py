@@ -168,8 +168,9 @@ def test_bad_graph_and_distance_option():
 @pytest.mark.parametrize("old", ["weights", "weight"])
 def test_weights_and_weight_are_deprecated_names_of_distance(old):
     G = corridor()
-    with pytest.warns(DeprecationWarning, match=f"betweenness_bottlenecks\\({old}=.*use distance="):
+    with pytest.warns(DeprecationWarning, match=f"betweenness_bottlenecks\\({old}=.*use distance=") as record:
         got = betweenness_bottlenecks(G, **{old: "on_policy"})
+    assert record[0].filename == __file__  # the warning points at the caller
     assert got == betweenness_bottlenecks(G, distance="on_policy")
     with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match="unknown distance option"):
         betweenness_bottlenecks(G, **{old: "counts"})  # the old name is not ignored

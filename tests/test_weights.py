@@ -202,8 +202,9 @@ def test_bulk_weights_int_actions_without_a_tail_count(action):
 def test_edge_weights_takes_weights_and_the_deprecated_scheme():
     G = ox.transition_graph([(0, "a", 1)] * 9 + [(0, "b", 2)])
     assert ox.edge_weights(G, weights="on_policy") == {(0, 1): 9, (0, 2): 1}
-    with pytest.warns(DeprecationWarning, match="use weights="):
+    with pytest.warns(DeprecationWarning, match="use weights=") as record:
         assert ox.edge_weights(G, scheme="on_policy") == {(0, 1): 9, (0, 2): 1}
+    assert record[0].filename == __file__  # the warning points at the caller
     with pytest.raises(TypeError, match="not both"):
         ox.edge_weights(G, weights="uniform", scheme="on_policy")
 
@@ -213,7 +214,8 @@ def test_weighted_edges_takes_weights_like_edge_weights_and_the_deprecated_schem
 
     G = ox.transition_graph([(0, "a", 1)] * 9 + [(0, "b", 2)])
     assert list(weighted_edges(G, weights="on_policy")) == [(0, 1, 9), (0, 2, 1)]
-    with pytest.warns(DeprecationWarning, match=r"weighted_edges\(G, scheme=...\) is deprecated"):
+    with pytest.warns(DeprecationWarning, match=r"weighted_edges\(G, scheme=...\) is deprecated") as record:
         assert list(weighted_edges(G, scheme="on_policy")) == [(0, 1, 9), (0, 2, 1)]
+    assert record[0].filename == __file__
     with pytest.raises(TypeError, match="not both"):
         weighted_edges(G, weights="uniform", scheme="on_policy")
