@@ -4,7 +4,7 @@ import json
 
 from ogahc_nx.cli import main
 
-__all__ = ["TABLES", "run_cli", "read_csv", "check_tables"]
+__all__ = ["TABLES", "run_cli", "read_csv", "check_tables", "two_rooms", "write_grid_log"]
 
 TABLES = ["partition.csv", "bottlenecks.csv", "betweenness.csv"]
 
@@ -51,3 +51,22 @@ def check_tables(out):
         assert (r["distance_to_boundary"] == "0") == (key(r) in on_boundary)
     assert summary["comparison"]["n_overlap"] == sum(r["is_boundary"] == "True" for r in maxima)
     return partition, summary
+
+
+def two_rooms(side):
+    """Two side x side rooms of grid cells, a wall column between them with one door."""
+    cells = {(r, c) for r in range(side) for c in range(2 * side + 1) if c != side}
+    return cells | {(side // 2, side)}
+
+
+def write_grid_log(path, cells):
+    """Every move of every cell once, as a CSV log ``x,y,action,next_x,next_y`` (a move
+    into a wall stays)."""
+    moves = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+    lines = ["x,y,action,next_x,next_y"]
+    for (r, c) in sorted(cells):
+        for a, (dr, dc) in enumerate(moves):
+            t = (r + dr, c + dc) if (r + dr, c + dc) in cells else (r, c)
+            lines.append(f"{r},{c},{a},{t[0]},{t[1]}")
+    path.write_text("\n".join(lines) + "\n")
+    return path

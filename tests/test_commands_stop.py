@@ -5,24 +5,11 @@ import os
 
 import pytest
 
-from cli_helpers import run_cli
-
-
-def write_grid_log(path, cells):
-    """Every move of every cell once, as a CSV log (a move into a wall stays)."""
-    moves = [(-1, 0), (1, 0), (0, -1), (0, 1)]
-    lines = ["x,y,action,next_x,next_y"]
-    for (r, c) in sorted(cells):
-        for a, (dr, dc) in enumerate(moves):
-            t = (r + dr, c + dc) if (r + dr, c + dc) in cells else (r, c)
-            lines.append(f"{r},{c},{a},{t[0]},{t[1]}")
-    path.write_text("\n".join(lines) + "\n")
-    return path
+from cli_helpers import run_cli, two_rooms as shared_two_rooms, write_grid_log
 
 
 def two_rooms(side=8):
-    cells = {(r, c) for r in range(side) for c in range(2 * side + 1) if c != side}
-    return cells | {(side // 2, side)}
+    return shared_two_rooms(side)
 
 
 def analyse(tmp_path, capsys, log, *extra, name="out"):

@@ -6,28 +6,15 @@ import pytest
 import ogahc_nx as ox
 from ogahc_nx.errors import PartitionFileError
 
-from cli_helpers import run_cli
-
-MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+from cli_helpers import run_cli, two_rooms as shared_two_rooms, write_grid_log
 
 
 def two_rooms(side=4):
-    cells = {(r, c) for r in range(side) for c in range(2 * side + 1) if c != side}
-    return cells | {(side // 2, side)}
-
-
-def write_log(path, cells):
-    lines = ["x,y,action,next_x,next_y"]
-    for (r, c) in sorted(cells):
-        for a, (dr, dc) in enumerate(MOVES):
-            t = (r + dr, c + dc) if (r + dr, c + dc) in cells else (r, c)
-            lines.append(f"{r},{c},{a},{t[0]},{t[1]}")
-    path.write_text("\n".join(lines) + "\n")
-    return path
+    return shared_two_rooms(side)
 
 
 def analyse(tmp_path, capsys, *extra):
-    log = write_log(tmp_path / "rooms.csv", two_rooms())
+    log = write_grid_log(tmp_path / "rooms.csv", two_rooms())
     out = tmp_path / "out"
     code, stdout, err = run_cli(["analyse", str(log), "--state", "x", "y", "--next-state",
                                  "next_x", "next_y", "--out", str(out), "--no-plot", *extra],
