@@ -224,7 +224,8 @@ def case_ingest(steps, repeats, side=316):
 
     import ogahc_nx as ox
     from ogahc_nx._gc import gc_paused
-    from ogahc_nx.sample_graph import _count_triples, _fill_empty
+    from ogahc_nx._counts import count_triples as _count_triples
+    from ogahc_nx.sample_graph import _fill_empty
 
     walk = random_walk(steps, side)
     base, _ = memory()
@@ -396,7 +397,7 @@ def main(argv=None):
             [
                 ["`transition_graph(int64 array)`", f"{ing['steps']:,}",
                  fmt_seconds(ing["seconds"]), f"{rate:,.0f}", "1.00×"],
-                ["of which counting (`sample_graph._count_triples`)", f"{ing['steps']:,}",
+                ["of which counting (`_counts.count_triples`)", f"{ing['steps']:,}",
                  fmt_seconds(ing["count_seconds"]), f"{ing['steps'] / ing['count_seconds']:,.0f}",
                  fmt_ratio(ing["count_seconds"] / ing["seconds"])],
                 ["counting + dict of tuples + per-triple loop (`_fill_empty`)", f"{ing['steps']:,}",

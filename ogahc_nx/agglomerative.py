@@ -28,6 +28,7 @@ import networkx as nx
 import numpy as np
 from networkx.utils import not_implemented_for
 
+from ._counts import TransitionCounts, counts_of
 from ._engine import resolve_engine
 from ._gc import gc_paused
 from ._kernel_bridge import KernelBridge
@@ -108,7 +109,11 @@ class Agglomeration(KernelBridge):
         check_criterion(criterion)
         self.weights = resolve_weights(criterion, weights)
         with gc_paused():
-            if isinstance(self.weights, str):
+            model = counts_of(G) if isinstance(self.weights, str) else None
+            if model is not None:  # counted at ingestion: no read-out of G's dicts
+                self._setup_arrays(model.states, *model.weight_arrays(self.weights), criterion,
+                                   constraints)
+            elif isinstance(self.weights, str):
                 leaves = canonical_order(G)
                 I, J, W = edge_weight_arrays(G, self.weights, dict(zip(leaves, range(len(leaves)))))
                 self._setup_arrays(leaves, I, J, W, criterion, constraints)
@@ -218,16 +223,14 @@ class Agglomeration(KernelBridge):
         >>> ox.Agglomeration.from_transitions(T).run(psi=-0.6)
         [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
         """
-        from ._edge_arrays import weighted_edge_arrays
-
         check_criterion(criterion)
         self = cls.__new__(cls)
         self.weights = resolve_weights(criterion, weights)
         if not isinstance(self.weights, str):
             raise TypeError(f"from_transitions takes a weight scheme name, got {type(weights).__name__}")
-        states, I, J, W = weighted_edge_arrays(transitions, self.weights)
+        model = TransitionCounts.from_array(transitions)
         with gc_paused():
-            self._setup_arrays(states, I, J, W, criterion, constraints)
+            self._setup_arrays(model.states, *model.weight_arrays(self.weights), criterion, constraints)
         return self
 
     def _setup(self, leaves, edges, criterion, constraints, check=False):

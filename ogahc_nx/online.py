@@ -34,7 +34,7 @@ from .persistence import (
     write_json_atomic,
 )
 from .sample_graph import (
-    _add_counts,
+    add_counts,
     clear_cache,
     count_transitions,
     refuse_nan,
@@ -528,7 +528,7 @@ def _add_counts_undoable(G, batches):
                 sizes.append(-1 if d is None else len(d))
     if new_action:  # the old set stays untouched for the undo
         G.graph["actions"] = set(actions)
-    total = sum(_add_counts(G, counts) for counts in batches if counts)
+    total = sum(add_counts(G, counts) for counts in batches if counts)
 
     def undo():
         G.graph["actions"] = actions

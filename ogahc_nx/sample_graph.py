@@ -17,12 +17,10 @@ import networkx as nx
 import numpy as np
 
 from ._gc import gc_paused
-from ._graph_arrays import fill_from_triples
+from ._counts import count_triples, fill_from_triples
 
 __all__ = ["transition_graph", "add_transitions"]
 
-#: Integer key ranges up to this size are counted with ``np.bincount``; larger ones sort.
-_BINCOUNT_LIMIT = 1 << 24
 
 
 def transition_graph(transitions, *, actions=None):
@@ -113,13 +111,11 @@ def add_transitions(G, transitions):
     G.graph.setdefault("actions", set())
     with gc_paused():
         if isinstance(transitions, np.ndarray) and not G._node:
-            counted = _count_triples(transitions)
-            if isinstance(counted, tuple):  # an empty graph: its dicts straight from arrays
-                total = fill_from_triples(G, *counted)
-                clear_cache(G)
-                return total
-            return _fill_empty(G, counted)
-        return _add_counts(G, count_transitions(transitions))
+            counted = count_triples(transitions)
+            if counted is not None:  # an empty graph: its dicts straight from arrays
+                return fill_from_triples(G, *counted)
+            return _fill_empty(G, _count_iterable(transitions.tolist()))
+        return add_counts(G, count_transitions(transitions))
 
 
 def count_transitions(transitions):
@@ -247,99 +243,19 @@ def _raise_nan(i, what, value):
 
 def _count_array(arr):
     """Vectorised counting of an integer ``(n, 3)`` or ``(n, 4)`` array."""
-    counted = _count_triples(arr)
-    if not isinstance(counted, tuple):
-        return counted
+    counted = count_triples(arr)
+    if counted is None:  # objects, or unsigned values beyond int64: exact Python values
+        return _count_iterable(arr.tolist())
     triples, cnt = counted
     return dict(zip(map(tuple, triples.tolist()), cnt.tolist()))
 
 
-def _integer_columns(arr):
-    """The ``(s, a, s')`` columns of an integer transitions array (a view where possible).
+def add_counts(G, counts):
+    """Add a ``{(s, a, s'): n}`` mapping to the graph's attributes; return the total.
 
-    None when the array must be counted as tuples (an object array, or unsigned values
-    beyond int64); a clear error for a wrong shape or a non-integer numeric dtype.
+    The counts must be checked (:func:`count_transitions`). NetworkX's per-graph cache
+    is cleared: the counts change in place, so a count model kept with ``G`` is stale.
     """
-    if arr.ndim != 2 or arr.shape[1] not in (3, 4):
-        raise ValueError(
-            f"a transitions array must have shape (n, 3) or (n, 4), got shape {arr.shape}"
-        )
-    if not np.issubdtype(arr.dtype, np.integer):
-        if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
-            return None
-        raise TypeError(
-            f"a transitions array must hold integers for the vectorised path, got dtype {arr.dtype}; "
-            "pass a list of tuples for other state types"
-        )
-    if arr.dtype.kind == "u" and arr.shape[0] and arr.max() > np.iinfo(np.int64).max:
-        return None
-    return arr[:, [0, 1, 3]] if arr.shape[1] == 4 else arr
-
-
-def _run_starts(key):
-    """Positions where a sorted array's value changes (the first included)."""
-    if not len(key):
-        return np.zeros(0, dtype=np.int64)
-    new = np.empty(len(key), dtype=np.bool_)
-    new[0] = True
-    np.not_equal(key[1:], key[:-1], out=new[1:])
-    return np.flatnonzero(new)
-
-
-def _count_triples(arr):
-    """``(triples (k, 3) int64 sorted by (s, a, s'), counts (k,))`` of an integer array.
-
-    A non-integer numeric array is an error; an object array, or unsigned values beyond
-    int64, are counted as tuples (a ``Counter`` is returned instead of arrays).
-    """
-    cols = _integer_columns(arr)
-    if cols is None:  # objects, or unsigned values beyond int64: exact Python values
-        return _count_iterable(arr.tolist())
-    if cols.shape[0] == 0:
-        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
-    s, a, t = (np.asarray(cols[:, j], dtype=np.int64) for j in range(3))  # views for int64
-    amin, amax = int(a.min()), int(a.max())
-    n_a = amax - amin + 1
-    span = 2**62
-    if cols.flags.c_contiguous:
-        # One contiguous pass for bounds on s and s' (the actions' included: a wider
-        # range gives the same triples), against two strided passes per column.
-        smin, smax = int(cols.min()), int(cols.max())
-        span = (smax - smin + 1) ** 2 * n_a
-    if span >= 2**62:
-        smin, smax = min(int(s.min()), int(t.min())), max(int(s.max()), int(t.max()))
-    n_s = smax - smin + 1
-    span = n_s * n_a * n_s
-    if span >= 2**62:
-        uniq, cnt = np.unique(cols.astype(np.int64), axis=0, return_counts=True)
-        return uniq, cnt
-    # key = ((s - smin) * n_a + (a - amin)) * n_s + (t - smin), in place: at 10**7 rows
-    # every temporary array costs as much as the arithmetic.
-    key = s - smin
-    part = a - amin
-    key *= n_a
-    key += part
-    key *= n_s
-    np.subtract(t, smin, out=part)
-    key += part
-    del part
-    if span <= max(_BINCOUNT_LIMIT, 4 * len(key)):
-        binned = np.bincount(key, minlength=0)
-        uniq_key = np.flatnonzero(binned)
-        cnt = binned[uniq_key]
-    else:
-        key.sort()
-        starts = _run_starts(key)
-        uniq_key = key[starts]
-        cnt = np.diff(starts, append=len(key))
-    t_u = uniq_key % n_s + smin
-    rest = uniq_key // n_s
-    triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
-    return triples, cnt
-
-
-def _add_counts(G, counts):
-    """Add a ``{(s, a, s'): n}`` mapping to the graph's attributes; return the total."""
     actions = G.graph["actions"]
     # The storage behind G.nodes / G.succ: the public views cost a wrapper per lookup,
     # which dominates ingestion of millions of transitions.
@@ -366,11 +282,12 @@ def _add_counts(G, counts):
             edge_counts[a] = edge_counts.get(a, 0) + n
         actions.add(a)
         total += n
+    clear_cache(G)
     return total
 
 
 def _fill_empty(G, counts):
-    """_add_counts for an empty graph: build its storage dicts in one pass."""
+    """add_counts for an empty graph: build its storage dicts in one pass."""
     actions = G.graph["actions"]
     node, succ, pred = {}, {}, {}
     total = 0

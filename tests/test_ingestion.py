@@ -1,7 +1,7 @@
 """The vectorised ingestion of integer arrays against a direct per-triple reference.
 
 ``transition_graph(array)`` counts the rows with NumPy and builds the graph's dicts from
-arrays (``ogahc_nx._graph_arrays``). The result must be the graph the per-triple loop
+arrays (``ogahc_nx._counts.export``). The result must be the graph the per-triple loop
 builds from the sorted counts: the same nodes, edges and attribute dicts, each inserted
 in the same order, with Python ints throughout.
 """
@@ -14,7 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
-from ogahc_nx.sample_graph import _count_triples
+from ogahc_nx._counts import count_triples as _count_triples
 
 INT64 = np.iinfo(np.int64)
 

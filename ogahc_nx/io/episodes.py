@@ -15,7 +15,7 @@ from collections.abc import Hashable, Mapping
 import networkx as nx
 import numpy as np
 
-from ..sample_graph import _add_counts, add_transitions
+from ..sample_graph import add_counts, add_transitions
 from ..errors import ParameterError
 from ..observations import hashable
 from .chunks import shown
@@ -309,7 +309,7 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
     graph.graph.setdefault("actions", set()).update(staging.graph["actions"])
     if terminal:
         graph.graph.setdefault("terminal_states", set()).update(staging.graph["terminal_states"])
-    _add_counts(graph, counts)
+    add_counts(graph, counts)
     return graph
 
 

@@ -16,8 +16,8 @@ import numpy as np
 
 from .._gc import gc_paused
 from ..errors import ParameterError, TransitionFileError
-from .._graph_arrays import fill_from_triples
-from ..sample_graph import _add_counts, clear_cache
+from .._counts import fill_from_triples
+from ..sample_graph import add_counts, clear_cache
 from .counting import TripleCounts, unique_triples  # noqa: F401  (unique_triples: re-exported)
 from .reader import TransitionReader
 
@@ -231,7 +231,6 @@ def read_transitions(
         _prepare_graph(G, actions)
         with gc_paused():
             fill_from_triples(G, triples, weights, decode_state=s_dec, decode_action=a_dec)
-        clear_cache(G)
         return G
     s_vals = s_dec(np.concatenate([triples[:, 0], triples[:, 2]]))
     n = len(triples)
@@ -264,7 +263,7 @@ def _add_to_graph(G, counts, actions):
     # Nothing before touched G: it is updated only now, when the whole file is read.
     _prepare_graph(G, actions)
     with gc_paused():
-        _add_counts(G, counts)
+        add_counts(G, counts)
     return G
 
 

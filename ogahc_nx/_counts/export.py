@@ -20,7 +20,10 @@ What the per-triple loop does, and so what is reproduced here, for triples sorte
 """
 from itertools import islice
 
+import networkx as nx
 import numpy as np
+
+from .model import attach
 
 __all__ = ["fill_from_triples"]
 
@@ -29,9 +32,10 @@ def fill_from_triples(G, triples, counts, *, decode_state=None, decode_action=No
     """Fill the empty ``G`` with sorted distinct ``triples`` ``(k, 3)`` and their ``counts``.
 
     ``triples`` must be int64 rows ``(s, a, s')`` sorted lexicographically without
-    repeats (as :func:`ogahc_nx.sample_graph._count_triples` returns them); ``counts``
-    the positive count of each row. Returns the total count (a Python int). The caller
-    clears NetworkX's cache (:func:`ogahc_nx.sample_graph.clear_cache`).
+    repeats (as :func:`ogahc_nx._counts.count_triples` returns them); ``counts``
+    the positive count of each row. Returns the total count (a Python int). NetworkX's
+    per-graph cache is cleared, and the count model of the triples attached to ``G``
+    (:func:`ogahc_nx._counts.counts_of` builds it on first use).
 
     ``decode_state`` / ``decode_action``, if given, turn an int64 array of codes into
     the list of the states / actions they stand for (a one-to-one coding, as the file
@@ -42,7 +46,7 @@ def fill_from_triples(G, triples, counts, *, decode_state=None, decode_action=No
     --------
     >>> import networkx as nx
     >>> import numpy as np
-    >>> from ogahc_nx._graph_arrays import fill_from_triples
+    >>> from ogahc_nx._counts import fill_from_triples
     >>> G = nx.DiGraph(actions=set())
     >>> fill_from_triples(G, np.array([[0, 1, 1], [0, 2, 1], [1, 0, 0]]), np.array([2, 1, 3]))
     6
@@ -95,6 +99,10 @@ def fill_from_triples(G, triples, counts, *, decode_state=None, decode_action=No
     get = pred.get
     G._pred.update(zip(order, [get(v) or {} for v in order]))
     actions.update(dec_a(_in_order_of_appearance(A)))
+    clear = getattr(nx, "_clear_cache", None)
+    if clear is not None:
+        clear(G)
+    attach(G, triples, counts, decode_state=decode_state, decode_action=decode_action)
     return int(counts.sum())
 
 

@@ -1,0 +1,16 @@
+"""The internal count model under the fast paths (private).
+
+:mod:`~ogahc_nx._counts.counting` counts integer ``(s, a, s')`` rows (the one counting
+routine of the vectorised paths), :mod:`~ogahc_nx._counts.model` holds the counts as
+sorted arrays (:class:`TransitionCounts`: states in canonical order, the triples and
+their counts, N(s, a), CSR in both directions, the weight schemes in array form) and
+keeps it with the graph it came from, and :mod:`~ogahc_nx._counts.export` fills an
+``nx.DiGraph``'s storage dicts from counted triples. The ``nx.DiGraph`` stays the public
+model.
+"""
+from .counting import count_triples, integer_columns, ranks, run_starts
+from .export import fill_from_triples
+from .model import TransitionCounts, attach, counts_of
+
+__all__ = ["TransitionCounts", "attach", "counts_of", "count_triples", "fill_from_triples",
+           "integer_columns", "ranks", "run_starts"]
