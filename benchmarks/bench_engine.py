@@ -85,7 +85,7 @@ def case_arrays(path, repeats):
     data = np.load(path)
     transitions = data["transitions"]
     labels = data["labels"]
-    ox.Agglomeration.from_transitions(np.array([[0, 0, 1], [1, 0, 0]])).run(psi=0)
+    ox.Agglomeration.from_transitions(np.array([[0, 0, 1], [1, 0, 0]])).run(psi=0, engine="numba")  # (loads the kernel)
 
     def run():
         return ox.Agglomeration.from_transitions(transitions).run(psi=PSI)

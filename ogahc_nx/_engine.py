@@ -8,10 +8,18 @@ import contextlib
 import importlib
 import importlib.util
 
-__all__ = ["ENGINES", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "KERNEL_COMPILE_SECONDS",
+__all__ = ["ENGINES", "ENGINE_METHODS", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "KERNEL_COMPILE_SECONDS",
            "resolve_engine", "numba_available", "kernel_cache_is_cold", "compile_notice"]
 
 ENGINES = ("auto", "python", "numba")
+
+#: What :class:`ogahc_nx.Agglomeration` asks of an engine: the Python engine
+#: (:class:`ogahc_nx._python_engine.PythonEngine`) and the compiled one
+#: (:class:`ogahc_nx._kernel.Kernel`) both have these, with the same meaning
+#: (``tests/test_engines.py`` checks it). ``run(psi, n_clusters)`` and
+#: ``step(psi, n_clusters)`` merge; the others read the state as arrays.
+ENGINE_METHODS = ("run", "step", "n_merges", "n_clusters", "merges", "merge_tuples",
+                  "merge_masses", "slots", "stamps", "leaf_clusters", "masses")
 
 #: ``"auto"`` runs the kernel from this many states on. Below it the Python engine is
 #: faster than loading the compiled kernel from Numba's cache (about 0.3-0.5 s here; the

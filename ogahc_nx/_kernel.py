@@ -494,7 +494,7 @@ class Kernel:
     """
 
     def __init__(self, n, I, J, W, volume, criterion, labels):
-        self.n = n
+        self.n, self.criterion = n, criterion
         self.ncut = criterion == "ncut"
         I = np.ascontiguousarray(I, dtype=np.int64)
         J = np.ascontiguousarray(J, dtype=np.int64)
@@ -526,6 +526,15 @@ class Kernel:
             self._state, self._hist, self.labels, self._logs, above,
             0 if n_clusters is None else int(n_clusters), self.ncut)
 
+    def step(self, psi, n_clusters):
+        """One merge under the stopping rule of :meth:`run`; False if none was made."""
+        if self.n_clusters <= 1:  # (a stop at 0 clusters would mean no stop)
+            return False
+        before = self.n_merges
+        k = self.n_clusters - 1 if n_clusters is None else max(int(n_clusters), self.n_clusters - 1)
+        self.run(psi, k)
+        return self.n_merges > before
+
     # -- results, as arrays ------------------------------------------------------------
     @property
     def n_merges(self):
@@ -539,6 +548,16 @@ class Kernel:
         """``(ids (k, 2), linkage values (k,), sizes (k,))`` of the merges so far."""
         k, hist = self.n_merges, self._hist
         return hist.ids[:k], hist.values[:k], hist.sizes[:k]
+
+    def merge_tuples(self, start):
+        """The merges from ``start`` on, as :class:`~ogahc_nx.merge_tree.Merge` tuples."""
+        from .merge_tree import Merge
+
+        ids, values, sizes = self.merges()
+        rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(), values[start:].tolist(),
+                   sizes[start:].tolist())
+        return [Merge(first, second, t, value, size)
+                for t, (first, second, value, size) in enumerate(rows, start=self.n + start)]
 
     def merge_masses(self):
         """``(k, 2)`` array: :math:`c(first, second)`, :math:`c(second, first)` per merge."""

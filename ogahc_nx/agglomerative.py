@@ -20,7 +20,6 @@ References
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
    Section 3.3, Algorithm 1.
 """
-import heapq
 import math
 import warnings
 from numbers import Integral
@@ -31,18 +30,18 @@ from networkx.utils import not_implemented_for
 from ._counts import TransitionCounts, counts_of
 from ._engine import resolve_engine
 from ._gc import gc_paused
-from ._kernel_bridge import KernelBridge
+from ._python_engine import PythonEngine
 from ._exact_sums import exact_row_sums, sum_repeated_edges
 from .constraints import split_constraints
 from .merge_tree import Merge, roots
-from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
+from .linkages import LOWER_BOUND
 from .validation import AUTO_PSI, check_criterion, check_stop, check_transition_graph, default_psi
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
 __all__ = ["Agglomeration", "Merge", "agglomerative_clustering"]
 
-class Agglomeration(KernelBridge):
+class Agglomeration:
     r"""Algorithm 1 on the cluster graph of a sample transition graph, step by step.
 
     Parameters
@@ -261,32 +260,23 @@ class Agglomeration(KernelBridge):
         volume = exact_row_sums(I, W, n)
         cross = I != J
         self._edges = (I[cross], J[cross], W[cross], volume)
-        self._engine = None  # "python" or "numba", fixed by the first run or steps
-        self._kernel = None
-        self._alive = [True] * n
-        self.n_clusters_ = n
-        self._volume = volume.tolist()
-        self._size = [1] * n
-        self._stamp = [-1] * n
-        self._sid = list(range(n))
-        self._key = list(range(n))  # slot -> canonical rank of the cluster's first node
-        self._labels = [[c.labels.get(v) for v in self.leaves] for c in self._structured]
-        self._members = [[v] for v in self.leaves] if self._predicates else None
-        self._children = {}
-        self._merge_list = []
-        self._merge_mass = []  # (c(first, second), c(second, first)) per merge
+        self._engine = None  # the engine (PythonEngine or the kernel), made by the first run
+        self._merge_list = []  # the merges as Merge tuples, read from the engine when asked
+
+    @property
+    def engine_(self):
+        """The engine that runs this agglomeration: ``"python"``, ``"numba"`` or None (not yet)."""
+        if self._engine is None:
+            return None
+        return "python" if isinstance(self._engine, PythonEngine) else "numba"
 
     def _merge_arrays(self):
         """``(first, second, linkage, size)`` of the merges so far, as arrays."""
-        if self._engine == "numba" and len(self._merge_list) < self._kernel.n_merges:
-            ids, values, sizes = self._kernel.merges()
-            return ids[:, 0].copy(), ids[:, 1].copy(), values.copy(), sizes.copy()
-        m = self._merge_list
-        T = len(m)
-        return (np.fromiter((x.first for x in m), dtype=np.int64, count=T),
-                np.fromiter((x.second for x in m), dtype=np.int64, count=T),
-                np.fromiter((x.linkage for x in m), dtype=np.float64, count=T),
-                np.fromiter((x.size for x in m), dtype=np.int64, count=T))
+        if self._engine is None:
+            return (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0),
+                    np.zeros(0, dtype=np.int64))
+        ids, values, sizes = self._engine.merges()
+        return ids[:, 0].copy(), ids[:, 1].copy(), values.copy(), sizes.copy()
 
     def merge_masses(self):
         r"""The connectivity masses across each merge, as a ``(k, 2)`` float64 array.
@@ -306,73 +296,51 @@ class Agglomeration(KernelBridge):
         >>> agg.merge_masses()
         array([[1., 1.]])
         """
-        if self._engine == "numba" and len(self._merge_mass) < self._kernel.n_merges:
-            return self._kernel.merge_masses().copy()
-        return np.array(self._merge_mass, dtype=np.float64).reshape(-1, 2)
+        if self._engine is None:
+            return np.zeros((0, 2))
+        return np.array(self._engine.merge_masses(), dtype=np.float64).reshape(-1, 2)
 
     @property
     def merges(self):
         """The merges performed so far, as a list of :class:`Merge`."""
-        if self._engine == "numba" and len(self._merge_list) < self._kernel.n_merges:
-            self._materialise()
+        if self._engine is not None and len(self._merge_list) < self._engine.n_merges:
+            with gc_paused():
+                self._merge_list.extend(self._engine.merge_tuples(len(self._merge_list)))
         return self._merge_list
 
+    @property
+    def n_clusters_(self):
+        """The number of clusters now (``n`` before the first merge)."""
+        return self.n if self._engine is None else self._engine.n_clusters
+
     def _start(self, engine):
-        """Fix the engine on the first run/steps; build that engine's state."""
+        """The engine for ``engine``: made on the first run/steps, then kept.
+
+        A run of the compiled engine can be continued by the Python engine (its state is
+        handed over); the other way round is an error, since the kernel cannot take over
+        a cluster graph in progress.
+        """
         engine = resolve_engine(engine, predicates=bool(self._predicates), n_states=self.n)
         if self._engine is None:
-            self._engine = engine
+            labels = [[c.labels.get(v) for v in self.leaves] for c in self._structured]
             if engine == "numba":
                 from ._kernel import Kernel
 
-                labels = np.array([[-1 if x is None else x for x in row] for row in self._labels],
-                                  dtype=np.int64).reshape(len(self._labels), self.n)
-                self._kernel = Kernel(self.n, *self._edges, self.criterion, labels)
+                table = np.array([[-1 if x is None else x for x in row] for row in labels],
+                                 dtype=np.int64).reshape(len(labels), self.n)
+                self._engine = Kernel(self.n, *self._edges, self.criterion, table)
             else:
-                with gc_paused():
-                    self._python_state()
-        elif engine != self._engine and self._engine == "numba" and engine == "python":
-            self._python_state_from_kernel()
-        return self._engine
-
-    def _python_state(self):
-        # The cluster graph, as adjacency dicts of slots: succ[i][j] = c(i, j) and
-        # pred[j][i] = c(i, j) (the layout of nx.DiGraph's storage, with the mass stored
-        # directly instead of in an attribute dict; `cluster_graph` exports a DiGraph).
-        # A merged cluster keeps the slot of the merged cluster with more neighbours, so
-        # only the other one's edges move; `_sid` maps slots to the public SciPy-style
-        # ids, and `_stamp` (the merge that last changed a slot) invalidates heap
-        # entries lazily.
-        I, J, W, volume = self._edges
-        succ = [{} for _ in range(self.n)]
-        pred = [{} for _ in range(self.n)]
-        for i, j, wt in zip(I.tolist(), J.tolist(), W.tolist()):
-            succ[i][j] = wt
-            pred[j][i] = wt
-        self._succ, self._pred = succ, pred
-        self._heap = self._initial_heap(I, J, W, volume)
-        # Entries with linkage above the running psi can never merge in this run; they
-        # wait here instead of in the heap (dense smoothed graphs push many of them).
-        self._parked, self._park_above = [], math.inf
-
-    def _initial_heap(self, I, J, W, volume):
-        """Heap entries of all connected pairs of singletons, linkages vectorised."""
-        if not len(I):
-            return []
-        lo, hi = np.minimum(I, J), np.maximum(I, J)
-        pair, inverse = np.unique(lo * self.n + hi, return_inverse=True)
-        forward = I < J  # the edge goes lo -> hi
-        c_lohi = np.bincount(inverse, weights=np.where(forward, W, 0.0), minlength=len(pair))
-        c_hilo = np.bincount(inverse, weights=np.where(forward, 0.0, W), minlength=len(pair))
-        a, b = pair // self.n, pair % self.n
-        if self.criterion == "ncut":
-            value = ncut_linkage_values(c_lohi, c_hilo, volume[a], volume[b])
-        else:  # m_linkage_value(1, 1, ...) = 0: log(1) = 0 in the numerator
-            value = np.zeros(len(pair))
-        a, b = a.tolist(), b.tolist()
-        heap = list(zip(value.tolist(), a, b, a, b, [-1] * len(a)))
-        heapq.heapify(heap)
-        return heap
+                self._engine = PythonEngine(self.n, *self._edges, self.criterion, labels,
+                                            self._predicates, self.leaves)
+        elif engine != self.engine_:
+            if engine == "numba":
+                raise ValueError(
+                    "this Agglomeration has run with the Python engine (steps() or "
+                    "engine='python'), and the compiled engine cannot take over a run in "
+                    "progress: start a new Agglomeration for engine='numba'")
+            self._engine = PythonEngine.from_engine(self._engine, self.merges, self._predicates,
+                                                    self.leaves)
+        return self.engine_
 
     @property
     def n_clusters(self):
@@ -381,117 +349,6 @@ class Agglomeration(KernelBridge):
                       "use Agglomeration.n_clusters_", DeprecationWarning, stacklevel=2)
         return self.n_clusters_
 
-    # -- admissibility -------------------------------------------------------------------
-    def _admissible(self, a, b):
-        for labels in self._labels:
-            la, lb = labels[a], labels[b]
-            if la is not None and lb is not None and la != lb:
-                return False
-        if self._predicates:
-            p1, p2 = frozenset(self._members[a]), frozenset(self._members[b])
-            return all(pred(p1, p2) for pred in self._predicates)
-        return True
-
-    # -- the loop ----------------------------------------------------------------------
-    def _next_pair(self, psi, n_clusters):
-        """Pop stale/inadmissible entries; return the best admissible entry or None."""
-        heap, alive, stamp, pop = self._heap, self._alive, self._stamp, heapq.heappop
-        constrained = bool(self._labels or self._predicates)
-        if n_clusters is not None and self.n_clusters_ <= n_clusters:
-            return None
-        while heap:
-            entry = heap[0]
-            a, b, t = entry[3], entry[4], entry[5]
-            if not (alive[a] and alive[b]) or stamp[a] > t or stamp[b] > t:
-                pop(heap)
-                continue
-            if constrained and not self._admissible(a, b):
-                pop(heap)  # permanent: the pair's clusters never change while it is valid
-                continue
-            if psi is not None and entry[0] > psi:
-                return None
-            return pop(heap)
-        return None
-
-    def _merge(self, entry):
-        value, _, _, a, b, _ = entry
-        succ, pred = self._succ, self._pred
-        if len(succ[a]) + len(pred[a]) < len(succ[b]) + len(pred[b]):
-            a, b = b, a  # a (more neighbours) absorbs b
-        # Contract b into a: b's masses move over, and add up where both had an edge.
-        out, inn = succ[a], pred[a]
-        c_ab = out.pop(b, 0.0)
-        c_ba = inn.pop(b, 0.0)
-        for y, m in succ[b].items():
-            if y != a:
-                py = pred[y]
-                del py[b]
-                m += out.get(y, 0.0)
-                out[y] = py[a] = m
-        for y, m in pred[b].items():
-            if y != a:
-                sy = succ[y]
-                del sy[b]
-                m += inn.get(y, 0.0)
-                inn[y] = sy[a] = m
-        succ[b] = pred[b] = None
-        self._alive[b] = False
-        self.n_clusters_ -= 1
-        size, volume, key, sid = self._size, self._volume, self._key, self._sid
-        size[a] += size[b]
-        volume[a] += volume[b]
-        if key[b] < key[a]:
-            key[a] = key[b]
-        t = len(self._merge_list)
-        self._stamp[a] = t
-        for labels in self._labels:
-            if labels[a] is None:
-                labels[a] = labels[b]
-        if self._members is not None:
-            self._members[a].extend(self._members[b])
-            self._members[b] = None
-        new = self.n + t
-        sa, sb = sid[a], sid[b]
-        self._children[new] = (sa, sb)
-        merge = Merge(min(sa, sb), max(sa, sb), new, value, size[a])
-        self._merge_list.append(merge)
-        self._merge_mass.append((c_ab, c_ba) if sa < sb else (c_ba, c_ab))
-        sid[a] = new
-        # Only pairs touching the merged cluster get new linkage values.
-        heap, push = self._heap, heapq.heappush
-        size_a, vol_a, k_a = size[a], volume[a], key[a]
-        ncut = self.criterion == "ncut"
-        inn_get = inn.get
-        above, park = self._park_above, self._parked.append
-        for y, c_ay in out.items():
-            c_ya = inn_get(y, 0.0)
-            if ncut:
-                v = ncut_linkage_value(c_ay, c_ya, vol_a, volume[y])
-            else:
-                v = m_linkage_value(size_a, size[y], c_ay, c_ya)
-            k_y = key[y]
-            entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
-            park(entry) if v > above else push(heap, entry)
-        for y, c_ya in inn.items():
-            if y in out:
-                continue
-            if ncut:  # c(a, y) = 0
-                v = ncut_linkage_value(0.0, c_ya, vol_a, volume[y])
-            else:
-                v = m_linkage_value(size_a, size[y], 0.0, c_ya)
-            k_y = key[y]
-            entry = (v, k_a, k_y, a, y, t) if k_a < k_y else (v, k_y, k_a, a, y, t)
-            park(entry) if v > above else push(heap, entry)
-        return merge
-
-    def _set_threshold(self, psi):
-        """Park entries above ``psi`` from now on; re-admit parked ones it no longer excludes."""
-        above = math.inf if psi is None else psi
-        if above > self._park_above and self._parked:
-            self._heap.extend(self._parked)
-            heapq.heapify(self._heap)
-            self._parked = []
-        self._park_above = above
 
     def steps(self, *, psi=None, n_clusters=None):
         """Generate the merges of Algorithm 1 one by one, contracting as it goes.
@@ -501,19 +358,18 @@ class Agglomeration(KernelBridge):
         argument, the full hierarchy of each connected component is built). Between two
         merges, :attr:`cluster_graph`, :meth:`members` and :meth:`partition` show the
         current state; the loop may be resumed later with other stopping arguments.
+        A fresh agglomeration steps with the Python engine; one that has run already
+        steps with the engine it ran with.
 
         Yields
         ------
         Merge
         """
         psi, n_clusters = check_stop(psi, n_clusters, required=False)
-        self._start("python")
-        self._set_threshold(psi)
-        while True:
-            entry = self._next_pair(psi, n_clusters)
-            if entry is None:
-                return
-            yield self._merge(entry)
+        if self._engine is None:
+            self._start("python")
+        while self._engine.step(psi, n_clusters):
+            yield self.merges[-1]
 
     def run(self, *, psi=None, n_clusters=None, engine="auto"):
         """Merge until the stopping rule of :meth:`steps` holds; return the partition.
@@ -532,8 +388,9 @@ class Agglomeration(KernelBridge):
         has at least ``ogahc_nx._engine.AUTO_KERNEL_MIN_STATES`` = 20,000 states, below which
         loading the compiled kernel costs more than it saves; once an agglomeration has
         started with one engine, ``"auto"`` keeps it). Both engines
-        give the same merges, bit for bit. :meth:`steps` is Python only; it continues a
-        run of the kernel where it stopped.
+        give the same merges, bit for bit. A run of the compiled engine can be continued
+        with ``engine="python"`` (the state is handed over); continuing a Python run with
+        ``engine="numba"`` raises ``ValueError``.
         """
         psi, n_clusters = check_stop(psi, n_clusters, required=False)
         if psi == AUTO_PSI:
@@ -543,46 +400,57 @@ class Agglomeration(KernelBridge):
             self.stop_ = choose_stop(self)
             return self._partition_of_merges(self.stop_.kept)
         if self._engine is not None and engine == "auto":
-            engine = self._engine
-        if self._start(engine) == "numba":
-            self._kernel.run(psi, n_clusters)
-            self._sync_from_kernel()
-            return self.partition()
-        self._set_threshold(psi)
-        next_pair, merge = self._next_pair, self._merge
-        entry = next_pair(psi, n_clusters)
-        while entry is not None:
-            merge(entry)
-            entry = next_pair(psi, n_clusters)
+            engine = self.engine_
+        self._start(engine)
+        self._engine.run(psi, n_clusters)
         return self.partition()
 
     # -- results -----------------------------------------------------------------------
     def members(self, cluster):
         """The nodes of cluster id ``cluster`` (any id created so far), as a frozenset."""
-        if not (0 <= cluster < self.n + len(self.merges)):  # (builds the kernel's merges)
+        merges = self.merges
+        if not (0 <= cluster < self.n + len(merges)):
             raise ValueError(f"no cluster with id {cluster!r}")
-        out, stack, children = [], [cluster], self._children
+        out, stack, n = [], [cluster], self.n
         while stack:
             c = stack.pop()
-            if c < self.n:
+            if c < n:
                 out.append(self.leaves[c])
             else:
-                stack.extend(children[c])
+                m = merges[c - n]
+                stack.append(m.first)
+                stack.append(m.second)
         return frozenset(out)
 
     def _slots(self):
-        alive = self._alive
-        return sorted((c for c in range(self.n) if alive[c]), key=self._key.__getitem__)
+        """``(slots, sizes, volumes, ids)`` of the current clusters, ordered by key."""
+        if self._engine is None:
+            every = list(range(self.n))
+            return every, [1] * self.n, self._edges[3].tolist(), every
+        alive, size, volume, key, sid = self._engine.slots()
+        slots = np.flatnonzero(alive)
+        slots = slots[np.argsort(key[slots], kind="stable")]
+        return slots.tolist(), size[slots].tolist(), volume[slots].tolist(), sid[slots].tolist()
 
     def clusters(self):
         """Ids of the current clusters, ordered by their first node in canonical order."""
-        return [self._sid[c] for c in self._slots()]
+        return self._slots()[3]
 
     def partition(self):
         """The current partition: a list of frozensets, ordered by first canonical node."""
-        if self._engine == "numba":
-            return self._partition_from_kernel()
-        return [self.members(c) for c in self.clusters()]
+        if self.n == 0:
+            return []
+        if self._engine is None:
+            return [frozenset([v]) for v in self.leaves]
+        leaf = self._engine.leaf_clusters()
+        order = np.argsort(leaf, kind="stable")
+        ids = leaf[order]
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]).tolist() + [self.n]
+        firsts = order[starts[:-1]].tolist()  # each cluster's first node in canonical order
+        with gc_paused():  # millions of new objects: no collections while they are made
+            members = list(map(self.leaves.__getitem__, order.tolist()))
+            groups = sorted(zip(firsts, starts[:-1], starts[1:]))
+            return [frozenset(members[i:j]) for _, i, j in groups]
 
     def partition_at(self, n_merges):
         """The partition after the first ``n_merges`` merges (a level of the hierarchy).
@@ -642,21 +510,16 @@ class Agglomeration(KernelBridge):
         """
         if self._engine is None:
             self._start("python")
-        if self._engine == "numba":
-            I, J, W = self._kernel.masses()
-            succ = [{} for _ in range(self.n)]
-            for i, j, m in zip(I.tolist(), J.tolist(), W.tolist()):
-                succ[i][j] = m
-        else:
-            succ = self._succ
-        sid = self._sid
+        slots, sizes, volumes, ids = self._slots()
+        sid = self._engine.slots()[4]
+        I, J, W = self._engine.masses()
+        succ = {}
+        for i, j, m in zip(I.tolist(), J.tolist(), W.tolist()):
+            succ.setdefault(i, []).append((j, m))
         H = nx.DiGraph()
-        H.add_nodes_from(
-            (sid[c], {"size": self._size[c], "volume": self._volume[c]}) for c in self._slots()
-        )
-        H.add_edges_from(
-            (sid[u], sid[v], {"mass": m}) for u in self._slots() for v, m in succ[u].items()
-        )
+        H.add_nodes_from((c, {"size": z, "volume": v}) for c, z, v in zip(ids, sizes, volumes))
+        H.add_edges_from((int(sid[u]), int(sid[v]), {"mass": m}) for u in slots
+                         for v, m in succ.get(u, ()))
         return H
 
     def linkage_matrix(self, *, complete=True):
@@ -674,12 +537,11 @@ class Agglomeration(KernelBridge):
         lower = LOWER_BOUND[self.criterion]
         rows = [[m.first, m.second, m.linkage - lower, m.size] for m in self.merges]
         if complete and self.n > 1:
-            slots = self._slots()
+            _, sizes, _, ids = self._slots()
             nxt = self.n + len(self.merges)
-            current, size = self._sid[slots[0]], self._size[slots[0]]
-            for c in slots[1:]:
-                r = self._sid[c]
-                size += self._size[c]
+            current, size = ids[0], sizes[0]
+            for r, z in zip(ids[1:], sizes[1:]):
+                size += z
                 rows.append([min(current, r), max(current, r), math.inf, size])
                 current, nxt = nxt, nxt + 1
         return np.array(rows, dtype=np.float64).reshape(-1, 4)

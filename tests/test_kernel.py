@@ -114,7 +114,7 @@ def test_steps_continue_a_kernel_run(seed, k):
         sorted(map(tuple, nb.cluster_graph.edges(data="mass")))
     assert list(py.steps(n_clusters=k)) == list(nb.steps(n_clusters=k))
     assert_same(py, nb)
-    assert nb.run(psi=None) == py.run(psi=None)  # "auto" keeps the Python engine now
+    assert nb.run(psi=None) == py.run(psi=None)  # each keeps its engine ("auto")
 
 
 @settings(max_examples=12, deadline=None)
