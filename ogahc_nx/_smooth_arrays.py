@@ -4,7 +4,7 @@ r"""SMOOTH(G, ρ)'s edge weights as arrays, for OGAHC's compiled path.
 :func:`ogahc_nx.smoothing.smoothed_weighted_edges` yields — the same edges with the same
 weights, bit for bit — as arrays of canonical ranks, ready for
 :class:`ogahc_nx.Agglomeration`'s kernel. It reads the counts from a
-:class:`ogahc_nx._count_arrays.CountArrays` kept in step with the graph instead of from
+:class:`ogahc_nx._counts.CountArrays` kept in step with the graph instead of from
 the dicts of dicts, finds ``"hops"`` neighbours with a compiled breadth-first search
 (euclidean and callable neighbours use the finders of :mod:`ogahc_nx.smoothing`), and
 forms counts and weights in :mod:`ogahc_nx._smooth_kernel`.
@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from .partitions import canonical_order
-from .smoothing import _neighbor_finder, resolve_neighbors
+from .smoothing import neighbor_finder, resolve_neighbors
 
 __all__ = ["smoothed_edge_arrays"]
 
@@ -50,7 +50,7 @@ def smoothed_edge_arrays(G, counts, rho, scheme, *, neighbors="auto", actions=No
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> from ogahc_nx._count_arrays import CountArrays
+    >>> from ogahc_nx._counts import CountArrays
     >>> from ogahc_nx._smooth_arrays import smoothed_edge_arrays
     >>> G = ox.transition_graph([(0, "r", 1), (1, "r", 2)], actions=["r"])
     >>> leaves, I, J, W = smoothed_edge_arrays(G, CountArrays.from_graph(G, 2), 2, "on_policy")
@@ -107,7 +107,7 @@ def _finder_neighbors(G, counts, metric, cand, k, near_cache):
     near_cache = {} if near_cache is None else near_cache
     todo = [states[i] for i in cand.tolist() if states[i] not in near_cache]
     if todo:
-        near_cache.update(_neighbor_finder(G, metric, k, False).many(todo))
+        near_cache.update(neighbor_finder(G, metric, k, False).many(todo))
     lists = [[ids[t] for t in near_cache[states[i]]] for i in cand.tolist()]
     ptr = np.zeros(len(lists) + 1, dtype=np.int64)
     np.cumsum([len(x) for x in lists], out=ptr[1:])

@@ -1,7 +1,7 @@
 r"""SMOOTH's edge weights and hop neighbours, compiled with Numba (OGAHC's kernel path).
 
 The compiled twin of :func:`ogahc_nx.smoothing.smoothed_weighted_edges` for the arrays of
-:class:`ogahc_nx._count_arrays.CountArrays`:
+:class:`ogahc_nx._counts.CountArrays`:
 
 * :func:`hop_neighbors`: the k states nearest to each source in the sample graph read as
   undirected, by (hop distance, canonical rank), as the ``"hops"`` finder of

@@ -265,11 +265,11 @@ def betweenness_bottlenecks(
     if len(G) == 0:
         return []
     scores = nx.betweenness_centrality(H, k=k, normalized=normalized, weight=attr, seed=seed,
-                                       **_backend_option(backend))
+                                       **backend_option(backend))
     return local_maxima(G, scores, radius=radius, min_score=min_score)
 
 
-def _backend_option(backend):
+def backend_option(backend):
     """``{"backend": backend}`` for NetworkX's dispatcher, checked to be installed."""
     if backend is None:
         return {}

@@ -276,7 +276,7 @@ class OGAHC:
         None also when the dense (state, action) tables would be too large (many
         actions): SMOOTH's weights then come from the graph, as with the Python engine.
         """
-        from ._count_arrays import MAX_TABLE_CELLS, CountArrays
+        from ._counts import MAX_TABLE_CELLS, CountArrays
 
         n_actions = len(self.graph.graph.get("actions", ())) + len(self.actions or ())
         if self.graph.number_of_nodes() * max(n_actions, 1) > MAX_TABLE_CELLS:

@@ -259,7 +259,7 @@ def _deficits(G, rho, node_counts, order, actions, neighbors, include_self, near
     todo = [s for s in deficits if s not in near_cache]
     if todo:
         k = max(5, math.ceil(rho))
-        near_cache.update(_neighbor_finder(G, neighbors, k, include_self).many(todo))
+        near_cache.update(neighbor_finder(G, neighbors, k, include_self).many(todo))
     return deficits, near_cache
 
 
@@ -347,7 +347,7 @@ def nearest_neighbors(G, s, k, *, neighbors="auto", include_self=False, metric=N
         warnings.warn("nearest_neighbors(metric=...) is deprecated and will be removed in 0.3; "
                       "use neighbors=...", DeprecationWarning, stacklevel=3)
         neighbors = metric
-    return _neighbor_finder(G, neighbors, k, include_self)(s)
+    return neighbor_finder(G, neighbors, k, include_self)(s)
 
 
 class _Finder:
@@ -385,7 +385,13 @@ def resolve_neighbors(G, neighbors):
     return "euclidean" if coords is not None and _all_tuples(coords[0]) else "hops"
 
 
-def _neighbor_finder(G, neighbors, k, include_self):
+def neighbor_finder(G, neighbors, k, include_self):
+    """The finder of SMOOTH's ``k`` neighbours of a state: ``finder(s)``, ``finder.many(states)``.
+
+    One per rule of :func:`nearest_neighbors` (``"euclidean"``, ``"hops"``, a callable);
+    OGAHC's compiled path (:mod:`ogahc_nx._smooth_arrays`) uses it for the rules it does
+    not compile.
+    """
     if callable(neighbors):
         return _Finder(_callable_finder(G, neighbors, k))
     neighbors = resolve_neighbors(G, check_neighbors(neighbors))

@@ -103,3 +103,25 @@ def test_a_planted_import_breaks_a_contract(tmp_path, module, planted, message):
     result = lint_imports(tmp_path)
     assert result.returncode == 1, result.stdout
     assert message in result.stdout, result.stdout
+
+
+def test_no_module_imports_another_modules_private_names():
+    """A name another module needs is public in its module (private modules are fine)."""
+    import ast
+    import pathlib
+
+    import ogahc_nx
+
+    root = pathlib.Path(ogahc_nx.__file__).parent
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("ogahc_nx")):
+                base = f"{'.' * node.level}{node.module or ''}"
+                for alias in node.names:
+                    private = alias.name.startswith("_") and not alias.name.startswith("__")
+                    is_module = (path.parent / alias.name).with_suffix(".py").exists() or (
+                        path.parent / alias.name).is_dir()
+                    if private and not is_module:
+                        found.append(f"{path.relative_to(root)}: from {base} import {alias.name}")
+    assert not found, found

@@ -8,7 +8,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import ogahc_nx as ox
-from ogahc_nx._count_arrays import CountArrays
+from ogahc_nx._counts import CountArrays
 from ogahc_nx.online import _node_counts
 from ogahc_nx.partitions import canonical_order
 from ogahc_nx.smoothing import _hops_finder, smoothed_weighted_edges
@@ -202,7 +202,7 @@ def test_failed_update_rebuilds_the_arrays_and_agrees_afterwards():
 
 
 def test_many_actions_take_the_graph_path(monkeypatch):
-    import ogahc_nx._count_arrays as arrays
+    import ogahc_nx._counts as arrays
 
     monkeypatch.setattr(arrays, "MAX_TABLE_CELLS", 10)
     transitions = [(s, a, (s + 1) % 6) for s in range(6) for a in range(3)]

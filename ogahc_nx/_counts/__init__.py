@@ -4,13 +4,16 @@
 routine of the vectorised paths), :mod:`~ogahc_nx._counts.model` holds the counts as
 sorted arrays (:class:`TransitionCounts`: states in canonical order, the triples and
 their counts, N(s, a), CSR in both directions, the weight schemes in array form) and
-keeps it with the graph it came from, and :mod:`~ogahc_nx._counts.export` fills an
+keeps it with the graph it came from, :mod:`~ogahc_nx._counts.growing` is its form that
+grows batch by batch with OGAHC's graph (:class:`CountArrays`, ids in order of first
+appearance, O(batch) per update), and :mod:`~ogahc_nx._counts.export` fills an
 ``nx.DiGraph``'s storage dicts from counted triples. The ``nx.DiGraph`` stays the public
 model.
 """
 from .counting import count_triples, integer_columns, ranks, run_starts
 from .export import fill_from_triples
+from .growing import MAX_TABLE_CELLS, CountArrays
 from .model import TransitionCounts, attach, counts_of
 
-__all__ = ["TransitionCounts", "attach", "counts_of", "count_triples", "fill_from_triples",
+__all__ = ["TransitionCounts", "CountArrays", "MAX_TABLE_CELLS", "attach", "counts_of", "count_triples", "fill_from_triples",
            "integer_columns", "ranks", "run_starts"]

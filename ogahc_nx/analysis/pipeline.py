@@ -496,10 +496,10 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
         raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
     _as_parameter_error(resolve_engine, engine)
     if nx_backend is not None:
-        from ..baselines import _backend_option
+        from ..baselines import backend_option
 
         try:
-            _backend_option(nx_backend)
+            backend_option(nx_backend)
         except (ImportError, TypeError) as err:
             raise ParameterError(f"nx_backend: {err}") from None
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,

@@ -6,9 +6,9 @@ from ..absorbing import movement_graph
 from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
-from .layout import (_center_positions, _check_coords, _component_layout, _default_size,
-                     _positions, grid_positions)
-from .styles import LABEL_LIMIT, LEGEND_LIMIT, _count, _draw_glyphs, cluster_styles
+from .layout import (center_positions, check_coords, component_layout, default_size,
+                     node_positions, grid_positions)
+from .styles import LABEL_LIMIT, LEGEND_LIMIT, count_items, draw_glyphs, cluster_styles
 
 __all__ = ["draw_cluster_graph"]
 
@@ -96,7 +96,7 @@ def draw_cluster_graph(
 
     if not isinstance(G, nx.Graph):
         raise TypeError(f"G must be a networkx graph, got {type(G).__name__}")
-    _check_coords(coords)
+    check_coords(coords)
     clusters = check_partition(partition, G)
     label = {v: i for i, c in enumerate(clusters) for v in c}
     w = edge_weights(G, weights) if G.is_directed() else {e: 1 for e in G.edges()}
@@ -121,23 +121,23 @@ def draw_cluster_graph(
     if abstraction is not None:
         if pos is not None:
             raise ValueError("give pos or abstraction, not both")
-        pos = _center_positions(G, abstraction)
+        pos = center_positions(G, abstraction)
     state_pos = None
     if pos is not None or grid_positions(G, coords) is not None:
-        state_pos, _ = _positions(G, pos, coords)
+        state_pos, _ = node_positions(G, pos, coords)
     if state_pos is not None:
         where = {}
         for i, c in enumerate(clusters):
             pts = np.array([state_pos[v] for v in canonical_order(c)], dtype=float).reshape(-1, 2)
             where[i] = tuple(pts[((pts - pts.mean(axis=0)) ** 2).sum(axis=1).argmin()])
     else:
-        where = _component_layout(Q)
+        where = component_layout(Q)
 
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 6), layout="constrained")
     order, color_of, glyph_of = cluster_styles(G, clusters, cmap=cmap)
     sizes = np.array([len(c) for c in clusters], dtype=float)
-    biggest = _default_size(ax, where, list(where), False, fill=0.7, top=60) if len(where) > 1 else 2000.0
+    biggest = default_size(ax, where, list(where), False, fill=0.7, top=60) if len(where) > 1 else 2000.0
     area = biggest * (0.15 + 0.85 * sizes / max(sizes.max(), 1)) if len(sizes) else sizes
     edges = sorted(Q.edges(data="mass"), key=lambda e: (min(e[:2]), max(e[:2])))
     if edges:
@@ -160,12 +160,12 @@ def draw_cluster_graph(
     nodes = ax.scatter(xy[:, 0], xy[:, 1], s=area, c=[color_of[i] for i in range(len(clusters))],
                        edgecolors="black", linewidths=0.8, zorder=2)
     nodes.set_gid("ogahc_nx.clusters")
-    _draw_glyphs(ax, list(range(len(clusters))), xy, {i: i for i in range(len(clusters))},
+    draw_glyphs(ax, list(range(len(clusters))), xy, {i: i for i in range(len(clusters))},
                  glyph_of, area * 0.25)
     import matplotlib.patheffects as pe
 
     for i in range(len(clusters) if texts else 0):
-        ax.annotate(f"{i}\n{_count(len(clusters[i]), 'state')}", xy[i], xytext=(0, 0),
+        ax.annotate(f"{i}\n{count_items(len(clusters[i]), 'state')}", xy[i], xytext=(0, 0),
                     textcoords="offset points", ha="center", va="center",
                     fontsize="x-small" if len(clusters) > 12 else "small", zorder=4,
                     path_effects=[pe.withStroke(linewidth=2.5, foreground="white")])
@@ -178,7 +178,7 @@ def draw_cluster_graph(
                 ax.invert_yaxis()
     ax.set_axis_off()
     if title is None:
-        title = f"{_count(len(clusters), 'cluster')}, {_count(len(edges), 'connected pair')}"
+        title = f"{count_items(len(clusters), 'cluster')}, {count_items(len(edges), 'connected pair')}"
     if title:
         ax.set_title(title)
     return ax

@@ -46,10 +46,10 @@ def grid_positions(nodes, coords="xy"):
     >>> grid_positions(["a", "b"]) is None
     True
     """
-    _check_coords(coords)
+    check_coords(coords)
     pos = {}
     for v in nodes:
-        if not (isinstance(v, tuple) and len(v) == 2 and all(_is_real(x) for x in v)):
+        if not (isinstance(v, tuple) and len(v) == 2 and all(is_real(x) for x in v)):
             return None
         pos[v] = (v[1], v[0]) if coords == "rowcol" else (v[0], v[1])
     return pos if pos else None
@@ -272,16 +272,16 @@ def _local_layout(U, nodes):
     return np.array([pos[i] for i in range(len(nodes))], dtype=float)
 
 
-def _is_real(x):
+def is_real(x):
     return isinstance(x, Real) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def _check_coords(coords):
+def check_coords(coords):
     if coords not in _COORDS:
         raise ValueError(f"coords must be one of {_COORDS}, got {coords!r}")
 
 
-def _positions(G, pos, coords):
+def node_positions(G, pos, coords):
     """``(positions, on_grid)`` for every node of ``G``."""
     on_grid = False
     if pos is None:
@@ -308,7 +308,7 @@ def _positions(G, pos, coords):
     return positions, on_grid
 
 
-def _center_positions(G, abstraction):
+def center_positions(G, abstraction):
     center = getattr(abstraction, "center", None)
     if not callable(center):
         raise TypeError(
@@ -336,7 +336,7 @@ def _force_layout(U):
     return nx.spring_layout(U, pos=start, seed=0, iterations=15)
 
 
-def _component_layout(Q):
+def component_layout(Q):
     """Kamada-Kawai (hop distances) per connected component, components in a row-major grid.
 
     A component of more than :data:`KAMADA_KAWAI_LIMIT` clusters is laid out by
@@ -363,7 +363,7 @@ def _component_layout(Q):
     return where
 
 
-def _default_size(ax, positions, nodes, on_grid, *, fill=0.8, top=17):
+def default_size(ax, positions, nodes, on_grid, *, fill=0.8, top=17):
     """Marker area (points²) that makes neighbouring states nearly touch."""
     n = max(len(nodes), 1)
     xy = np.array([positions[v] for v in nodes], dtype=float).reshape(-1, 2)

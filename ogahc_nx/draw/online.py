@@ -5,9 +5,9 @@ import networkx as nx
 import numpy as np
 
 from ..partitions import canonical_order, check_partition
-from .layout import _check_coords, _positions
+from .layout import check_coords, node_positions
 from .partition import draw_partition
-from .styles import _count, _legend_handles
+from .styles import count_items, legend_handles
 
 __all__ = ["draw_online"]
 
@@ -87,7 +87,7 @@ def draw_online(
         raise ValueError(f"max_panels must be a positive integer, got {max_panels!r}")
     if not isinstance(ncols, int) or isinstance(ncols, bool) or ncols < 1:
         raise ValueError(f"ncols must be a positive integer, got {ncols!r}")
-    _check_coords(coords)
+    check_coords(coords)
     picks = np.unique(np.linspace(0, len(history) - 1, min(len(history), max_panels)).round())
     records = [history[int(i)] for i in picks]
     partitions = []
@@ -100,7 +100,7 @@ def draw_online(
             for c in part:
                 G.add_nodes_from(canonical_order(c))
         kwargs.setdefault("weights", None)
-    positions, on_grid = _positions(G, pos, coords)
+    positions, on_grid = node_positions(G, pos, coords)
 
     k = len(records)
     cols = min(ncols, k)
@@ -119,7 +119,7 @@ def draw_online(
         parts = []
         if n_transitions is not None:
             parts.append(f"{n_transitions:,} transitions")
-        parts.append(_count(len(part), "cluster"))
+        parts.append(count_items(len(part), "cluster"))
         if seconds is not None and show_seconds:
             parts.append(f"{seconds:.2g} s")
         draw_partition(G, part, pos=positions, coords=coords, ax=ax, title=", ".join(parts),
@@ -128,7 +128,7 @@ def draw_online(
     has_ring = kwargs.get("bottlenecks", True) is not False and G.number_of_edges() > 0
     has_stars = bool(kwargs.get("betweenness"))
     some_unclustered = any(sum(map(len, part)) < len(G) for part in partitions)
-    handles = _legend_handles(shape, [], has_ring, has_stars, some_unclustered,
+    handles = legend_handles(shape, [], has_ring, has_stars, some_unclustered,
                               "not yet clustered")
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncol=len(handles),

@@ -8,10 +8,10 @@ from ..absorbing import movement_graph
 from ..boundaries import bottlenecks as _bottlenecks
 from ..partitions import canonical_order, check_partition
 from ..weights import edge_weights
-from .layout import (_center_positions, _check_coords, _default_size, _positions, cluster_layout,
+from .layout import (center_positions, check_coords, default_size, node_positions, cluster_layout,
                      grid_positions)
-from .styles import (LABEL_LIMIT, LEGEND_LIMIT, _UNCLUSTERED, _count, _draw_glyphs, _handle_label,
-                     _label_clusters, _legend_handles, cluster_styles)
+from .styles import (LABEL_LIMIT, LEGEND_LIMIT, UNCLUSTERED, count_items, draw_glyphs, handle_label,
+                     label_clusters, legend_handles, cluster_styles)
 
 __all__ = ["draw_partition"]
 
@@ -131,17 +131,17 @@ def draw_partition(
 
     if not isinstance(G, nx.Graph):
         raise TypeError(f"G must be a networkx graph, got {type(G).__name__}")
-    _check_coords(coords)
+    check_coords(coords)
     clusters = check_partition(partition, G)
     if abstraction is not None:
         if pos is not None:
             raise ValueError("give pos or abstraction, not both")
-        pos = _center_positions(G, abstraction)
+        pos = center_positions(G, abstraction)
     elif pos is None and len(G) and grid_positions(G, coords) is None:
         pos = cluster_layout(G, clusters,
                              weights=edge_weights(G, weights) if G.is_directed() and weights
                              else None)
-    positions, on_grid = _positions(G, pos, coords)
+    positions, on_grid = node_positions(G, pos, coords)
     if ax is None:
         width = 7.5 if legend else 6.0
         _, ax = plt.subplots(figsize=(width, 5 if on_grid else 6), layout="constrained")
@@ -163,14 +163,14 @@ def draw_partition(
     nodes = canonical_order(G)
     n = len(nodes)
     shape = node_shape if node_shape is not None else ("s" if on_grid else "o")
-    size = node_size if node_size is not None else _default_size(ax, positions, nodes, on_grid)
+    size = node_size if node_size is not None else default_size(ax, positions, nodes, on_grid)
 
     _draw_edges(ax, G, positions, weights)
     xy = np.array([positions[v] for v in nodes], dtype=float).reshape(n, 2)
     from matplotlib.colors import to_rgba
 
     face = np.array(
-        [to_rgba(color_of[label[v]]) if v in label else to_rgba(_UNCLUSTERED) for v in nodes]
+        [to_rgba(color_of[label[v]]) if v in label else to_rgba(UNCLUSTERED) for v in nodes]
     ).reshape(n, 4)
     edge = np.array([(0, 0, 0, 1) if v in ringed else (0, 0, 0, 0) for v in nodes]).reshape(n, 4)
     ring_width = max(0.35 if size < 40 else 0.8, math.sqrt(size) / 7)  # thin rings on tiny cells
@@ -180,7 +180,7 @@ def draw_partition(
     )
     states.set_gid(_STATES_GID)
     glyph_size = max(size * 0.35, 4)
-    _draw_glyphs(ax, nodes, xy, label, glyph_of, glyph_size)
+    draw_glyphs(ax, nodes, xy, label, glyph_of, glyph_size)
     terminal = [v for v in nodes if terminal_states is not None and v in terminal_states]
     if terminal:
         txy = np.array([positions[v] for v in terminal], dtype=float)
@@ -218,24 +218,24 @@ def draw_partition(
     if labels is None:
         labels = (not legend or len(clusters) > LEGEND_LIMIT) and len(clusters) <= LABEL_LIMIT
     if labels:
-        _label_clusters(ax, clusters, positions, order)
+        label_clusters(ax, clusters, positions, order)
     if title is None:
-        title = f"{_count(len(clusters), 'cluster')}, {_count(len(ringed), 'boundary state')}"
+        title = f"{count_items(len(clusters), 'cluster')}, {count_items(len(ringed), 'boundary state')}"
         if maxima:
-            title += f"\n{_count(len(maxima), 'betweenness maximum', 'betweenness maxima')}"
+            title += f"\n{count_items(len(maxima), 'betweenness maximum', 'betweenness maxima')}"
     if title:
         ax.set_title(title)
     if legend:
         entries = ([(color_of[i], f"cluster {i}", glyph_of[i]) for i in range(len(clusters))]
                    if len(clusters) <= LEGEND_LIMIT else [])
-        handles = _legend_handles(
+        handles = legend_handles(
             shape, entries, bool(ringed), bool(maxima), len(label) < n, "unclustered",
             terminal=bool(terminal),
         )
         if handles:
             from matplotlib.legend_handler import HandlerTuple
 
-            ax.legend(handles=handles, labels=[_handle_label(h) for h in handles],
+            ax.legend(handles=handles, labels=[handle_label(h) for h in handles],
                       loc="upper left", bbox_to_anchor=(1.01, 1),
                       borderaxespad=0, fontsize="small", frameon=False,
                       ncols=1 if len(handles) <= 14 else 2,

@@ -9,7 +9,7 @@ from ..partitions import canonical_order
 
 __all__ = ["cluster_styles", "KELLY_COLORS", "GLYPHS", "LABEL_LIMIT", "LEGEND_LIMIT"]
 
-_UNCLUSTERED = "0.85"
+UNCLUSTERED = "0.85"
 _GLYPHS_GID = "ogahc_nx.glyphs"
 
 #: Colours of maximum contrast (Kelly 1965; without white, black and grey), the default
@@ -98,7 +98,7 @@ def cluster_styles(G, clusters, *, cmap=None):
     return order, color_of, glyph_of
 
 
-def _count(n, one, many=None):
+def count_items(n, one, many=None):
     return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
@@ -123,11 +123,11 @@ def _palette(cmap, n):
     return colors if cmap is None else [colors[i % len(colors)] for i in range(n)]
 
 
-def _handle_label(h):
+def handle_label(h):
     return (h[0] if isinstance(h, tuple) else h).get_label()
 
 
-def _draw_glyphs(ax, nodes, xy, label, glyph_of, size):
+def draw_glyphs(ax, nodes, xy, label, glyph_of, size):
     """Overlay the glyphs of clusters styled past the first round of colours."""
     by_glyph = {}
     for k, v in enumerate(nodes):
@@ -145,7 +145,7 @@ def _draw_glyphs(ax, nodes, xy, label, glyph_of, size):
     return bool(by_glyph)
 
 
-def _label_clusters(ax, clusters, positions, order):
+def label_clusters(ax, clusters, positions, order):
     """Write each cluster's index at its state nearest the cluster's mean position."""
     import matplotlib.patheffects as pe
 
@@ -160,7 +160,7 @@ def _label_clusters(ax, clusters, positions, order):
                     path_effects=[pe.withStroke(linewidth=2.5, foreground="white")])
 
 
-def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label, *,
+def legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label, *,
                     terminal=False):
     from matplotlib.lines import Line2D
 
@@ -180,7 +180,7 @@ def _legend_handles(shape, clusters, ring, stars, unclustered, unclustered_label
         else:
             handles.append(base)
     if unclustered:
-        handles.append(marker(unclustered_label, markerfacecolor=_UNCLUSTERED))
+        handles.append(marker(unclustered_label, markerfacecolor=UNCLUSTERED))
     if ring:
         handles.append(marker("boundary state", markeredgecolor="black", markeredgewidth=1.5))
     if stars:

@@ -12,8 +12,8 @@ r"""Teaching pictures: Algorithm 1's contracted cluster graph, accordance curves
 import networkx as nx
 import numpy as np
 
-from .layout import _check_coords, _is_real, grid_positions
-from .styles import _count
+from .layout import check_coords, is_real, grid_positions
+from .styles import count_items
 
 __all__ = ["draw_contraction", "draw_accordance_curves", "draw_skill_prototype", "explore"]
 
@@ -61,7 +61,7 @@ def draw_contraction(H, members, *, coords="xy", ax=None, node_scale=40.0, title
     """
     import matplotlib.pyplot as plt
 
-    _check_coords(coords)
+    check_coords(coords)
     get = members if callable(members) else members.__getitem__
     U = nx.Graph()
     U.add_nodes_from(H)
@@ -86,7 +86,7 @@ def draw_contraction(H, members, *, coords="xy", ax=None, node_scale=40.0, title
                                  ax=ax, font_size=7)
     if coords == "rowcol":
         ax.invert_yaxis()
-    ax.set_title(_count(U.number_of_nodes(), "cluster") if title is None else title)
+    ax.set_title(count_items(U.number_of_nodes(), "cluster") if title is None else title)
     ax.set_axis_off()
     return ax
 
@@ -323,7 +323,7 @@ def explore(func, /, defaults=None, **params):
         return result
     from IPython.display import display
 
-    sliders = {name: ipywidgets.SelectionSlider(options=[(f"{v:g}" if _is_real(v) else str(v), v)
+    sliders = {name: ipywidgets.SelectionSlider(options=[(f"{v:g}" if is_real(v) else str(v), v)
                                                           for v in options],
                                                  value=start, description=name, continuous_update=False)
                for name, (options, start) in values.items()}

@@ -12,7 +12,7 @@ weights computed from them (:mod:`ogahc_nx._smooth_arrays`) are those of the gra
 """
 import numpy as np
 
-from .partitions import canonical_order
+from ..partitions import canonical_order
 
 __all__ = ["CountArrays", "MAX_TABLE_CELLS"]
 
@@ -45,7 +45,7 @@ class CountArrays:
     Examples
     --------
     >>> import ogahc_nx as ox
-    >>> from ogahc_nx._count_arrays import CountArrays
+    >>> from ogahc_nx._counts import CountArrays
     >>> G = ox.transition_graph([(0, "r", 1), (0, "r", 1), (1, "l", 0)])
     >>> C = CountArrays.from_graph(G, 3)
     >>> C.states, C.actions, C.n.tolist(), C.node.tolist()
