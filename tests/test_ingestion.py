@@ -220,7 +220,7 @@ def test_read_transitions_tuple_states_fill_the_graph_of_the_counts(tmp_path):
        st.lists(st.tuples(st.integers(-4, 9), st.integers(0, 3), st.integers(-4, 9)), min_size=1, max_size=60),
        st.booleans())
 def test_unique_triples_merges_sorted_counts_with_new_rows(old, new, weighted):
-    from ogahc_nx.io.transitions import unique_triples
+    from ogahc_nx._counts import unique_triples
 
     head = sorted(Counter(old).items())
     w_new = [(i % 3) + 1 if weighted else 1 for i in range(len(new))]

@@ -10,10 +10,10 @@ appearance, O(batch) per update), and :mod:`~ogahc_nx._counts.export` fills an
 ``nx.DiGraph``'s storage dicts from counted triples. The ``nx.DiGraph`` stays the public
 model.
 """
-from .counting import count_triples, integer_columns, ranks, run_starts
+from .counting import TripleCounts, count_triples, integer_columns, ranks, run_starts, unique_triples
 from .export import fill_from_triples
 from .growing import MAX_TABLE_CELLS, CountArrays
 from .model import TransitionCounts, attach, counts_of
 
-__all__ = ["TransitionCounts", "CountArrays", "MAX_TABLE_CELLS", "attach", "counts_of", "count_triples", "fill_from_triples",
+__all__ = ["TransitionCounts", "CountArrays", "MAX_TABLE_CELLS", "attach", "counts_of", "count_triples", "unique_triples", "TripleCounts", "fill_from_triples",
            "integer_columns", "ranks", "run_starts"]

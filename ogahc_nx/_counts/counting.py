@@ -1,14 +1,18 @@
 """Counting integer ``(s, a, s')`` rows: the one counting routine of the count model.
 
-:func:`count_triples` counts the rows of an integer transitions array (the vectorised
-ingestion of :func:`ogahc_nx.transition_graph`, :func:`ogahc_nx.add_transitions`);
+:func:`count_triples` counts the rows of one integer transitions array (the vectorised
+ingestion of :func:`ogahc_nx.transition_graph` and :func:`ogahc_nx.add_transitions`: one
+``np.bincount`` or one sort of one int64 key, in place, which is what 10**7 rows need);
+:func:`unique_triples` counts coded rows in parts with weights, merging a sorted head
+(the coded rows of a log file, gathered chunk by chunk by :class:`TripleCounts`, for
+:func:`ogahc_nx.read_transitions` and the workers of a Dask cluster);
 :func:`ranks` turns integer values into their ranks among the distinct values (the
 canonical order of integer states). Both are used by
 :class:`ogahc_nx._counts.TransitionCounts`.
 """
 import numpy as np
 
-__all__ = ["count_triples", "integer_columns", "ranks", "run_starts"]
+__all__ = ["count_triples", "unique_triples", "TripleCounts", "integer_columns", "ranks", "run_starts"]
 
 #: Integer key ranges up to this size are counted with ``np.bincount``; larger ones sort.
 _BINCOUNT_LIMIT = 1 << 24
@@ -96,6 +100,141 @@ def count_triples(arr):
     rest = uniq_key // n_s
     triples = np.column_stack([rest // n_a + smin, rest % n_a + amin, t_u])
     return triples, cnt
+
+
+class TripleCounts:
+    """Distinct coded ``(s, a, s')`` rows and their counts, gathered chunk by chunk.
+
+    Chunks wait until they hold as many rows as the distinct rows counted so far (and
+    at least ``batch``), then all are counted in one pass: the work stays linear in
+    the rows read (counting the distinct rows again after every chunk made it
+    quadratic), and memory stays within about twice the distinct rows plus a batch.
+    """
+
+    def __init__(self, batch):
+        self.batch = batch
+        self._triples = np.empty((0, 3), dtype=np.int64)
+        self._weights = np.empty(0, dtype=np.int64)
+        self._pending, self._weights_pending, self._n_pending = [], [], 0
+        self._sorted = True
+
+    def recoded(self):
+        """The rows of :meth:`merged` were changed in place: sort them again."""
+        self._sorted = False
+
+    def add(self, codes, weights=None):
+        """Add ``(n, 3)`` int64 rows, each counted once (or ``weights`` times)."""
+        self._pending.append(codes)
+        self._weights_pending.append(weights)
+        self._n_pending += len(codes)
+        if self._n_pending >= max(self.batch, len(self._triples)):
+            self.merged()
+
+    def merged(self):
+        """``(triples, counts)``: the distinct rows so far, sorted, and their counts."""
+        if self._n_pending or not (self._sorted or len(self._triples) == 0):
+            self._triples, self._weights = unique_triples(
+                [self._triples, *self._pending], [self._weights, *self._weights_pending],
+                sorted_head=len(self._triples) if self._sorted else 0)
+            self._pending, self._weights_pending, self._n_pending = [], [], 0
+            self._sorted = True
+        return self._triples, self._weights
+
+
+def unique_triples(triples, weights=None, *, sorted_head=0):
+    """Distinct rows of an ``(n, 3)`` int64 array, sorted, and the sums of their ``weights``.
+
+    ``triples`` may also be a list of such arrays (counted as their concatenation,
+    without building it) and ``weights`` a list with one array per part, ``None``
+    for weights of 1. ``sorted_head``: the first rows are known to be distinct and
+    sorted already (the counts so far, before new chunks): the others are sorted alone
+    -- a plain sort when all their weights are 1 -- and the two runs merged, instead
+    of one argsort of all.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx._counts.counting import unique_triples
+    >>> rows, sums = unique_triples(np.array([[1, 0, 2], [0, 5, 1], [1, 0, 2]]), np.array([1, 1, 3]))
+    >>> rows.tolist(), sums.tolist()
+    ([[0, 5, 1], [1, 0, 2]], [1, 4])
+    """
+    if isinstance(triples, np.ndarray):
+        triples, weights = [triples], [weights]
+    parts = [(p, w) for p, w in zip(triples, weights) if len(p)]
+    n = sum(len(p) for p, _ in parts)
+    lo, span = _bounds([p for p, _ in parts])
+    unweighted = not sorted_head and all(w is None for _, w in parts)
+    if span[0] * span[1] * span[2] >= 2**62:
+        rows = np.concatenate([p for p, _ in parts])
+        if unweighted:
+            return np.unique(rows, axis=0, return_counts=True)
+        rows, inverse = np.unique(rows, axis=0, return_inverse=True)
+        sums = np.zeros(len(rows), dtype=np.int64)
+        np.add.at(sums, inverse.reshape(-1), _weights(parts))
+        return rows, sums
+    # One int64 key per row, written part by part into one array: at 10**7 rows every
+    # temporary costs as much as the arithmetic (fresh pages).
+    key = np.empty(n, dtype=np.int64)
+    buf = np.empty(max(len(p) for p, _ in parts), dtype=np.int64)
+    at = 0
+    for p, _ in parts:
+        k, b = key[at:at + len(p)], buf[:len(p)]
+        np.subtract(p[:, 0], lo[0], out=k)
+        k *= span[1]
+        np.subtract(p[:, 1], lo[1], out=b)
+        k += b
+        k *= span[2]
+        np.subtract(p[:, 2], lo[2], out=b)
+        k += b
+        at += len(p)
+    del buf
+    total = span[0] * span[1] * span[2]
+    if unweighted and not sorted_head and total <= max(_BINCOUNT_LIMIT, 4 * n):
+        binned = np.bincount(key, minlength=0)
+        key = np.flatnonzero(binned)
+        sums = binned[key]
+        return _decode(key, lo, span), sums
+    weights = None if unweighted else _weights(parts)
+    head, tail = key[:sorted_head], key[sorted_head:]
+    if unweighted or (weights[sorted_head:] == 1).all():
+        tail.sort()
+        starts = run_starts(tail)
+        tail, w_tail = tail[starts], np.diff(starts, append=len(tail))
+    else:
+        tail, w_tail = _sum_runs(tail, weights[sorted_head:], np.argsort(tail))
+    if sorted_head:  # two sorted runs: a stable argsort merges them in linear time
+        key = np.concatenate([head, tail])
+        key, sums = _sum_runs(key, np.concatenate([weights[:sorted_head], w_tail]),
+                              np.argsort(key, kind="stable"))
+    else:
+        key, sums = tail, w_tail
+    return _decode(key, lo, span), sums
+
+
+def _bounds(parts):
+    """Per column, the least value and the span of the values of all ``parts``."""
+    lo = [min(int(p[:, j].min()) for p in parts) for j in range(3)]
+    hi = [max(int(p[:, j].max()) for p in parts) for j in range(3)]
+    return lo, [h - l + 1 for l, h in zip(lo, hi)]
+
+
+def _weights(parts):
+    return np.concatenate([np.ones(len(p), dtype=np.int64) if w is None else np.asarray(w, dtype=np.int64)
+                           for p, w in parts])
+
+
+def _decode(key, lo, span):
+    rest, t = np.divmod(key, span[2])
+    s, a = np.divmod(rest, span[1])
+    return np.column_stack([s + lo[0], a + lo[1], t + lo[2]])
+
+
+def _sum_runs(key, weights, order):
+    """The distinct ``key[order]`` and the sums of their weights (``order`` sorts ``key``)."""
+    key = key[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    return key[starts], np.add.reduceat(weights[order], starts)
 
 
 def ranks(*arrays):

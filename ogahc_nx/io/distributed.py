@@ -13,7 +13,7 @@ import os
 import numpy as np
 
 from ..errors import InputError, ParameterError, TransitionFileError
-from .counting import TripleCounts
+from .._counts import TripleCounts
 from .parquet import check_file_kinds, natural_key
 from .reader import TransitionReader
 

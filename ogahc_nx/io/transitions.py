@@ -18,7 +18,7 @@ from .._gc import gc_paused
 from ..errors import ParameterError, TransitionFileError
 from .._counts import fill_from_triples
 from ..sample_graph import add_counts, clear_cache
-from .counting import TripleCounts, unique_triples  # noqa: F401  (unique_triples: re-exported)
+from .._counts import TripleCounts
 from .reader import TransitionReader
 
 __all__ = ["read_transitions", "iter_transition_chunks", "DEFAULT_CHUNK_SIZE"]
