@@ -24,6 +24,9 @@ summary
     :func:`summary_dict` (JSON) and :func:`format_summary` (text).
 demo
     The example log and its ground truth.
+frozenlake_log
+    A Q-learning agent's FrozenLake log (:func:`frozenlake_log_path`,
+    :func:`read_frozenlake_log`), the data of notebook 10.
 progress
     Progress bars on stderr.
 
@@ -44,6 +47,11 @@ from .demo import (
     demo_ground_truth,
     demo_log_path,
     write_demo_log,
+)
+from .frozenlake_log import (
+    FROZENLAKE_COLUMNS,
+    frozenlake_log_path,
+    read_frozenlake_log,
 )
 from .logs import PROGRESS_BYTES, read_log
 from .outputs import OUTPUT_FILES, check_output_dir, write_outputs
@@ -83,6 +91,9 @@ __all__ = [
     "SAMPLED_BETWEENNESS_K",
     "DEMO_LOG",
     "DEMO_ACTION_NAMES",
+    "frozenlake_log_path",
+    "read_frozenlake_log",
+    "FROZENLAKE_COLUMNS",
     "PROGRESS_BYTES",
     "PLOT_LIMIT_LAYOUT",
     "PLOT_LIMIT_GRID",
