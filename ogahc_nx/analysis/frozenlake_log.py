@@ -113,8 +113,9 @@ def write_frozenlake_log(path):
 
     Needs Gymnasium (the ``gym`` extra). The agent plays ``FrozenLake-v1`` (8x8,
     slippery) wrapped in :class:`ogahc_nx.TransitionRecorder`; the log is checked to
-    give the recorder's graph. The output is the same on every run (the gzip header
-    carries no time stamp).
+    give the recorder's graph. The CSV text is the same on every run (with the same
+    Gymnasium); the gzip header carries no time stamp, but the compressed bytes may
+    differ between zlib builds.
 
     Returns
     -------
@@ -126,12 +127,13 @@ def write_frozenlake_log(path):
     --------
     The shipped log is reproducible (a few seconds):
 
-    >>> import filecmp, os, tempfile
+    >>> import gzip, os, tempfile
     >>> from ogahc_nx.analysis.frozenlake_log import frozenlake_log_path, write_frozenlake_log
     >>> path = os.path.join(tempfile.mkdtemp(), "log.csv.gz")
     >>> write_frozenlake_log(path)
     {'transitions': 48042, 'episodes': 1000, 'successes_last_100': 37}
-    >>> filecmp.cmp(path, frozenlake_log_path(), shallow=False)
+    >>> with gzip.open(path) as new, gzip.open(frozenlake_log_path()) as shipped:
+    ...     new.read() == shipped.read()
     True
     """
     import gymnasium as gym
