@@ -39,7 +39,8 @@ from .lgp import LocalGraphPartitioning
 from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .partition_baselines import community_partition, compare_partitions
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
-from .io import from_episodes, read_minari, read_partition, read_transitions
+from .io import (from_arrays, from_episodes, from_replay_buffer, read_minari, read_partition,
+                 read_transitions)
 from .abstractions import GridAbstraction, KMeansAbstraction
 from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
@@ -52,6 +53,8 @@ __all__ = [
     # transition logs and live environments
     "read_transitions",
     "from_episodes",
+    "from_arrays",
+    "from_replay_buffer",
     "TransitionRecorder",
     "TransitionFileError",
     "read_minari",

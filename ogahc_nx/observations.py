@@ -6,8 +6,9 @@ command line share, in this order:
 1. ``state_key``: the entry ``obs[state_key]`` of a dict observation (Gymnasium's
    ``spaces.Dict``, e.g. MiniGrid's ``{"image", "direction", "mission"}``);
 2. ``dims``: the components ``value[dims]`` of a vector;
-3. ``state_fn``: any function of what is left;
-4. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
+3. ``one_hot``: a one-hot vector as the index of its one (:func:`one_hot_index`);
+4. ``state_fn``: any function of what is left;
+5. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
    :class:`~ogahc_nx.KMeansAbstraction` or any callable; without one the value is only
    made hashable (:func:`hashable`: numpy scalars -> Python numbers, arrays -> tuples).
 
@@ -30,7 +31,8 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable"]
+__all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable",
+           "one_hot_index", "one_hot_indices"]
 
 
 def hashable(x):
@@ -80,7 +82,83 @@ def check_dims(dims, name="dims"):
     return tuple(int(i) for i in out)
 
 
-def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None):
+def one_hot_indices(rows, *, what="observations"):
+    """The index of the one in each one-hot row of ``rows`` (a 2-D array).
+
+    A one-hot row holds a single 1 and zeros elsewhere (booleans, integers or floats);
+    the index of the 1 is its state.
+
+    Parameters
+    ----------
+    rows : array_like of shape (n, k)
+        One row per observation.
+    what : str, default "observations"
+        How the rows are named in an error (``"observations row 3"``).
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (n,)
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        If ``rows`` is not 2-D and numeric, or a row is not one-hot; the message names
+        the first such row and shows it.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import one_hot_indices
+    >>> one_hot_indices([[0, 1, 0], [1, 0, 0], [0, 0, 1]]).tolist()
+    [1, 0, 2]
+    >>> one_hot_indices([[0, 1, 0], [0, 1, 1]])
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: one_hot: observations row 1 is not one-hot: [0, 1, 1] (one 1 and zeros elsewhere expected)
+    """
+    arr = np.asarray(rows)
+    if arr.ndim != 2 or arr.dtype.kind not in "biuf":
+        raise ParameterError(f"one_hot needs {what} as rows of numbers (shape (n, k)), got "
+                             f"{'shape ' + str(arr.shape) if arr.dtype.kind in 'biuf' else arr.dtype}")
+    ones = arr == 1
+    good = (ones.sum(axis=1) == 1) & ((ones | (arr == 0)).all(axis=1))
+    if not good.all():
+        i = int(np.flatnonzero(~good)[0])
+        row = arr[i].tolist()
+        shown = repr(row) if len(row) <= 20 else repr(row[:20])[:-1] + f", ... ({len(row)} values)]"
+        raise ParameterError(f"one_hot: {what} row {i} is not one-hot: {shown} (one 1 and "
+                             "zeros elsewhere expected)")
+    return ones.argmax(axis=1).astype(np.int64)
+
+
+def one_hot_index(observation):
+    """The index of the one of a one-hot vector (a tuple or 1-D array).
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import one_hot_index
+    >>> one_hot_index((0, 0, 1, 0))
+    2
+    >>> one_hot_index((0, 2, 0))
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: one_hot: the observation (0, 2, 0) is not one-hot (one 1 and zeros elsewhere expected)
+    """
+    arr = np.asarray(observation)
+    if arr.ndim == 1 and arr.dtype.kind in "biuf":
+        ones = arr == 1
+        if ones.sum() == 1 and (ones | (arr == 0)).all():
+            return int(ones.argmax())
+    raise ParameterError(f"one_hot: the observation {_shown(observation)} is not one-hot (one 1 "
+                         "and zeros elsewhere expected)")
+
+
+def _shown(x, limit=80):
+    text = repr(hashable(x))
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None,
+                    one_hot=False):
     """A function ``obs -> hashable state`` (see the module notes for the order of steps).
 
     Parameters
@@ -93,6 +171,9 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         Applied next.
     abstraction : callable, optional
         Applied last (a fitted abstraction).
+    one_hot : bool, default False
+        Take a one-hot vector (after ``state_key`` and ``dims``) as the index of its one
+        (:func:`one_hot_index`); a vector that is not one-hot is an error.
 
     Returns
     -------
@@ -102,6 +183,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         ``dims`` out of range, an unhashable state).
     """
     dims = check_dims(dims)
+    if not isinstance(one_hot, (bool, np.bool_)):
+        raise ParameterError(f"one_hot must be True or False, got {one_hot!r}")
     if state_fn is not None and not callable(state_fn):
         raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
     if abstraction is not None and not callable(abstraction):
@@ -139,6 +222,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
                     f"(0 .. {arr.size - 1}), got {list(dims)}"
                 )
             value = arr[list(dims)]
+        if one_hot:
+            value = one_hot_index(value)
         if state_fn is not None:
             value = state_fn(value)
         elif isinstance(value, Mapping) and abstraction is None:

@@ -28,6 +28,11 @@ transitions
     :func:`read_transitions` and :func:`iter_transition_chunks` (the public entry points).
 episodes
     Episode rows of a file and Minari-shaped episode records.
+arrays
+    :func:`from_arrays`: transitions held as arrays (one row per transition), with
+    ``terminated``/``truncated`` flags and one-hot observations.
+replay_buffer
+    :func:`from_replay_buffer`: a replay buffer shaped like Stable-Baselines3's.
 minari
     :func:`read_minari`: a Minari data set by id, from the local store.
 reader
@@ -51,6 +56,8 @@ delimited, jsonl, npz, parquet
 """
 from ..errors import TransitionFileError
 from .episodes import episode_transitions, from_episodes
+from .arrays import from_arrays
+from .replay_buffer import from_replay_buffer
 from .transitions import DEFAULT_CHUNK_SIZE, iter_transition_chunks, read_transitions
 from .minari import read_minari
 from .partitions import read_partition
@@ -61,6 +68,8 @@ __all__ = [
     "iter_transition_chunks",
     "episode_transitions",
     "from_episodes",
+    "from_arrays",
+    "from_replay_buffer",
     "read_minari",
     "read_partition",
     "DEFAULT_CHUNK_SIZE",
