@@ -40,7 +40,7 @@ from .baselines import betweenness_bottlenecks, compare_bottlenecks
 from .partition_baselines import community_partition, compare_partitions
 from .errors import InputError, ParameterError, StateFileError, TransitionFileError
 from .io import (from_arrays, from_episodes, from_replay_buffer, read_minari, read_partition,
-                 read_transitions)
+                 read_terminal_states, read_transitions)
 from .abstractions import GridAbstraction, KMeansAbstraction
 from .absorbing import attach_states, cluster_with_terminal_states
 from . import agents, draw, envs, io  # noqa: F401  (public subpackages)
@@ -59,6 +59,7 @@ __all__ = [
     "TransitionFileError",
     "read_minari",
     "read_partition",
+    "read_terminal_states",
     # continuous observations and terminal states
     "GridAbstraction",
     "KMeansAbstraction",

@@ -9,7 +9,7 @@ before they had types of their own, so ``except ValueError`` keeps working.
 import os
 
 __all__ = ["InputError", "TransitionFileError", "PartitionFileError", "StateFileError",
-           "ParameterError"]
+           "ParameterError", "ObservationError"]
 
 
 class InputError(Exception):
@@ -133,3 +133,26 @@ class ParameterError(InputError, ValueError, TypeError):
     ...     print(err)
     online_every must be a positive int, got 0
     """
+
+
+class ObservationError(ParameterError):
+    """An observation cannot be made a state: it is not one-hot, or the state function failed.
+
+    Parameters
+    ----------
+    message : str
+    observation : object
+        The observation concerned (kept as the attribute ``observation``, so that a
+        reader can name the line that holds it).
+
+    Examples
+    --------
+    >>> from ogahc_nx.errors import ObservationError, ParameterError
+    >>> err = ObservationError("one_hot: the observation (0, 2) is not one-hot", (0, 2))
+    >>> isinstance(err, ParameterError), err.observation
+    (True, (0, 2))
+    """
+
+    def __init__(self, message, observation=None):
+        super().__init__(message)
+        self.observation = observation

@@ -24,15 +24,18 @@ Examples
 >>> f({"pos": np.array([1, 7, 3]), "mission": "go"})
 (1, 3)
 """
+import importlib
+import os
+import sys
 from collections.abc import Hashable, Mapping
 from numbers import Integral
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ObservationError, ParameterError
 
 __all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable",
-           "one_hot_index", "one_hot_indices"]
+           "one_hot_index", "one_hot_indices", "load_state_fn", "observation_decoder"]
 
 
 def hashable(x):
@@ -141,20 +144,124 @@ def one_hot_index(observation):
     >>> one_hot_index((0, 2, 0))
     Traceback (most recent call last):
     ...
-    ogahc_nx.errors.ParameterError: one_hot: the observation (0, 2, 0) is not one-hot (one 1 and zeros elsewhere expected)
+    ogahc_nx.errors.ObservationError: one_hot: the observation (0, 2, 0) is not one-hot (one 1 and zeros elsewhere expected)
     """
     arr = np.asarray(observation)
     if arr.ndim == 1 and arr.dtype.kind in "biuf":
         ones = arr == 1
         if ones.sum() == 1 and (ones | (arr == 0)).all():
             return int(ones.argmax())
-    raise ParameterError(f"one_hot: the observation {_shown(observation)} is not one-hot (one 1 "
-                         "and zeros elsewhere expected)")
+    raise ObservationError(f"one_hot: the observation {_shown(observation)} is not one-hot "
+                           "(one 1 and zeros elsewhere expected)", observation)
 
 
-def _shown(x, limit=80):
-    text = repr(hashable(x))
+def _shown(x, limit=80, raw=False):
+    text = repr(x if raw else hashable(x))
     return text if len(text) <= limit else text[:limit] + "..."
+
+
+def load_state_fn(spec):
+    """The state function named ``"MODULE:FUNCTION"``, wrapped so that its failures are user errors.
+
+    ``MODULE`` is imported as Python imports it (from ``sys.path``, ``PYTHONPATH`` and the
+    current directory); ``FUNCTION`` may be dotted (``module:Class.method``). The function
+    gets one observation and must return a hashable state. Calls that raise, or return an
+    unhashable value, raise :class:`~ogahc_nx.errors.ObservationError` naming the
+    function, the observation and the error.
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        If ``spec`` is not ``MODULE:FUNCTION``, the module cannot be imported (the
+        message says why), it has no such attribute, or the attribute is not callable.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import load_state_fn
+    >>> f = load_state_fn("math:floor")
+    >>> f(2.7)
+    2
+    >>> f("a")
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ObservationError: state_fn math:floor raised TypeError on the observation 'a': must be real number, not str
+    >>> load_state_fn("no_such_module_here:f")
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: state_fn no_such_module_here:f: cannot import no_such_module_here (ModuleNotFoundError: No module named 'no_such_module_here'); is it on PYTHONPATH or in the current directory?
+    """
+    if not isinstance(spec, str):
+        raise ParameterError(f"state_fn must be MODULE:FUNCTION, got {spec!r}")
+    module_name, sep, name = spec.partition(":")
+    if not sep or not module_name.strip() or not name.strip():
+        raise ParameterError(f"state_fn must be MODULE:FUNCTION (e.g. mystates:position), "
+                             f"got {spec!r}")
+    cwd_added = os.getcwd() not in sys.path and "" not in sys.path
+    if cwd_added:  # the command line's sys.path[0] is the script's directory, not the cwd
+        sys.path.append(os.getcwd())
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as err:
+        raise ParameterError(f"state_fn {spec}: cannot import {module_name} "
+                             f"({type(err).__name__}: {err}); is it on PYTHONPATH or in the "
+                             "current directory?") from None
+    finally:
+        if cwd_added:
+            sys.path.remove(os.getcwd())
+    fn = module
+    for part in name.split("."):
+        if not hasattr(fn, part):
+            raise ParameterError(f"state_fn {spec}: {module_name} has no attribute {name!r}")
+        fn = getattr(fn, part)
+    if not callable(fn):
+        raise ParameterError(f"state_fn {spec}: {name} is not callable, got "
+                             f"{type(fn).__name__}")
+
+    def state_fn(observation):
+        try:
+            s = fn(observation)
+        except Exception as err:
+            raise ObservationError(f"state_fn {spec} raised {type(err).__name__} on the "
+                                   f"observation {_shown(observation)}: {err}",
+                                   observation) from None
+        if not isinstance(s, Hashable):
+            raise ObservationError(f"state_fn {spec} returned {_shown(s, raw=True)} for the "
+                                   f"observation "
+                                   f"{_shown(observation)}: a state must be hashable (a "
+                                   "number, string or tuple)", observation)
+        return s
+
+    state_fn.__name__ = spec
+    return state_fn
+
+
+def observation_decoder(*, one_hot=False, state_fn=None):
+    """One function of an observation: its one-hot index (if ``one_hot``), then ``state_fn``.
+
+    None if there is nothing to do. The order is that of :func:`state_extractor`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import observation_decoder
+    >>> decode = observation_decoder(one_hot=True, state_fn=lambda i: i // 2)
+    >>> decode((0, 0, 0, 1)), observation_decoder() is None
+    (1, True)
+    """
+    if state_fn is not None and not callable(state_fn):
+        raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
+    if not one_hot:
+        return state_fn
+    if state_fn is None:
+        return one_hot_index
+
+    def decode(observation):
+        try:
+            return state_fn(one_hot_index(observation))
+        except ObservationError as err:  # name the observation, not its index
+            raise ObservationError(str(err), observation) from None
+
+    decode.__name__ = f"one_hot+{getattr(state_fn, '__name__', 'state_fn')}"
+    return decode
 
 
 def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None,

@@ -11,7 +11,7 @@ from ..sample_graph import add_transitions
 from ..io.streams import STDIN
 from .progress import progress_bar
 
-__all__ = ["read_log", "PROGRESS_BYTES"]
+__all__ = ["read_log", "decode_log", "PROGRESS_BYTES"]
 
 
 #: Files larger than this many bytes are read with a progress bar (on a terminal).
@@ -96,3 +96,71 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
     if G.number_of_nodes() == 0:
         raise TransitionFileError(path, "no transitions in the file")
     return G, source
+
+
+def decode_log(transitions, terminal_states, decoder, path, *, self_loops=None, **options):
+    """Transitions of a log with their states decoded (one-hot, a state function).
+
+    Parameters
+    ----------
+    transitions : list or numpy.ndarray
+        The ordered transitions of :func:`read_log` (``ordered=True``).
+    terminal_states : set or None
+        Decoded as well.
+    decoder : callable
+        ``decoder(state) -> state`` (:func:`ogahc_nx.observations.observation_decoder`).
+    path : str or os.PathLike
+        The log, to name the line of a state the decoder refuses.
+    self_loops : {"keep", "drop"}, optional
+        Default ``"keep"`` (decoding is not an abstraction).
+    **options
+        The column options of :func:`read_log` (to find that line).
+
+    Returns
+    -------
+    transitions : list of tuple
+    terminal_states : set or None
+
+    Raises
+    ------
+    ogahc_nx.TransitionFileError
+        If the decoder refuses a state (an :class:`~ogahc_nx.errors.ObservationError`):
+        the message names the file and the first line that holds the state.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from ogahc_nx.analysis.logs import decode_log
+    >>> from ogahc_nx.observations import one_hot_index
+    >>> path = os.path.join(tempfile.mkdtemp(), "log.csv")
+    >>> with open(path, "w") as f:
+    ...     _ = f.write("a,b,action,na,nb\\n1,0,0,0,1\\n0,1,0,1,1\\n")
+    >>> rows = [((1, 0), 0, (0, 1)), ((0, 1), 0, (1, 1))]
+    >>> decode_log(rows, None, one_hot_index, path, state=["a", "b"], next_state=["na", "nb"])
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.TransitionFileError: ..., line 3: one_hot: the observation (1, 1) is not one-hot (one 1 and zeros elsewhere expected)
+    """
+    from ..abstractions import abstract_transitions
+    from ..errors import ObservationError
+    from ..io.scan import state_line
+
+    if isinstance(transitions, np.ndarray):
+        transitions = list(map(tuple, transitions.tolist()))
+    try:
+        transitions = abstract_transitions(transitions, abstraction=decoder, actions=_same,
+                                           self_loops=self_loops or "keep")
+        if terminal_states:
+            terminal_states = {decoder(t) for t in terminal_states}
+    except ObservationError as err:
+        found = state_line(path, err.observation, **options)
+        if found is None:
+            raise
+        where, columns = found
+        raise TransitionFileError(path, str(err), location=where,
+                                  column=columns[0] if len(columns) == 1 else None) from None
+    return transitions, terminal_states
+
+
+def _same(action):
+    return action

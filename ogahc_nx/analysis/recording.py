@@ -13,7 +13,7 @@ __all__ = ["check_env_kwargs", "record_environment", "refuse_only_self_loops"]
 def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=None,
                        state_key=None, dims=None, state_attr=None, abstraction=None,
                        action_abstraction="auto", self_loops=None, repeat_action=1,
-                       action_subset=None, reset_seed=None):
+                       action_subset=None, reset_seed=None, state_fn=None):
     """Record a random-policy run of a Gymnasium environment.
 
     Actions are drawn uniformly from the action space (seeded by ``seed``), each held for
@@ -34,8 +34,8 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
         Passed to ``gymnasium.make``.
     progress : bool, optional
         Show a progress bar (on a terminal); by default for more than 100,000 steps.
-    state_key, dims, state_attr
-        Where the state is read (see :class:`ogahc_nx.TransitionRecorder`).
+    state_key, dims, state_attr, state_fn
+        Where and how the state is read (see :class:`ogahc_nx.TransitionRecorder`).
     abstraction : GridAbstraction, KMeansAbstraction or callable, optional
         Maps observations to abstract states; a k-means abstraction is fitted on all
         observations of the run. Needed for continuous (``Box`` of floats) observations.
@@ -108,7 +108,8 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     env = _make(gym, env_id, env_kwargs)
     try:
         space = env.observation_space
-        custom = state_key is not None or dims is not None or state_attr is not None
+        custom = (state_key is not None or dims is not None or state_attr is not None
+                  or state_fn is not None)
         if not custom:
             _check_space(gym, env_id, space, abstraction)
         sample = _sampler(gym, env.action_space, action_subset, seed)
@@ -119,7 +120,7 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
             actions = None
         log = _TransitionLog()
         rec = TransitionRecorder(env, log, state_key=state_key, dims=dims, state_attr=state_attr,
-                                 action_abstraction=hashable)
+                                 state_fn=state_fn, action_abstraction=hashable)
         rec.reset(seed=seed if reset_seed is None else reset_seed)
         if progress is None:
             progress = steps > 100_000

@@ -226,6 +226,10 @@ def _describe_preprocessing(pre):
     for key, name in (("state_key", "key"), ("dims", "components"), ("state_attr", "attribute")):
         if pre.get(key) is not None:
             parts.append(f"{name} {pre[key]}")
+    if pre.get("one_hot"):
+        parts.append("one-hot index")
+    if pre.get("state_fn") is not None:
+        parts.append(f"state function {pre['state_fn']}")
     if pre.get("actions") not in (None, "auto"):
         parts.append(f"actions {pre['actions']}")
     if pre.get("self_loops") is not None:
@@ -259,7 +263,8 @@ def state_warning(result, *, max_components=16, distinct=0.9):
     >>> print(state_warning(analyse_transitions(moves, n_clusters=1, betweenness_k=0)))
     ... # doctest: +NORMALIZE_WHITESPACE
     warning: the states have 20 components; are they raw observations? --state-dims I J ...
-    picks components, --cell-size H or --kmeans N makes cells or centres
+    picks components, --cell-size H or --kmeans N makes cells or centres, --one-hot
+    decodes one-hot vectors, --state-fn MODULE:FUNC any observation
     """
     G = result.graph
     widths = {len(v) for v in G if isinstance(v, tuple)}
@@ -272,7 +277,8 @@ def state_warning(result, *, max_components=16, distinct=0.9):
     else:
         return None
     return (f"warning: {why}; are they raw observations? --state-dims I J ... picks "
-            "components, --cell-size H or --kmeans N makes cells or centres")
+            "components, --cell-size H or --kmeans N makes cells or centres, --one-hot "
+            "decodes one-hot vectors, --state-fn MODULE:FUNC any observation")
 
 
 def format_clusters(result, *, max_states=6, max_clusters=LISTED_CLUSTERS):

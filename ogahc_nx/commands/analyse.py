@@ -159,6 +159,19 @@ def add_parser(subparsers):
                     help="terminal states of a log file (JSON values, e.g. 5 or [3,4]), or "
                          "'last' for the last state of every episode; --env and --minari "
                          "know them from `terminated`")
+    st.add_argument("--terminated", metavar="COL", default=None,
+                    help="a log file's column that is true where an episode ended by "
+                         "termination: the next state of such a row is terminal")
+    st.add_argument("--truncated", metavar="COL", default=None,
+                    help="with --terminated: the column that is true where an episode was "
+                         "cut off (a time limit); such a row ends no episode by termination")
+    st.add_argument("--one-hot", action="store_true",
+                    help="observations (the state columns of a file) are one-hot vectors: "
+                         "the state is the index of the one")
+    st.add_argument("--state-fn", metavar="MODULE:FUNC", default=None,
+                    help="make the state with FUNC of MODULE (imported from PYTHONPATH or "
+                         "the current directory): it gets one observation (a file's state "
+                         "value, a tuple for several columns) and returns a hashable state")
     st.add_argument("--terminal", choices=TERMINAL_HANDLING, default="attach",
                     help="how terminal states are clustered: attach (left out, then added to "
                          "the cluster they are entered from most; default), separate, cluster")
@@ -232,6 +245,7 @@ def run(args):
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")
     abstraction = state_abstraction(args)
     action_labels = action_labelling(args)
+    decoder = _decoder(args)  # before reading: an unimportable --state-fn fails at once
     cells = actions = terminal = None
     preprocessing = _preprocessing(args, abstraction)
     if args.env is None:
@@ -241,7 +255,7 @@ def run(args):
                 raise ParameterError(f"--{name.replace('_', '-')} is for --env")
     if args.env is not None or args.minari is not None:
         for name in ("format", "state", "action", "next_state", "episode", "terminal_states",
-                     "scheduler"):
+                     "scheduler", "terminated", "truncated"):
             if getattr(args, name) is not None:
                 raise ParameterError(f"--{name.replace('_', '-')} is for log files, not "
                                      f"{'--env' if args.env else '--minari'}")
@@ -256,10 +270,12 @@ def run(args):
             state_attr=args.state_attr, abstraction=abstraction,
             action_abstraction=action_labels, self_loops=args.self_loops,
             repeat_action=args.repeat_action or 1, action_subset=args.action_subset,
-            reset_seed=args.reset_seed,
+            reset_seed=args.reset_seed, state_fn=decoder,
         )
         source, actions, cells = info["source"], info["actions"], info["cells"]
         terminal, preprocessing = info["terminal_states"], info["preprocessing"]
+        if decoder is not None:
+            preprocessing = _with_decoder(preprocessing or _preprocessing(args, abstraction), args)
         data, state_columns, title = transitions, None, args.env
     elif args.minari is not None:
         if args.online_every is not None:
@@ -269,7 +285,7 @@ def run(args):
 
         data = read_minari(args.minari, state_key=args.state_key, dims=args.dims,
                            abstraction=abstraction, action_abstraction=action_labels,
-                           self_loops=args.self_loops)
+                           self_loops=args.self_loops, state_fn=decoder)
         source = dict(data.graph["source"])
         terminal = data.graph.get("terminal_states", set())
         state_columns, title = None, args.minari
@@ -282,7 +298,7 @@ def run(args):
             episode=args.episode,
             ordered=args.online_every is not None or abstraction is not None
             or args.self_loops is not None or args.action_abstraction != "auto"
-            or args.terminal_states == ["last"],
+            or args.terminal_states == ["last"] or decoder is not None,
             scheduler=args.scheduler,
         )
         if args.terminal_states is not None and len(args.terminal_states) > 1 and (
@@ -294,6 +310,10 @@ def run(args):
             terminal = _episode_ends(data)
         elif args.terminal_states is not None:
             terminal = {parse_state(text) for text in args.terminal_states}
+        if args.terminated is not None or args.truncated is not None:
+            terminal = _flagged_terminal_states(args)
+        if decoder is not None:
+            data, terminal = _decoded(data, terminal, decoder, args)
         if not isinstance(data, nx.DiGraph) and (
                 abstraction is not None or args.self_loops is not None
                 or args.action_abstraction != "auto"):
@@ -308,7 +328,7 @@ def run(args):
                 terminal = {abstraction(t) for t in terminal}
         if args.terminal_states is not None and args.terminal_states != ["last"]:
             _check_terminal_states(terminal, data, args.terminal_states)
-        state_columns = args.state if abstraction is None else None
+        state_columns = args.state if abstraction is None and decoder is None else None
         from pathlib import Path
 
         title = Path(args.path).name
@@ -368,12 +388,66 @@ def _preprocessing(args, abstraction):
 
     if (abstraction is None and args.state_key is None and args.dims is None
             and args.state_attr is None and args.self_loops is None
-            and args.action_abstraction == "auto"):
+            and args.action_abstraction == "auto"
+            and not args.one_hot and args.state_fn is None):
         return None
-    return {"state": describe(abstraction), "state_key": args.state_key,
-            "dims": args.dims, "state_attr": args.state_attr,
-            "actions": args.action_abstraction,
-            "self_loops": args.self_loops or ("keep" if abstraction is None else "drop")}
+    return _with_decoder(
+        {"state": describe(abstraction), "state_key": args.state_key,
+         "dims": args.dims, "state_attr": args.state_attr,
+         "actions": args.action_abstraction,
+         "self_loops": args.self_loops or ("keep" if abstraction is None else "drop")}, args)
+
+
+def _with_decoder(preprocessing, args):
+    """``preprocessing`` with ``one_hot`` and ``state_fn`` when they are given."""
+    if args.one_hot or args.state_fn is not None:
+        preprocessing = {**preprocessing, "one_hot": bool(args.one_hot), "state_fn": args.state_fn}
+    return preprocessing
+
+
+def _decoder(args):
+    """The function of ``--one-hot`` and ``--state-fn`` (one-hot index first), or None."""
+    from ..observations import load_state_fn, observation_decoder
+
+    state_fn = None if args.state_fn is None else load_state_fn(args.state_fn)
+    return observation_decoder(one_hot=args.one_hot, state_fn=state_fn)
+
+
+def _read_options(args):
+    return dict(format=args.format, state=_one(args.state) if args.state else "state",
+                action=args.action or "action",
+                next_state=_one(args.next_state) if args.next_state else None,
+                episode=args.episode)
+
+
+def _flagged_terminal_states(args):
+    """The terminal states of ``--terminated`` (and ``--truncated``) columns."""
+    from ..io import read_terminal_states
+
+    if args.terminated is None:
+        raise ParameterError("--truncated needs --terminated (a terminal state is the next "
+                             "state of a row that terminated and was not truncated)")
+    if args.terminal_states is not None:
+        raise ParameterError("give --terminated or --terminal-states, not both")
+    return read_terminal_states(args.path, terminated=args.terminated,
+                                truncated=args.truncated, **_read_options(args))
+
+
+def _decoded(data, terminal, decoder, args):
+    """The transitions and terminal states with ``--one-hot``/``--state-fn`` applied."""
+    from ..analysis.logs import decode_log
+    from ..errors import TransitionFileError
+
+    try:
+        return decode_log(data, terminal, decoder, args.path, self_loops=args.self_loops,
+                          **_read_options(args))
+    except TransitionFileError as err:
+        if args.one_hot and "not one-hot" in err.problem and len(args.state or ()) < 2:
+            raise TransitionFileError(
+                err.path, f"{err.problem}; --one-hot needs one state column per component "
+                "(--state C0 C1 ... --next-state N0 N1 ...)", location=err.location,
+                column=err.column) from None
+        raise
 
 
 def _episode_ends(transitions):

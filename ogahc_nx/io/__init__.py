@@ -31,6 +31,9 @@ episodes
 arrays
     :func:`from_arrays`: transitions held as arrays (one row per transition), with
     ``terminated``/``truncated`` flags and one-hot observations.
+scan
+    :func:`read_terminal_states`: the terminal states of a file's ``terminated`` and
+    ``truncated`` columns; the line of a state (for errors).
 replay_buffer
     :func:`from_replay_buffer`: a replay buffer shaped like Stable-Baselines3's.
 minari
@@ -60,6 +63,7 @@ from .arrays import from_arrays
 from .replay_buffer import from_replay_buffer
 from .transitions import DEFAULT_CHUNK_SIZE, iter_transition_chunks, read_transitions
 from .minari import read_minari
+from .scan import read_terminal_states
 from .partitions import read_partition
 
 __all__ = [
@@ -71,6 +75,7 @@ __all__ = [
     "from_arrays",
     "from_replay_buffer",
     "read_minari",
+    "read_terminal_states",
     "read_partition",
     "DEFAULT_CHUNK_SIZE",
 ]

@@ -77,7 +77,8 @@ def column_list(value, argument):
 class TransitionReader:
     """Reads a file chunk by chunk and codes it to ``(n, 3)`` integer arrays."""
 
-    def __init__(self, path, format, state, action, next_state, reward, episode, chunk_size):
+    def __init__(self, path, format, state, action, next_state, reward, episode, chunk_size,
+                 flags=()):
         path = os.fspath(path)
         self.path = STDIN_NAME if path == STDIN else path  # named in messages
         self.source = path  # the file read: a copy of a stream (see streams)
@@ -132,6 +133,8 @@ class TransitionReader:
             needed.append(reward)
         if episode is not None:
             needed.append(episode)
+        self.flags = list(flags)  # columns read along, not coded (see io.scan)
+        needed += self.flags
         self.needed = list(dict.fromkeys(needed))
         as_tuple = not isinstance(state, str)
         if stream:  # read once, after the arguments are checked
@@ -180,7 +183,8 @@ class TransitionReader:
         """Columns coded by one coder: their values must be of one kind."""
         groups = [[s] + ([self.next_state[j]] if self.next_state else [])
                   for j, s in enumerate(self.state)]
-        groups += [[c] for c in (self.action, self.reward, self.episode) if c is not None]
+        groups += [[c] for c in (self.action, self.reward, self.episode, *self.flags)
+                   if c is not None]
         seen, out = set(), []
         for g in groups:
             g = [c for c in dict.fromkeys(g) if c not in seen]
