@@ -63,6 +63,9 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
     state_attr : str, optional
         Read the state from the attribute ``env.unwrapped.<state_attr>`` after every
         reset and step instead of the observation (e.g. MiniGrid's ``"agent_pos"``).
+    one_hot : bool, default False
+        Observations (after ``state_key`` and ``dims``) are one-hot vectors: the state is
+        the index of the one (before ``state_fn``); one that is not one-hot is an error.
     abstraction : callable, optional
         A :class:`~ogahc_nx.GridAbstraction`, a fitted
         :class:`~ogahc_nx.KMeansAbstraction` or any ``obs -> state``, applied last.
@@ -137,11 +140,11 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def __init__(self, env, clusterer=None, *, state_fn=None, graph=None, state_key=None,
                  dims=None, state_attr=None, abstraction=None, action_abstraction="auto",
-                 self_loops=None):
+                 self_loops=None, one_hot=False):
         gym.utils.RecordConstructorArgs.__init__(
             self, clusterer=clusterer, state_fn=state_fn, graph=graph, state_key=state_key,
             dims=dims, state_attr=state_attr, abstraction=abstraction,
-            action_abstraction=action_abstraction, self_loops=self_loops,
+            action_abstraction=action_abstraction, self_loops=self_loops, one_hot=one_hot,
         )
         gym.Wrapper.__init__(self, env)
         if clusterer is not None and not callable(getattr(clusterer, "observe", None)):
@@ -158,7 +161,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
         elif state_key is not None:
             raise ParameterError("give state_attr or state_key, not both")
         self._extract = state_extractor(state_key=state_key, dims=dims, state_fn=state_fn,
-                                        abstraction=abstraction)
+                                        abstraction=abstraction, one_hot=one_hot)
         self._label = action_abstraction_fn(action_abstraction)
         if self_loops is None:
             self_loops = "keep" if abstraction is None else "drop"

@@ -97,3 +97,36 @@ def test_cli_one_hot_of_a_single_column_says_what_to_do(tmp_path, capsys):
     code, _, err = run_cli(["analyse", str(path), "--one-hot", "--out", str(tmp_path / "o"),
                             "--no-plot"], capsys)
     assert code == 2 and "one state column per component" in err and err.count("\n") == 1
+
+
+def test_from_episodes_one_hot():
+    from types import SimpleNamespace
+
+    eye = np.eye(4)
+    ep = SimpleNamespace(observations={"grid": eye[[0, 1, 2, 3]], "t": np.arange(4)},
+                         actions=[1, 1, 1], terminations=[False, False, True])
+    G = ox.from_episodes([ep], state_key="grid", one_hot=True)
+    assert sorted(G.edges()) == [(0, 1), (1, 2), (2, 3)] and G.graph["terminal_states"] == {3}
+
+
+def test_recorder_one_hot_frozenlake():
+    gym = pytest.importorskip("gymnasium")
+
+    class OneHot(gym.ObservationWrapper):
+        def __init__(self, env):
+            super().__init__(env)
+            self.observation_space = gym.spaces.Box(0, 1, (env.observation_space.n,), np.float32)
+
+        def observation(self, obs):
+            return np.eye(self.observation_space.shape[0], dtype=np.float32)[obs]
+
+    plain = ox.TransitionRecorder(gym.make("FrozenLake-v1"))
+    hot = ox.TransitionRecorder(OneHot(gym.make("FrozenLake-v1")), one_hot=True)
+    for rec in (plain, hot):
+        rec.reset(seed=0)
+        rec.action_space.seed(0)
+        for _ in range(500):
+            _, _, term, trunc, _ = rec.step(rec.action_space.sample())
+            if term or trunc:
+                rec.reset()
+    assert sorted(hot.graph.edges(data="action_counts")) == sorted(plain.graph.edges(data="action_counts"))

@@ -151,7 +151,7 @@ def test_constructor_args_are_recorded():
     assert env._saved_kwargs == {
         "clusterer": None, "state_fn": int, "graph": None, "state_key": None, "dims": None,
         "state_attr": None, "abstraction": None, "action_abstraction": "auto",
-        "self_loops": None,
+        "self_loops": None, "one_hot": False,
     }
 
 

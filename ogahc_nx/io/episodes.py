@@ -216,7 +216,8 @@ def _transitions(episodes, state_fn, terminal):
 
 
 def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_key=None,
-                  dims=None, abstraction=None, action_abstraction="auto", self_loops=None):
+                  dims=None, abstraction=None, action_abstraction="auto", self_loops=None,
+                  one_hot=False):
     r"""Build a sample transition graph from episode records (e.g. a Minari data set).
 
     Parameters
@@ -235,6 +236,9 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
         the state is the entry ``state_key``.
     dims : sequence of int, optional
         Keep only these components of vector observations.
+    one_hot : bool, default False
+        Observations (after ``state_key`` and ``dims``) are one-hot vectors: the state is
+        the index of the one (before ``state_fn``).
     abstraction : GridAbstraction, KMeansAbstraction or callable, optional
         Maps an observation (after ``state_key``/``dims``/``state_fn``) to an abstract
         state; a :class:`~ogahc_nx.KMeansAbstraction` that is not fitted yet is fitted on
@@ -278,9 +282,10 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
         staging.graph["actions"].update(actions)
     fitting = getattr(abstraction, "centers_", True) is None
     extract = None
-    if state_key is not None or dims is not None or state_fn is not None:
+    if state_key is not None or dims is not None or state_fn is not None or one_hot:
         extract = state_extractor(state_key=state_key, dims=dims, state_fn=state_fn,
-                                  abstraction=None if fitting else abstraction)
+                                  abstraction=None if fitting else abstraction,
+                                  one_hot=one_hot)
     elif abstraction is not None and not fitting:
         extract = state_extractor(abstraction=abstraction)
     terminal = set()

@@ -22,14 +22,14 @@ class MinariDatasetNotFound(InputError, FileNotFoundError):
 
 
 def read_minari(dataset_id, *, state_key=None, dims=None, state_fn=None, abstraction=None,
-                action_abstraction="auto", self_loops=None, actions=None):
+                action_abstraction="auto", self_loops=None, actions=None, one_hot=False):
     r"""The sample transition graph of a Minari data set in the local store.
 
     Parameters
     ----------
     dataset_id : str
         A Minari id such as ``"D4RL/pointmaze/umaze-v2"`` (with or without the version).
-    state_key, dims, state_fn, abstraction, action_abstraction, self_loops, actions
+    state_key, dims, state_fn, abstraction, action_abstraction, self_loops, actions, one_hot
         As for :func:`~ogahc_nx.io.from_episodes`. The action set defaults to the data
         set's ``Discrete`` action space, if it has one.
 
@@ -82,7 +82,7 @@ def read_minari(dataset_id, *, state_key=None, dims=None, state_fn=None, abstrac
     G = from_episodes(dataset.iterate_episodes(), state_key=state_key, dims=dims,
                       state_fn=state_fn, abstraction=abstraction,
                       action_abstraction=action_abstraction, self_loops=self_loops,
-                      actions=actions)
+                      actions=actions, one_hot=one_hot)
     G.graph["source"] = {"minari": wanted, "episodes": int(dataset.total_episodes),
                          "steps": int(dataset.total_steps)}
     return G
