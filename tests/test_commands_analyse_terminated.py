@@ -49,6 +49,7 @@ def test_terminated_and_not_truncated_is_terminal(tmp_path, capsys, write, ext):
     assert code == 0, err
     a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("flags", "hand"))
     assert a["counts"] == b["counts"] and a["counts"]["terminal_states"] == 1
+    assert (a["source"]["terminated"], a["source"]["truncated"]) == ("terminated", "truncated")
     assert read_csv(tmp_path / "flags" / "partition.csv") == read_csv(tmp_path / "hand" / "partition.csv")
     # without --truncated the time limit's state is terminal too
     code, out, err = run_cli(["analyse", str(path), *COLUMNS, "--terminated", "terminated",

@@ -13,7 +13,10 @@ def readme():
 
 
 def test_python_examples_run(capsys):
-    blocks = re.findall(r"```python\n(.*?)```", readme(), flags=re.S)
+    text = readme()  # the blocks of "Your data" run in test_readme_your_data.py
+    head, rest = text.split("## Your data", 1)
+    text = head + ("\n## " + rest.split("\n## ", 1)[1] if "\n## " in rest else "")
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     assert blocks
     for code in blocks:
         exec(compile(code, "README.md", "exec"), {})

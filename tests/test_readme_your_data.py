@@ -2,6 +2,7 @@
 import os
 import re
 import shlex
+import sys
 
 import numpy as np
 import pytest
@@ -20,10 +21,50 @@ def examples():
     return [(cmd.strip(), expect) for cmd, expect in found]
 
 
+def python_blocks():
+    """(code, what it should print or None) for every python block of the section."""
+    with open(os.path.join(ROOT, "README.md"), encoding="utf-8") as f:
+        text = f.read()
+    section = text.split("## Your data", 1)[1].split("\n## ", 1)[0]
+    found = re.findall(r"```python\n(.*?)```\n\n(You should see `([^`]+)`)?", section, flags=re.S)
+    return [(code, expect or None) for code, _, expect in found]
+
+
 def test_every_example_states_what_to_see():
     cmds = [c for c, _ in examples()]
-    assert len(cmds) == 6
+    assert len(cmds) == 7
     assert all(c.startswith("ogahc-nx analyse ") for c in cmds)
+    blocks = python_blocks()
+    assert len(blocks) == 2 and "model.replay_buffer" in blocks[0][0]
+    # a block that prints nothing writes the file of the command after it
+    assert all(expect or re.search(r"np\.savez\(\"(\w+\.npz)\"", code) for code, expect in blocks)
+
+
+def run_python(code, monkeypatch):
+    """Run a README block as a script; Stable-Baselines3 by a stand-in if it is missing."""
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError:
+        from sb3_stand_in import stand_in_module
+
+        monkeypatch.setitem(sys.modules, "stable_baselines3", stand_in_module())
+    exec(compile(code, "README.md", "exec"), {"__name__": "__main__"})
+
+
+@pytest.mark.parametrize("code, expect", [b for b in python_blocks() if b[1]],
+                         ids=lambda x: x.split("\n")[1][:24] if "\n" in str(x) else str(x)[:12])
+def test_python_example(code, expect, tmp_path, monkeypatch, capsys):
+    pytest.importorskip("gymnasium")
+    monkeypatch.chdir(tmp_path)
+    run_python(code, monkeypatch)
+    assert expect in capsys.readouterr().out
+
+
+def write_input_file(name, monkeypatch):
+    """Run the python block of the section that writes ``name`` (in the current directory)."""
+    writers = [code for code, _ in python_blocks() if f'"{name}"' in code]
+    assert writers, f"no python block of the README writes {name}"
+    run_python(writers[0], monkeypatch)
 
 
 def stand_in_pointmaze(dataset_id):
@@ -78,6 +119,8 @@ def test_example(command, expect, tmp_path, monkeypatch, capsys):
     if "--minari" in argv:
         monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
         stand_in_pointmaze(argv[argv.index("--minari") + 1])
+    if "--env" not in argv and "--minari" not in argv:  # a log file the README writes first
+        write_input_file(argv[1], monkeypatch)
     code, stdout, err = run_cli(argv, capsys)
     assert code == 0, err
     assert expect in stdout

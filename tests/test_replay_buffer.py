@@ -7,54 +7,7 @@ import pytest
 
 import ogahc_nx as ox
 
-
-class FakeReplayBuffer:
-    """The attributes and the ``add`` of Stable-Baselines3's (Dict)ReplayBuffer, nothing more.
-
-    Arrays of shape (buffer_size, n_envs, ...); ``pos`` wraps around and sets ``full``;
-    with ``optimize_memory_usage`` the next observation is written to row ``pos + 1`` of
-    ``observations`` and ``next_observations`` is None.
-    """
-
-    def __init__(self, buffer_size, n_envs, obs_shapes, *, optimize_memory_usage=False,
-                 action_dim=1):
-        self.buffer_size, self.n_envs = buffer_size, n_envs
-        self.optimize_memory_usage = optimize_memory_usage
-        self.pos, self.full = 0, False
-
-        def zeros(shape):
-            return np.zeros((buffer_size, n_envs) + shape, dtype=np.float32)
-
-        if isinstance(obs_shapes, dict):
-            self.observations = {k: zeros(s) for k, s in obs_shapes.items()}
-            self.next_observations = {k: zeros(s) for k, s in obs_shapes.items()}
-        else:
-            self.observations = zeros(obs_shapes)
-            self.next_observations = None if optimize_memory_usage else zeros(obs_shapes)
-        self.actions = np.zeros((buffer_size, n_envs, action_dim), dtype=np.int64)
-        self.rewards = np.zeros((buffer_size, n_envs), dtype=np.float32)
-        self.dones = np.zeros((buffer_size, n_envs), dtype=np.float32)
-        self.timeouts = np.zeros((buffer_size, n_envs), dtype=np.float32)
-
-    def add(self, obs, next_obs, action, done, timeout):
-        def put(target, row, value):
-            if isinstance(target, dict):
-                for k in target:
-                    target[k][row] = value[k]
-            else:
-                target[row] = value
-
-        put(self.observations, self.pos, obs)
-        if self.optimize_memory_usage:
-            put(self.observations, (self.pos + 1) % self.buffer_size, next_obs)
-        else:
-            put(self.next_observations, self.pos, next_obs)
-        self.actions[self.pos] = np.asarray(action).reshape(self.n_envs, -1)
-        self.dones[self.pos] = done
-        self.timeouts[self.pos] = timeout
-        self.pos += 1
-        if self.pos == self.buffer_size:
-            self.full, self.pos = True, 0
+from sb3_stand_in import FakeReplayBuffer
 
 
 def walks(n_steps, n_envs, seed, n_states=12):

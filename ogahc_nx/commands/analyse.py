@@ -312,6 +312,8 @@ def run(args):
             terminal = {parse_state(text) for text in args.terminal_states}
         if args.terminated is not None or args.truncated is not None:
             terminal = _flagged_terminal_states(args)
+            source.update({k: getattr(args, k) for k in ("terminated", "truncated")
+                           if getattr(args, k) is not None})
         if decoder is not None:
             data, terminal = _decoded(data, terminal, decoder, args)
         if not isinstance(data, nx.DiGraph) and (
