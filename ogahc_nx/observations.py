@@ -151,6 +151,10 @@ def one_hot_index(observation):
         ones = arr == 1
         if ones.sum() == 1 and (ones | (arr == 0)).all():
             return int(ones.argmax())
+    if arr.ndim == 0:
+        raise ObservationError(f"one_hot: the observation {_shown(observation)} is a single "
+                               "value, not a one-hot vector (of a log file, give the vector's "
+                               "columns as the state columns, one per component)", observation)
     raise ObservationError(f"one_hot: the observation {_shown(observation)} is not one-hot "
                            "(one 1 and zeros elsewhere expected)", observation)
 

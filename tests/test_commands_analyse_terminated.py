@@ -1,12 +1,11 @@
 """ogahc-nx analyse --terminated COL --truncated COL: terminal states from a log's flag columns."""
 import json
 
+import numpy as np
 import pytest
 
 from cli_helpers import read_csv, run_cli, two_rooms
 from io_files import write_csv, write_jsonl
-
-import numpy as np
 
 
 def rooms_log(seed=0, n=6000, side=5):

@@ -91,3 +91,11 @@ def test_abstraction_maps_the_terminal_states_too():
 def test_rows_must_match():
     with pytest.raises(ox.ParameterError, match="actions has 2 rows, observations 3"):
         ox.from_arrays([0, 1, 2], [0, 0], [1, 2, 3])
+
+
+def test_rows_of_dicts_need_a_state_fn():
+    rows = [{"pos": 0}, {"pos": 1}]
+    with pytest.raises(ox.ParameterError, match="observations row 0 is a dict, not a hashable state"):
+        ox.from_arrays(rows, [0, 0], rows[::-1])
+    G = ox.from_arrays(rows, [0, 0], rows[::-1], state_fn=lambda o: o["pos"])
+    assert sorted(G.edges()) == [(0, 1), (1, 0)]

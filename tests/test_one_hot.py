@@ -96,7 +96,9 @@ def test_cli_one_hot_of_a_single_column_says_what_to_do(tmp_path, capsys):
     path = write_csv(tmp_path / "log.csv", ["state", "action", "next_state"], ring_walk(20, 3))
     code, _, err = run_cli(["analyse", str(path), "--one-hot", "--out", str(tmp_path / "o"),
                             "--no-plot"], capsys)
-    assert code == 2 and "one state column per component" in err and err.count("\n") == 1
+    assert code == 2 and err.count("\n") == 1
+    assert ("log.csv, line 2, column 'state': --one-hot: the observation 0 is a single value, "
+            "not a one-hot vector") in err
 
 
 def test_from_episodes_one_hot():

@@ -246,6 +246,7 @@ def run(args):
     abstraction = state_abstraction(args)
     action_labels = action_labelling(args)
     decoder = _decoder(args)  # before reading: an unimportable --state-fn fails at once
+    _check_flag_options(args)
     cells = actions = terminal = None
     preprocessing = _preprocessing(args, abstraction)
     if args.env is None:
@@ -310,7 +311,7 @@ def run(args):
             terminal = _episode_ends(data)
         elif args.terminal_states is not None:
             terminal = {parse_state(text) for text in args.terminal_states}
-        if args.terminated is not None or args.truncated is not None:
+        if args.terminated is not None:
             terminal = _flagged_terminal_states(args)
             source.update({k: getattr(args, k) for k in ("terminated", "truncated")
                            if getattr(args, k) is not None})
@@ -422,15 +423,18 @@ def _read_options(args):
                 episode=args.episode)
 
 
+def _check_flag_options(args):
+    if args.truncated is not None and args.terminated is None:
+        raise ParameterError("--truncated needs --terminated (a terminal state is the next "
+                             "state of a row that terminated and was not truncated)")
+    if args.terminated is not None and args.terminal_states is not None:
+        raise ParameterError("give --terminated or --terminal-states, not both")
+
+
 def _flagged_terminal_states(args):
     """The terminal states of ``--terminated`` (and ``--truncated``) columns."""
     from ..io import read_terminal_states
 
-    if args.terminated is None:
-        raise ParameterError("--truncated needs --terminated (a terminal state is the next "
-                             "state of a row that terminated and was not truncated)")
-    if args.terminal_states is not None:
-        raise ParameterError("give --terminated or --terminal-states, not both")
     return read_terminal_states(args.path, terminated=args.terminated,
                                 truncated=args.truncated, **_read_options(args))
 
@@ -438,18 +442,9 @@ def _flagged_terminal_states(args):
 def _decoded(data, terminal, decoder, args):
     """The transitions and terminal states with ``--one-hot``/``--state-fn`` applied."""
     from ..analysis.logs import decode_log
-    from ..errors import TransitionFileError
 
-    try:
-        return decode_log(data, terminal, decoder, args.path, self_loops=args.self_loops,
-                          **_read_options(args))
-    except TransitionFileError as err:
-        if args.one_hot and "not one-hot" in err.problem and len(args.state or ()) < 2:
-            raise TransitionFileError(
-                err.path, f"{err.problem}; --one-hot needs one state column per component "
-                "(--state C0 C1 ... --next-state N0 N1 ...)", location=err.location,
-                column=err.column) from None
-        raise
+    return decode_log(data, terminal, decoder, args.path, self_loops=args.self_loops,
+                      **_read_options(args))
 
 
 def _episode_ends(transitions):

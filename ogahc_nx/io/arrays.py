@@ -190,11 +190,16 @@ def array_states(observations, *, what="observations", state_key=None, dims=None
         return _applied(state_fn, arr)
     if arr.ndim == 2 and arr.shape[1] == 1:
         arr = arr[:, 0]
-    if arr.ndim == 1:
-        return arr.tolist() if arr.dtype != object else [hashable(x) for x in arr]
+    if arr.ndim == 1 and arr.dtype != object:
+        return arr.tolist()
     if arr.ndim == 2 and arr.dtype != object:
         return list(map(tuple, arr.tolist()))
-    return [hashable(row) for row in arr]
+    states = [hashable(row) for row in arr]
+    bad = next((i for i, s in enumerate(states) if not isinstance(s, Hashable)), None)
+    if bad is not None:
+        raise ParameterError(f"{what} row {bad} is a {type(states[bad]).__name__}, not a "
+                             "hashable state: pass state_fn (or state_key for a dict)")
+    return states
 
 
 def _applied(state_fn, rows):
