@@ -141,17 +141,32 @@ def decode_log(transitions, terminal_states, decoder, path, *, self_loops=None, 
     ...
     ogahc_nx.errors.TransitionFileError: ..., line 3: one_hot: the observation (1, 1) is not one-hot (one 1 and zeros elsewhere expected)
     """
-    from ..abstractions import abstract_transitions
+    from ..abstractions import SELF_LOOPS
     from ..errors import ObservationError
     from ..io.scan import state_line
 
+    self_loops = self_loops or "keep"
+    if self_loops not in SELF_LOOPS:
+        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
     if isinstance(transitions, np.ndarray):
         transitions = list(map(tuple, transitions.tolist()))
+    decoded = {}  # each distinct state decoded once
+
+    def decode(s):
+        try:
+            return decoded[s]
+        except KeyError:
+            d = decoded[s] = decoder(s)
+            return d
+
     try:
-        transitions = abstract_transitions(transitions, abstraction=decoder, actions=_same,
-                                           self_loops=self_loops or "keep")
+        out = []
+        for s, a, t in transitions:
+            s, t = decode(s), decode(t)
+            if self_loops == "keep" or s != t:
+                out.append((s, a, t))
         if terminal_states:
-            terminal_states = {decoder(t) for t in terminal_states}
+            terminal_states = {decode(t) for t in terminal_states}
     except ObservationError as err:
         found = state_line(path, err.observation, **options)
         if found is None:
@@ -159,8 +174,4 @@ def decode_log(transitions, terminal_states, decoder, path, *, self_loops=None, 
         where, columns = found
         raise TransitionFileError(path, str(err), location=where,
                                   column=columns[0] if len(columns) == 1 else None) from None
-    return transitions, terminal_states
-
-
-def _same(action):
-    return action
+    return out, terminal_states
