@@ -99,3 +99,14 @@ def test_rows_of_dicts_need_a_state_fn():
         ox.from_arrays(rows, [0, 0], rows[::-1])
     G = ox.from_arrays(rows, [0, 0], rows[::-1], state_fn=lambda o: o["pos"])
     assert sorted(G.edges()) == [(0, 1), (1, 0)]
+
+
+def test_integer_rows_take_the_array_path_with_the_same_graph():
+    rng = np.random.default_rng(5)
+    s, a, t = rng.integers(0, 20, 500), rng.integers(0, 3, 500), rng.integers(0, 20, 500)
+    G = ox.from_arrays(s[:, None], a[:, None], t, action_set=[0, 1, 2, 3])
+    H = ox.transition_graph(list(zip(s.tolist(), a.tolist(), t.tolist())), actions=[0, 1, 2, 3])
+    assert dict(G.nodes(data=True)) == dict(H.nodes(data=True))
+    assert sorted(G.edges(data=True)) == sorted(H.edges(data=True))
+    assert G.graph["actions"] == H.graph["actions"]
+    assert all(type(v) is int for v in G) and all(type(x) is int for _, _, c in G.edges(data="action_counts") for x in c)

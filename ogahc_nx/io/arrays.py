@@ -77,6 +77,13 @@ def from_arrays(observations, actions, next_observations, *, terminated=None, tr
         does not fit the observations, a row is not one-hot (named), or no transition is
         left. An exception raised by ``state_fn`` propagates.
 
+    Notes
+    -----
+    Integer states and actions (scalars, without an abstraction, action labels or
+    dropped self-loops) go to :func:`~ogahc_nx.transition_graph` as one ``(n, 3)``
+    integer array, its vectorised path (a million rows in about 0.1 s); other rows as
+    tuples. Both give the same graph.
+
     See Also
     --------
     from_replay_buffer : the arrays of a Stable-Baselines3 replay buffer.
@@ -95,7 +102,8 @@ def from_arrays(observations, actions, next_observations, *, terminated=None, tr
     >>> G.graph["terminal_states"]
     {0}
     """
-    options = dict(state_key=state_key, dims=dims, one_hot=one_hot, state_fn=state_fn)
+    options = dict(state_key=state_key, dims=dims, one_hot=one_hot, state_fn=state_fn,
+                   integers=True)
     states = array_states(observations, what="observations", **options)
     next_states = array_states(next_observations, what="next_observations", **options)
     acts = _actions(actions)
@@ -109,15 +117,24 @@ def from_arrays(observations, actions, next_observations, *, terminated=None, tr
         ended = _flags(terminated, "terminated", n)
         if truncated is not None:
             ended &= ~_flags(truncated, "truncated", n)
-        terminal = {next_states[i] for i in np.flatnonzero(ended).tolist()}
+        terminal = set(_take(next_states, np.flatnonzero(ended)))
     elif truncated is not None:
         raise ParameterError("truncated needs terminated (a terminal state is the next state "
                              "of a transition that terminated and was not truncated)")
-    from ..abstractions import abstract_transitions
+    plain = (abstraction is None and self_loops in (None, "keep")
+             and action_abstraction == "auto")
+    if plain and all(isinstance(x, np.ndarray) for x in (states, acts, next_states)):
+        # integer states and actions: transition_graph's vectorised path
+        raw = np.column_stack([states, acts, next_states]) if n else []
+    else:
+        from ..abstractions import abstract_transitions
 
-    raw = abstract_transitions(zip(states, acts, next_states), abstraction=abstraction,
-                               actions=action_abstraction, self_loops=self_loops)
-    if not raw:
+        states, next_states = (x.tolist() if isinstance(x, np.ndarray) else x
+                               for x in (states, next_states))
+        raw = abstract_transitions(zip(states, _as_list(acts), next_states),
+                                   abstraction=abstraction, actions=action_abstraction,
+                                   self_loops=self_loops)
+    if not len(raw):
         raise ParameterError("no transitions" + (" left: every transition stays in its "
                                                  "(abstract) state" if n else ""))
     G = transition_graph(raw, actions=action_set)
@@ -129,8 +146,10 @@ def from_arrays(observations, actions, next_observations, *, terminated=None, tr
 
 
 def array_states(observations, *, what="observations", state_key=None, dims=None,
-                 one_hot=False, state_fn=None):
+                 one_hot=False, state_fn=None, integers=False):
     """The state of each row of ``observations`` (see :func:`from_arrays`), as a list.
+
+    With ``integers``, integer states (scalars) come as an ``int64`` array instead.
 
     Examples
     --------
@@ -191,6 +210,8 @@ def array_states(observations, *, what="observations", state_key=None, dims=None
     if arr.ndim == 2 and arr.shape[1] == 1:
         arr = arr[:, 0]
     if arr.ndim == 1 and arr.dtype != object:
+        if integers and arr.dtype.kind in "iu" and _fits_int64(arr):
+            return arr.astype(np.int64, copy=False)
         return arr.tolist()
     if arr.ndim == 2 and arr.dtype != object:
         return list(map(tuple, arr.tolist()))
@@ -213,14 +234,31 @@ def _applied(state_fn, rows):
 
 
 def _actions(actions):
+    """The actions as a list, or an ``int64`` array if they are integers (scalars)."""
     arr = np.asarray(actions)
     if arr.ndim == 0:
         raise ParameterError(f"actions must hold one row per transition, got a scalar {arr!r}")
     if arr.ndim == 2 and arr.shape[1] == 1:
         arr = arr[:, 0]
     if arr.ndim == 1:
+        if arr.dtype.kind in "iu" and _fits_int64(arr):
+            return arr.astype(np.int64, copy=False)
         return arr.tolist() if arr.dtype != object else [hashable(x) for x in arr]
     return [hashable(row) for row in arr]
+
+
+def _fits_int64(arr):
+    return arr.dtype.kind == "i" or not arr.size or int(arr.max()) <= np.iinfo(np.int64).max
+
+
+def _as_list(x):
+    return x.tolist() if isinstance(x, np.ndarray) else x
+
+
+def _take(values, rows):
+    if isinstance(values, np.ndarray):
+        return values[rows].tolist()
+    return [values[i] for i in rows.tolist()]
 
 
 def _flags(values, name, n):
