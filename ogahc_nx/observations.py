@@ -6,8 +6,9 @@ command line share, in this order:
 1. ``state_key``: the entry ``obs[state_key]`` of a dict observation (Gymnasium's
    ``spaces.Dict``, e.g. MiniGrid's ``{"image", "direction", "mission"}``);
 2. ``dims``: the components ``value[dims]`` of a vector;
-3. ``state_fn``: any function of what is left;
-4. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
+3. ``one_hot``: a one-hot vector as the index of its one (:func:`one_hot_index`);
+4. ``state_fn``: any function of what is left;
+5. ``abstraction``: a :class:`~ogahc_nx.GridAbstraction`, a fitted
    :class:`~ogahc_nx.KMeansAbstraction` or any callable; without one the value is only
    made hashable (:func:`hashable`: numpy scalars -> Python numbers, arrays -> tuples).
 
@@ -23,14 +24,18 @@ Examples
 >>> f({"pos": np.array([1, 7, 3]), "mission": "go"})
 (1, 3)
 """
+import importlib
+import os
+import sys
 from collections.abc import Hashable, Mapping
 from numbers import Integral
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ObservationError, ParameterError
 
-__all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable"]
+__all__ = ["state_extractor", "check_observation_space", "check_dims", "hashable",
+           "one_hot_index", "one_hot_indices", "load_state_fn", "observation_decoder"]
 
 
 def hashable(x):
@@ -80,7 +85,191 @@ def check_dims(dims, name="dims"):
     return tuple(int(i) for i in out)
 
 
-def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None):
+def one_hot_indices(rows, *, what="observations"):
+    """The index of the one in each one-hot row of ``rows`` (a 2-D array).
+
+    A one-hot row holds a single 1 and zeros elsewhere (booleans, integers or floats);
+    the index of the 1 is its state.
+
+    Parameters
+    ----------
+    rows : array_like of shape (n, k)
+        One row per observation.
+    what : str, default "observations"
+        How the rows are named in an error (``"observations row 3"``).
+
+    Returns
+    -------
+    numpy.ndarray of int64, shape (n,)
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        If ``rows`` is not 2-D and numeric, or a row is not one-hot; the message names
+        the first such row and shows it.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import one_hot_indices
+    >>> one_hot_indices([[0, 1, 0], [1, 0, 0], [0, 0, 1]]).tolist()
+    [1, 0, 2]
+    >>> one_hot_indices([[0, 1, 0], [0, 1, 1]])
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: one_hot: observations row 1 is not one-hot: [0, 1, 1] (one 1 and zeros elsewhere expected)
+    """
+    arr = np.asarray(rows)
+    if arr.ndim != 2 or arr.dtype.kind not in "biuf":
+        raise ParameterError(f"one_hot needs {what} as rows of numbers (shape (n, k)), got "
+                             f"{'shape ' + str(arr.shape) if arr.dtype.kind in 'biuf' else arr.dtype}")
+    ones = arr == 1
+    good = (ones.sum(axis=1) == 1) & ((ones | (arr == 0)).all(axis=1))
+    if not good.all():
+        i = int(np.flatnonzero(~good)[0])
+        row = arr[i].tolist()
+        shown = repr(row) if len(row) <= 20 else repr(row[:20])[:-1] + f", ... ({len(row)} values)]"
+        raise ParameterError(f"one_hot: {what} row {i} is not one-hot: {shown} (one 1 and "
+                             "zeros elsewhere expected)")
+    return ones.argmax(axis=1).astype(np.int64)
+
+
+def one_hot_index(observation):
+    """The index of the one of a one-hot vector (a tuple or 1-D array).
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import one_hot_index
+    >>> one_hot_index((0, 0, 1, 0))
+    2
+    >>> one_hot_index((0, 2, 0))
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ObservationError: one_hot: the observation (0, 2, 0) is not one-hot (one 1 and zeros elsewhere expected)
+    """
+    arr = np.asarray(observation)
+    if arr.ndim == 1 and arr.dtype.kind in "biuf":
+        ones = arr == 1
+        if ones.sum() == 1 and (ones | (arr == 0)).all():
+            return int(ones.argmax())
+    if arr.ndim == 0:
+        raise ObservationError(f"one_hot: the observation {_shown(observation)} is a single "
+                               "value, not a one-hot vector (of a log file, give the vector's "
+                               "columns as the state columns, one per component)", observation)
+    raise ObservationError(f"one_hot: the observation {_shown(observation)} is not one-hot "
+                           "(one 1 and zeros elsewhere expected)", observation)
+
+
+def _shown(x, limit=80, raw=False):
+    text = repr(x if raw else hashable(x))
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def load_state_fn(spec):
+    """The state function named ``"MODULE:FUNCTION"``, wrapped so that its failures are user errors.
+
+    ``MODULE`` is imported as Python imports it (from ``sys.path``, ``PYTHONPATH`` and the
+    current directory); ``FUNCTION`` may be dotted (``module:Class.method``). The function
+    gets one observation and must return a hashable state. Calls that raise, or return an
+    unhashable value, raise :class:`~ogahc_nx.errors.ObservationError` naming the
+    function, the observation and the error.
+
+    Raises
+    ------
+    ogahc_nx.ParameterError
+        If ``spec`` is not ``MODULE:FUNCTION``, the module cannot be imported (the
+        message says why), it has no such attribute, or the attribute is not callable.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import load_state_fn
+    >>> f = load_state_fn("math:floor")
+    >>> f(2.7)
+    2
+    >>> f("a")
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ObservationError: state_fn math:floor raised TypeError on the observation 'a': must be real number, not str
+    >>> load_state_fn("no_such_module_here:f")
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: state_fn no_such_module_here:f: cannot import no_such_module_here (ModuleNotFoundError: No module named 'no_such_module_here'); is it on PYTHONPATH or in the current directory?
+    """
+    if not isinstance(spec, str):
+        raise ParameterError(f"state_fn must be MODULE:FUNCTION, got {spec!r}")
+    module_name, sep, name = spec.partition(":")
+    if not sep or not module_name.strip() or not name.strip():
+        raise ParameterError(f"state_fn must be MODULE:FUNCTION (e.g. mystates:position), "
+                             f"got {spec!r}")
+    cwd_added = os.getcwd() not in sys.path and "" not in sys.path
+    if cwd_added:  # the command line's sys.path[0] is the script's directory, not the cwd
+        sys.path.append(os.getcwd())
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as err:
+        raise ParameterError(f"state_fn {spec}: cannot import {module_name} "
+                             f"({type(err).__name__}: {err}); is it on PYTHONPATH or in the "
+                             "current directory?") from None
+    finally:
+        if cwd_added:
+            sys.path.remove(os.getcwd())
+    fn = module
+    for part in name.split("."):
+        if not hasattr(fn, part):
+            raise ParameterError(f"state_fn {spec}: {module_name} has no attribute {name!r}")
+        fn = getattr(fn, part)
+    if not callable(fn):
+        raise ParameterError(f"state_fn {spec}: {name} is not callable, got "
+                             f"{type(fn).__name__}")
+
+    def state_fn(observation):
+        try:
+            s = fn(observation)
+        except Exception as err:
+            raise ObservationError(f"state_fn {spec} raised {type(err).__name__} on the "
+                                   f"observation {_shown(observation)}: {err}",
+                                   observation) from None
+        if not isinstance(s, Hashable):
+            raise ObservationError(f"state_fn {spec} returned {_shown(s, raw=True)} for the "
+                                   f"observation "
+                                   f"{_shown(observation)}: a state must be hashable (a "
+                                   "number, string or tuple)", observation)
+        return s
+
+    state_fn.__name__ = spec
+    return state_fn
+
+
+def observation_decoder(*, one_hot=False, state_fn=None):
+    """One function of an observation: its one-hot index (if ``one_hot``), then ``state_fn``.
+
+    None if there is nothing to do. The order is that of :func:`state_extractor`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.observations import observation_decoder
+    >>> decode = observation_decoder(one_hot=True, state_fn=lambda i: i // 2)
+    >>> decode((0, 0, 0, 1)), observation_decoder() is None
+    (1, True)
+    """
+    if state_fn is not None and not callable(state_fn):
+        raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
+    if not one_hot:
+        return state_fn
+    if state_fn is None:
+        return one_hot_index
+
+    def decode(observation):
+        try:
+            return state_fn(one_hot_index(observation))
+        except ObservationError as err:  # name the observation, not its index
+            raise ObservationError(str(err), observation) from None
+
+    decode.__name__ = f"one_hot+{getattr(state_fn, '__name__', 'state_fn')}"
+    return decode
+
+
+def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=None,
+                    one_hot=False):
     """A function ``obs -> hashable state`` (see the module notes for the order of steps).
 
     Parameters
@@ -93,6 +282,9 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         Applied next.
     abstraction : callable, optional
         Applied last (a fitted abstraction).
+    one_hot : bool, default False
+        Take a one-hot vector (after ``state_key`` and ``dims``) as the index of its one
+        (:func:`one_hot_index`); a vector that is not one-hot is an error.
 
     Returns
     -------
@@ -102,6 +294,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         ``dims`` out of range, an unhashable state).
     """
     dims = check_dims(dims)
+    if not isinstance(one_hot, (bool, np.bool_)):
+        raise ParameterError(f"one_hot must be True or False, got {one_hot!r}")
     if state_fn is not None and not callable(state_fn):
         raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
     if abstraction is not None and not callable(abstraction):
@@ -139,6 +333,8 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
                     f"(0 .. {arr.size - 1}), got {list(dims)}"
                 )
             value = arr[list(dims)]
+        if one_hot:
+            value = one_hot_index(value)
         if state_fn is not None:
             value = state_fn(value)
         elif isinstance(value, Mapping) and abstraction is None:
