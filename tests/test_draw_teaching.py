@@ -103,22 +103,61 @@ def test_explore_outside_a_kernel_calls_once_with_the_defaults():
 
 
 def test_explore_in_a_kernel_draws_once_then_redraws_on_slider_moves(monkeypatch):
-    pytest.importorskip("ipywidgets")
+    ipywidgets = pytest.importorskip("ipywidgets")
     import IPython.display
 
+    class Handle:
+        def __init__(self, data):
+            self.data = data
+
+        def update(self, data, raw):
+            self.data = data
+
     shown = []
+
+    def display(obj, **kw):
+        shown.append(obj)
+        return Handle(obj) if kw.get("display_id") else None
+
     monkeypatch.setattr(teaching, "_in_kernel", lambda: True)
-    monkeypatch.setattr(IPython.display, "display", shown.append)
+    monkeypatch.setattr(IPython.display, "display", display)
     calls = []
-    box = explore(lambda step, psi: calls.append((step, psi)), step=range(5), psi=[-0.1, -0.05],
-                  defaults={"step": 3})
-    assert shown == [box]
+    result = explore(lambda step, psi: calls.append((step, psi)) or print("drawn", step, psi), step=range(5),
+                     psi=[-0.1, -0.05], defaults={"step": 3})
+    assert result is None  # displayed, not returned: a cell ending with the call shows the sliders once
     assert calls == [(3, -0.1)]  # the static first draw
+    first, box = shown
+    assert first == {"text/plain": "drawn 3 -0.1\n"} and isinstance(box, ipywidgets.VBox)
     step, psi, _ = box.children
     assert step.value == 3 and len(step.options) == 5
     step.value = 1
     psi.value = -0.05
     assert calls == [(3, -0.1), (1, -0.1), (1, -0.05)]
+    assert len(shown) == 2
+
+
+def test_explore_clears_the_first_draw_when_a_slider_moves(monkeypatch):
+    pytest.importorskip("ipywidgets")
+    import IPython.display
+
+    handles, boxes = [], []
+
+    class Handle:
+        def __init__(self, data):
+            self.data = data
+            handles.append(self)
+
+        def update(self, data, raw):
+            self.data = data
+
+    monkeypatch.setattr(teaching, "_in_kernel", lambda: True)
+    monkeypatch.setattr(IPython.display, "display",
+                        lambda obj, **kw: Handle(obj) if kw.get("display_id") else boxes.append(obj))
+    explore(lambda rho: print("rho", rho), rho=[0, 1])
+    assert [h.data for h in handles] == [{"text/plain": "rho 0\n"}]
+    slider, _ = boxes[0].children
+    slider.value = 1
+    assert handles[0].data == {"text/plain": ""}  # the stale first draw above the sliders is cleared
 
 
 def test_explore_checks_its_arguments():

@@ -278,7 +278,8 @@ def explore(func, /, defaults=None, **params):
     result is visible in every rendering of an executed notebook (a headless run such
     as the test suite's, a static page). In a Jupyter kernel with ipywidgets installed
     (the ``notebooks`` extra), a selection slider per parameter follows; moving one
-    calls ``func`` again and shows its new output under the sliders.
+    calls ``func`` again and shows its new output under the sliders, and the first
+    output above them is cleared (it no longer matches the sliders).
 
     Parameters
     ----------
@@ -292,8 +293,8 @@ def explore(func, /, defaults=None, **params):
     Returns
     -------
     object
-        The widget box (sliders and output area), or, without widgets, ``func``'s
-        return value.
+        Without widgets, ``func``'s return value; with widgets None: the sliders are
+        displayed, not returned, so a cell that ends with the call shows them once.
 
     Examples
     --------
@@ -314,14 +315,22 @@ def explore(func, /, defaults=None, **params):
         if start not in options:
             raise ValueError(f"default {start!r} of {name!r} is not one of its values {options!r}")
         values[name] = (options, start)
-    result = func(**{name: start for name, (_, start) in values.items()})
-    if not _in_kernel():
-        return result
+    kernel = _in_kernel()
     try:
         import ipywidgets
     except ImportError:
-        return result
+        kernel = False
+    if not kernel:
+        return func(**{name: start for name, (_, start) in values.items()})
     from IPython.display import display
+    from IPython.utils.capture import capture_output
+
+    # the first draw, re-shown under display ids so that the first slider move can clear it
+    with capture_output() as first:
+        func(**{name: start for name, (_, start) in values.items()})
+    shown = [({"text/plain": first.stdout}, {})] if first.stdout else []
+    shown += [(output.data, output.metadata) for output in first.outputs]
+    handles = [display(data, metadata=metadata, raw=True, display_id=True) for data, metadata in shown]
 
     sliders = {name: ipywidgets.SelectionSlider(options=[(f"{v:g}" if _is_real(v) else str(v), v)
                                                           for v in options],
@@ -330,15 +339,17 @@ def explore(func, /, defaults=None, **params):
     out = ipywidgets.Output()
 
     def redraw(_change):
+        while handles:
+            handle = handles.pop()
+            if handle is not None:
+                handle.update({"text/plain": ""}, raw=True)
         with out:
             out.clear_output(wait=True)
             func(**{name: slider.value for name, slider in sliders.items()})
 
     for slider in sliders.values():
         slider.observe(redraw, names="value")
-    box = ipywidgets.VBox([*sliders.values(), out])
-    display(box)
-    return box
+    display(ipywidgets.VBox([*sliders.values(), out]))
 
 
 def _in_kernel():
