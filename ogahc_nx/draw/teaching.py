@@ -328,7 +328,7 @@ def explore(func, /, defaults=None, **params):
     # the first draw, re-shown under display ids so that the first slider move can clear it
     with capture_output() as first:
         func(**{name: start for name, (_, start) in values.items()})
-    shown = [({"text/plain": first.stdout}, {})] if first.stdout else []
+    shown = [({"text/plain": text}, {}) for text in (first.stdout, first.stderr) if text]
     shown += [(output.data, output.metadata) for output in first.outputs]
     handles = [display(data, metadata=metadata, raw=True, display_id=True) for data, metadata in shown]
 
