@@ -28,11 +28,15 @@ def _number(path):
 
 
 def _exercises(path):
-    """The numbers of the exercises listed under the notebook's '## Exercises' heading."""
+    """The numbers of the exercises: listed under a '## Exercises' heading, or each in its
+    own markdown cell that opens with '**Exercise N'."""
     for kind, text, _ in _cells(path):
         if kind == "markdown" and re.search(r"^## Exercises", text, re.M):
-            return [int(k) for k in re.findall(r"^(\d+)\. ", text[text.index("## Exercises"):], re.M)]
-    return []
+            listed = [int(k) for k in re.findall(r"^(\d+)\. ", text[text.index("## Exercises"):], re.M)]
+            if listed:
+                return listed
+    return [int(k) for kind, text, _ in _cells(path) if kind == "markdown"
+            for k in re.findall(r"^\*\*Exercise (\d+)", text, re.M)]
 
 
 def _checks(path):
@@ -57,7 +61,7 @@ def test_every_exercise_of_a_teaching_notebook_ends_with_a_check_that_waits_for_
         f"{path.name}: exercises {exercises}, check cells for {sorted(checks)}")
     for key, text in checks.items():
         # the answer is left to the student: the check prints "not yet" on Run All, never "ok"
-        assert re.search(r"^answer = \.\.\.\s*$", text, re.M), f"{path.name}, exercise {key}: {text!r}"
+        assert re.search(r"^answer = \.\.\.\s*(#.*)?$", text, re.M), f"{path.name}, exercise {key}: {text!r}"
         assert "strict=True" not in text and "STRICT" not in text
 
 
@@ -70,7 +74,7 @@ def test_every_teaching_notebook_has_a_strict_solutions_notebook_with_the_same_c
     taught, solved = _checks(path), _checks(solution)
     assert sorted(solved) == sorted(taught)
     for key, text in solved.items():
-        assert not re.search(r"^answer = \.\.\.\s*$", text, re.M), f"{solution.name}, exercise {key} is not answered"
+        assert not re.search(r"^answer = \.\.\.\s*(#.*)?$", text, re.M), f"{solution.name}, exercise {key} is not answered"
         # the same check call as in the teaching notebook
         call = lambda source: source[source.index("check("):].strip()
         assert call(text) == call(taught[key]), f"{solution.name}, exercise {key}: the check differs"
@@ -81,3 +85,17 @@ def test_notebooks_are_committed_without_outputs(path):
     for kind, text, cell in _cells(path):
         if kind == "code":
             assert cell["outputs"] == [] and cell["execution_count"] is None, f"{path.name}: {text[:60]!r}"
+
+
+def test_the_answers_are_stored_not_shown():
+    """No check cell shows its answer; every stored answer is one exercise's."""
+    from ogahc_nx.exercises import _answers, _stored_answer
+
+    keys = set()
+    for path in TEACHING:
+        for (number, k), text in _checks(path).items():
+            keys.add(f"{number}.{k}")
+            assert "expected=" not in text, f"{path.name}, exercise {number}.{k} shows its answer"
+            if "test=" not in text:
+                assert "expected" in _stored_answer(f"{number}.{k}")
+    assert set(_answers()) <= keys
