@@ -88,11 +88,47 @@ def plot_figure4(summary):
     if len(xs) > 1:
         pad = 0.05 * (max(xs) - min(xs))
         ax.set_xlim(min(xs) - pad, max(xs) + pad)
-    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.8)
+    _mark_off_scale(ax, summary["settings"])
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1), fontsize=8, framealpha=0.8)
     slip = f", slip {p['slip']:g}" if p.get("slip") else ""
     ax.set_title(f"mean $\\pm$ SEM over {_runs(summary)} runs of {p['episodes']:,} episodes{slip}", fontsize=9)
+    fig.set_size_inches(8.6, 4.4)
     fig.tight_layout()
     return fig
+
+
+#: A setting that lost more than this many times the gain of predefined skills over none
+#: (``gain_share`` below minus this) is drawn off the scale: to scale it would squash every
+#: other setting into one line.
+OFF_SCALE_GAIN_SHARE = 1.0
+
+
+def _mark_off_scale(ax, settings):
+    """Limit the y-axis to the settings on the scale; mark the others, with their value, below."""
+    off = [e for e in settings if e.get("gain_share") is not None and e["gain_share"] < -OFF_SCALE_GAIN_SHARE]
+    kept = [e for e in settings if e not in off]
+    if not off or not kept:
+        return
+    low = min(e["reward"]["mean"] - (e["reward"]["sem"] or 0.0) for e in kept)
+    high = max(e["reward"]["mean"] + (e["reward"]["sem"] or 0.0) for e in kept)
+    span = (high - low) or 1.0
+    ax.set_ylim(low - 0.4 * span, high + 0.1 * span)
+    for e in off:
+        sem = e["reward"]["sem"] or 0.0
+        ax.annotate(f"{e['label']}: {e['reward']['mean']:,.0f} ± {sem:,.0f}\n(off the scale, below)",
+                    xy=(e["value"], low - 0.4 * span), xytext=(e["value"], low - 0.27 * span),
+                    ha="center", fontsize=8, color=_STYLE[e["strategy"]]["color"],
+                    arrowprops=dict(arrowstyle="->", color=_STYLE[e["strategy"]]["color"]))
+
+
+def _episode_ticks(axis, first, last):
+    """Readable ticks on a log axis of episodes: ``first``, then 1, 2, 5, 10, ... up to ``last``."""
+    from matplotlib.ticker import FixedLocator, NullFormatter
+
+    ticks = [first] + [m * 10 ** k for k in range(7) for m in (1, 2, 5) if first * 1.3 < m * 10 ** k <= last]
+    axis.xaxis.set_major_locator(FixedLocator(ticks))
+    axis.xaxis.set_major_formatter(lambda v, _: f"{v:g}")
+    axis.xaxis.set_minor_formatter(NullFormatter())
 
 
 def plot_learning_curves(summary, *, labels=None):
@@ -122,7 +158,7 @@ def plot_learning_curves(summary, *, labels=None):
     >>> from ogahc_nx.experiments.figure4 import multitask_experiment, plot_learning_curves
     >>> s = multitask_experiment(runs=2, episodes=3, rhos=(), t_os=(), ms=(), workers=1, progress=False)
     >>> fig = plot_learning_curves(s, labels=["predefined", "ogahc rho=10"])
-    >>> [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    >>> [t.get_text() for t in fig.axes[1].get_legend().get_texts()]  # (and in the left panel)
     ['predefined']
     >>> [ax.get_xlabel() for ax in fig.axes]
     ['episode', 'episode', 'episode']
@@ -162,9 +198,14 @@ def plot_learning_curves(summary, *, labels=None):
         ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{-v:g}" if str(int(v))[0] in "25" else ""))
         ax.set_xlabel("episode")
         ax.grid(True, which="both", alpha=0.3)
+    if labels:
+        n_episodes = len(curves[labels[0]]["reward_running_mean"])
+        _episode_ticks(left, window, window + len(curves[labels[0]]["reward_moving_average"]) - 1)
+        _episode_ticks(middle, 1, n_episodes)
     left.set_ylabel(f"reward per episode (moving average of {window})")
     middle.set_ylabel("average reward per episode up to this episode")
-    middle.legend(loc="lower right", fontsize=8, frameon=False)
+    for ax in (left, middle):
+        ax.legend(loc="lower right", fontsize=8, frameon=False)
     right.set_xlabel("episode")
     right.set_ylabel("skills at the end of the episode")
     right.grid(True, alpha=0.3)
