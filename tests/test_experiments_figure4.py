@@ -212,3 +212,22 @@ def test_a_bad_option_is_a_user_error_and_a_bug_shows_its_traceback(tmp_path, ca
     assert main(["experiment", "multitask", "--out", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and "internal error (ValueError)" in err
+
+
+def test_a_setting_far_below_the_others_is_marked_off_the_scale():
+    import json
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    from ogahc_nx.experiments.figure4 import plot_figure4
+
+    path = Path(__file__).resolve().parent.parent / "notebooks/data/figure4_reduced/multitask.json"
+    summary = json.loads(path.read_text())
+    fig = plot_figure4(summary)
+    ax = fig.axes[0]
+    worst = min(summary["settings"], key=lambda e: e["reward"]["mean"])
+    assert worst["gain_share"] < -1
+    assert ax.get_ylim()[0] > worst["reward"]["mean"]  # not drawn to scale...
+    assert any("off the scale" in t.get_text() and worst["label"] in t.get_text() for t in ax.texts)  # ...but said
+    plt.close(fig)
