@@ -8,6 +8,8 @@ import contextlib
 import importlib
 import importlib.util
 
+from .errors import ParameterError
+
 __all__ = ["ENGINES", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "KERNEL_COMPILE_SECONDS",
            "resolve_engine", "numba_available", "kernel_cache_is_cold", "compile_notice"]
 
@@ -44,29 +46,29 @@ def resolve_engine(engine, *, predicates=False, n_states=None):
 
     Raises
     ------
-    ValueError
-        Unknown engine, or ``"numba"`` with predicate constraints or more than
+    ogahc_nx.ParameterError
+        (a ``ValueError``) Unknown engine, or ``"numba"`` with predicate constraints or more than
         :data:`KERNEL_MAX_STATES` states.
     ImportError
         ``"numba"`` without Numba installed (names the ``fast`` extra).
     """
     if engine not in ENGINES:
-        raise ValueError(f"unknown engine {engine!r}; expected one of {ENGINES}")
+        raise ParameterError(f"unknown engine {engine!r}; expected one of {ENGINES}", "engine")
     if engine == "python":
         return "python"
     if engine == "numba":
         if predicates:
-            raise ValueError(
+            raise ParameterError(
                 "engine='numba' cannot evaluate predicate constraints (Python callables); "
-                "use engine='python', or express them as a PartitionConstraint"
+                "use engine='python', or express them as a PartitionConstraint", "engine"
             )
         if not numba_available():
             raise ImportError("engine='numba' needs Numba: pip install 'ogahc_nx[fast]'")
         if n_states is not None and n_states > KERNEL_MAX_STATES:
-            raise ValueError(
+            raise ParameterError(
                 f"engine='numba' handles up to {KERNEL_MAX_STATES:,} states (its pair keys "
                 f"are exact in float64 up to there); this graph has {n_states:,}: use "
-                "engine='python'"
+                "engine='python'", "engine"
             )
         return _announced("numba", n_states)
     if predicates or (n_states is not None and not

@@ -126,7 +126,7 @@ def cluster_with_terminal_states(G, terminal_states, *, terminal="attach",
     [frozenset({0, 1}), frozenset({'goal'})]
     """
     if terminal not in TERMINAL_HANDLING:
-        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
+        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}", "terminal")
     absorbing = {t for t in terminal_states if t in G}
     if terminal == "cluster" or not absorbing:
         return cluster(G, **kwargs)

@@ -150,7 +150,7 @@ class GridAbstraction:
             if v.size not in (1, d):
                 label = self._size_name if name == "cell_size" else name
                 raise ParameterError(
-                    f"{label} has {v.size} components but the {self._what}s have {d}"
+                    f"{label} has {v.size} components but the {self._what}s have {d}", label
                 )
         if self.n_dims_ is not None and self.n_dims_ != d:
             raise ParameterError(f"{self._what}s have {d} components, earlier ones {self.n_dims_}")
@@ -271,9 +271,9 @@ class KMeansAbstraction:
 
     def __init__(self, n_states, *, seed=None, standardize=True, iterations=20):
         if isinstance(n_states, bool) or not isinstance(n_states, Integral) or n_states < 1:
-            raise ParameterError(f"n_states must be a positive int, got {n_states!r}")
+            raise ParameterError(f"n_states must be a positive int, got {n_states!r}", "n_states")
         if isinstance(iterations, bool) or not isinstance(iterations, Integral) or iterations < 1:
-            raise ParameterError(f"iterations must be a positive int, got {iterations!r}")
+            raise ParameterError(f"iterations must be a positive int, got {iterations!r}", "iterations")
         self.n_states = int(n_states)
         self.seed = seed
         self.standardize = bool(standardize)
@@ -292,7 +292,7 @@ class KMeansAbstraction:
         if distinct < self.n_states:
             raise ParameterError(
                 f"n_states={self.n_states} but the data has only {distinct} distinct "
-                "observations; choose fewer states"
+                "observations; choose fewer states", "n_states"
             )
         scale = A.std(axis=0) if self.standardize else np.ones(A.shape[1])
         scale[scale == 0] = 1.0
@@ -401,7 +401,7 @@ def action_abstraction(kind="auto", *, cell_size=None):
         grid._what, grid._size_name = "action", "action_cell_size"
         return grid
     if cell_size is not None:
-        raise ParameterError(f"cell_size is for the 'grid' action abstraction, not {kind!r}")
+        raise ParameterError(f"cell_size is for the 'grid' action abstraction, not {kind!r}", "cell_size")
     if kind == "none":
         return _one_label
     if kind == "sign":
@@ -472,7 +472,7 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
     if self_loops is None:
         self_loops = "keep" if abstraction is None else "drop"
     if self_loops not in SELF_LOOPS:
-        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
     try:
@@ -506,7 +506,7 @@ def abstract_counts(counts, *, abstraction=None, actions=None, self_loops=None):
     if self_loops is None:
         self_loops = "keep" if abstraction is None else "drop"
     if self_loops not in SELF_LOOPS:
-        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
     label = action_abstraction("auto" if actions is None else actions)
     states = _state_map(list(dict.fromkeys(x for s, _, t in counts for x in (s, t))), abstraction)
     out = {}
@@ -531,7 +531,7 @@ def _state_map(observations, abstraction):
     if abstraction is None:
         return {_key(o): hashable(o) for o in observations}
     if not callable(abstraction):
-        raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
+        raise ParameterError(f"abstraction must be callable, got {abstraction!r}", "abstraction")
     if not observations:
         return {}
     if not hasattr(abstraction, "transform"):

@@ -35,7 +35,8 @@ from ._exact_sums import exact_row_sums, sum_repeated_edges
 from .constraints import split_constraints
 from .merge_tree import Merge, roots
 from .linkages import LOWER_BOUND, m_linkage_value, ncut_linkage_value, ncut_linkage_values
-from .validation import AUTO_PSI, check_criterion, check_stop, check_transition_graph, default_psi
+from .errors import ParameterError
+from .validation import AUTO_PSI, check_arguments, check_stop, check_transition_graph, default_psi
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
@@ -105,7 +106,7 @@ class Agglomeration(KernelBridge):
 
     def __init__(self, G, *, criterion="ncut", weights=None, constraints=None):
         check_transition_graph(G)
-        check_criterion(criterion)
+        check_arguments("Agglomeration", criterion=criterion)
         self.weights = resolve_weights(criterion, weights)
         with gc_paused():
             if isinstance(self.weights, str):
@@ -139,7 +140,7 @@ class Agglomeration(KernelBridge):
         >>> [sorted(c) for c in agg.run(psi=-0.5)]
         [['a', 'b'], ['c']]
         """
-        check_criterion(criterion)
+        check_arguments("Agglomeration", criterion=criterion)
         self = cls.__new__(cls)
         self.weights = None
         with gc_paused():
@@ -175,7 +176,7 @@ class Agglomeration(KernelBridge):
         >>> [sorted(c) for c in agg.run(psi=-0.5)]
         [['a', 'b'], ['c']]
         """
-        check_criterion(criterion)
+        check_arguments("Agglomeration", criterion=criterion)
         leaves = list(leaves)
         I, J = np.asarray(I, dtype=np.int64), np.asarray(J, dtype=np.int64)
         W = np.asarray(W, dtype=np.float64)
@@ -220,7 +221,7 @@ class Agglomeration(KernelBridge):
         """
         from ._edge_arrays import weighted_edge_arrays
 
-        check_criterion(criterion)
+        check_arguments("Agglomeration", criterion=criterion)
         self = cls.__new__(cls)
         self.weights = resolve_weights(criterion, weights)
         if not isinstance(self.weights, str):
@@ -606,7 +607,7 @@ class Agglomeration(KernelBridge):
         T = len(self._merge_arrays()[0])
         if isinstance(n_merges, bool) or not isinstance(n_merges, Integral) or not (
                 0 <= n_merges <= T):
-            raise ValueError(f"n_merges must be an int from 0 to {T}, got {n_merges!r}")
+            raise ParameterError(f"n_merges must be an int from 0 to {T}, got {n_merges!r}", "n_merges")
         return self._partition_of_merges(np.arange(T) < n_merges)
 
     def _partition_of_merges(self, keep):
@@ -770,8 +771,10 @@ def agglomerative_clustering(
     if psi is None and n_clusters is None:
         psi = default_psi(criterion)  # -0.075 for N̂cut, 50 for M (validation.DEFAULT_PSI)
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
+    check_arguments("agglomerative_clustering", refine=refine)  # criterion: Agglomeration's
     if refine and criterion != "ncut":
-        raise ValueError(f"refine=True needs criterion='ncut', got criterion={criterion!r}")
+        raise ParameterError(f"refine=True needs criterion='ncut', got criterion={criterion!r}",
+                             ("refine", "criterion"))
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     partition = agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
     if refine:

@@ -21,7 +21,7 @@ References
 import math
 import warnings
 from collections.abc import Mapping
-from numbers import Integral, Real
+from numbers import Real
 from typing import NamedTuple
 
 import networkx as nx
@@ -30,7 +30,7 @@ from networkx.utils import not_implemented_for
 from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
 from .sample_graph import undirected_bfs_layers
-from .validation import caller_stacklevel
+from .validation import caller_stacklevel, check_arguments
 from .weights import edge_weights
 
 __all__ = [
@@ -250,17 +250,9 @@ def betweenness_bottlenecks(
                           "in 0.3; use distance=... (the edge lengths of the shortest paths)",
                           DeprecationWarning, stacklevel=caller_stacklevel())
             distance = value
-    if k is not None:
-        if not isinstance(k, Integral) or isinstance(k, bool) or k < 1:
-            raise ValueError(f"k must be a positive integer or None, got {k!r}")
-        if k >= len(G):
-            k = None
-    if not isinstance(radius, Integral) or isinstance(radius, bool) or radius < 1:
-        raise ValueError(f"radius must be a positive integer, got {radius!r}")
-    if min_score is not None and (
-        not isinstance(min_score, Real) or isinstance(min_score, bool) or math.isnan(min_score)
-    ):
-        raise ValueError(f"min_score must be a real number or None, got {min_score!r}")
+    check_arguments("betweenness_bottlenecks", k=k, radius=radius, min_score=min_score)
+    if k is not None and k >= len(G):
+        k = None
     H, attr = _distance_graph(G, distance)
     if len(G) == 0:
         return []
@@ -466,8 +458,7 @@ def compare_bottlenecks(
     (0.5, 0.5, 1.0)
     """
     clusters = check_partition(partition, G)
-    if not isinstance(tolerance, Integral) or isinstance(tolerance, bool) or tolerance < 0:
-        raise ValueError(f"tolerance must be a non-negative integer, got {tolerance!r}")
+    check_arguments("compare_bottlenecks", tolerance=tolerance)
     if betweenness is None:
         maxima = betweenness_bottlenecks(G, **betweenness_options)
     else:

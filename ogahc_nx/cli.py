@@ -14,13 +14,12 @@ Exit codes and messages:
 """
 import argparse
 import importlib
-import re
 import sys
 import traceback
 
 from . import __version__
 from ._engine import compile_notice
-from .errors import InputError
+from .errors import InputError, ParameterError
 
 #: Subcommand name -> module under ogahc_nx.commands.
 COMMANDS = {
@@ -89,53 +88,29 @@ def option_names(parser):
     return names
 
 
-#: Spans of a message that are never rewritten: quoted text (column names, values), and
-#: words that look like paths (with a slash, or a file extension such as ``.csv``).
-_VERBATIM = re.compile(r"""(?<!\w)'[^'\n]*'|"[^"\n]*"|[^\s,;:()'"]*[/\\][^\s,;:()'"]*"""
-                       r"""|[^\s,;:()'"]+\.[A-Za-z0-9]+\b""")
+def cli_message(err, names):
+    """The message of ``err`` in the words of the command line.
 
-
-def cli_message(message, names, verbatim=()):
-    """``message`` of the API in the words of the command line.
-
-    Parameter names (``format=``, ``next_state``) become the options that set them
-    (``--format``, ``--next-state``); quoted names (column names), paths
-    (``online_every/next_state.csv``) and the strings of ``verbatim`` (the paths given on
-    the command line) stay as they are.
+    A :class:`~ogahc_nx.errors.ParameterError` carries the names of the arguments it
+    speaks of (``err.parameters``); each that an option sets is named by that option,
+    from ``names`` (``{parameter: option}``, see :func:`option_names`). Any other message
+    is shown as it is: file names, column names and values are never rewritten.
 
     Examples
     --------
     >>> from ogahc_nx.cli import cli_message
-    >>> names = {"format": "--format", "next_state": "--next-state", "psi": "--psi"}
-    >>> cli_message("pass format= one of ('csv', 'tsv')", names)
+    >>> from ogahc_nx.errors import ParameterError, TransitionFileError
+    >>> names = {"rho": "--rho", "next_state": "--next-state", "format": "--format"}
+    >>> cli_message(ParameterError("rho must be a finite number >= 0, got -1.0", "rho"), names)
+    '--rho must be a finite number >= 0, got -1.0'
+    >>> cli_message(ParameterError("pass {format=} one of ('csv', 'tsv')", "format"), names)
     "pass --format one of ('csv', 'tsv')"
-    >>> cli_message("next_state cannot be given with episode; column 'next_state'", names)
-    "--next-state cannot be given with episode; column 'next_state'"
-    >>> cli_message("psi must be a number, got 'x'", names)
-    "--psi must be a number, got 'x'"
-    >>> cli_message("online_every/next_state.csv, line 2: next_state is empty", names)
-    'online_every/next_state.csv, line 2: --next-state is empty'
+    >>> cli_message(TransitionFileError("next_state.csv", "empty value", column="next_state"), names)
+    "next_state.csv, column 'next_state': empty value"
     """
-    kept = []
-
-    def keep(match):
-        kept.append(match.group(0))
-        return f"\0{len(kept) - 1}\0"
-
-    for text in sorted(filter(None, verbatim), key=len, reverse=True):
-        message = re.sub(rf"(?<![\w.-]){re.escape(text)}(?![\w-])", keep, message)
-    message = _VERBATIM.sub(keep, message)
-    for name in sorted(names, key=len, reverse=True):
-        option = names[name]
-        message = re.sub(rf"(?<![\w'\"-]){re.escape(name)}=(?=[\s'\"\[(\w\0-]|$)", f"{option} ",
-                         message)
-        pattern = (rf"(?<![\w'\"-]){re.escape(name)}(?![\w'\"=-])" if "_" in name
-                   else rf"^{re.escape(name)}(?= must | cannot )")
-        message = re.sub(pattern, option, message)
-    message = message.replace("  ", " ")
-    while "\0" in message:  # placeholders may hold placeholders
-        message = re.sub("\0([0-9]+)\0", lambda m: kept[int(m.group(1))], message)
-    return message
+    if isinstance(err, ParameterError):
+        return err.worded(names)
+    return str(err)
 
 
 def build_parser():
@@ -215,11 +190,7 @@ def main(argv=None):
             return 1
         if args.traceback:
             traceback.print_exc()
-        message = str(err)
-        if isinstance(err, InputError):
-            path = getattr(args, "path", None)  # the input file, named in its errors
-            message = cli_message(message, option_names(_subparser(parser, args.command)),
-                                  [path] if isinstance(path, str) else [])
+        message = cli_message(err, option_names(_command_parser(parser, args)))
         from .analysis.summary import console_text
 
         line = console_text(f"ogahc-nx {args.command}: error: {message}").replace("\n", "\\n")
@@ -227,11 +198,14 @@ def main(argv=None):
         return 2
 
 
-def _subparser(parser, command):
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            return action.choices[command]
-    return parser
+def _command_parser(parser, args):
+    """The (sub)parser whose options ``args`` was parsed with (``experiment NAME``'s own)."""
+    while True:
+        sub = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
+        name = None if sub is None else getattr(args, sub.dest, None)
+        if name not in getattr(sub, "choices", {}):
+            return parser
+        parser = sub.choices[name]
 
 
 if __name__ == "__main__":  # pragma: no cover

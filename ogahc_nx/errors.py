@@ -123,6 +123,25 @@ class ParameterError(InputError, ValueError, TypeError):
     ``TypeError`` (a bad value or a value of the wrong type), the types such checks
     raised before.
 
+    The arguments a message names are also data (``parameters``), so that a caller that
+    knows them by other names (the command line, by its options) can reword the message
+    with :meth:`worded`, without parsing it.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong. It names the argument at fault at its start (``"rho must be ..."``,
+        ``"rho=-1 is ..."``), or marks where it names each of ``parameters``: ``{name}``
+        for the name, ``{name=}`` for the keyword form ``name=``.
+    parameters : str or tuple of str, optional
+        The arguments the message names, the one at fault first.
+
+    Attributes
+    ----------
+    parameter : str or None
+        The argument at fault (the first of ``parameters``).
+    parameters : tuple of str
+
     Examples
     --------
     >>> from ogahc_nx.analysis import analyse_transitions
@@ -131,5 +150,43 @@ class ParameterError(InputError, ValueError, TypeError):
     ...     analyse_transitions([(0, 0, 1)], online_every=0)
     ... except ParameterError as err:
     ...     print(err)
+    ...     print(err.parameter, "->", err.worded({"online_every": "--online-every"}))
     online_every must be a positive int, got 0
+    online_every -> --online-every must be a positive int, got 0
+    >>> err = ParameterError("pass {format=} one of ('csv', 'tsv')", "format")
+    >>> print(err)
+    pass format= one of ('csv', 'tsv')
+    >>> err.worded({"format": "--format"})
+    "pass --format one of ('csv', 'tsv')"
     """
+
+    def __init__(self, message, parameters=()):
+        self.parameters = (parameters,) if isinstance(parameters, str) else tuple(parameters)
+        self.parameter = self.parameters[0] if self.parameters else None
+        self.template = message
+        super().__init__(self.worded())
+
+    def worded(self, names=None):
+        """The message with each of :attr:`parameters` named by ``names`` (a dict).
+
+        ``names`` maps an argument to the word for it, e.g. its command-line option
+        (``{"online_every": "--online-every"}``); the keyword form ``name=`` becomes the
+        option followed by a space. Arguments not in ``names`` keep their own names.
+        """
+        names = names or {}
+        text = self.template
+        for i, p in enumerate(self.parameters):
+            word = names.get(p)
+            marks = ("{" + p + "}", "{" + p + "=}")
+            if (i == 0 and not any(m in text for m in marks) and text.startswith(p)
+                    and text[len(p):len(p) + 1] in (" ", "=", ":", ",")):  # named at the start
+                if word is not None:
+                    rest = text[len(p):]
+                    text = word + (" " + rest[1:] if rest.startswith("=") else rest)
+                continue
+            if word is None:
+                text = text.replace(marks[1], p + "=").replace(marks[0], p)
+            else:
+                text = text.replace(marks[1] + " ", word + " ").replace(marks[1], word + " ")
+                text = text.replace(marks[0], word)
+        return text

@@ -45,7 +45,6 @@ here:
 """
 import warnings
 from collections import deque
-from numbers import Integral, Real
 
 import networkx as nx
 import numpy as np
@@ -57,7 +56,7 @@ import scipy.sparse.linalg
 from .linkages import ncut_linkage_values
 from .partitions import canonical_order
 from .errors import ParameterError
-from .validation import PAPER_PSI, Interval, caller_stacklevel, validate_parameters
+from .validation import PAPER_PSI, caller_stacklevel, check_arguments
 
 __all__ = ["ncut_bisection", "local_transition_graph", "LocalGraphPartitioning", "lgp_psi"]
 
@@ -291,8 +290,8 @@ class LocalGraphPartitioning:
     """
 
     def __init__(self, *, t_o=10, t_p=0.2, psi=PAPER_PSI, l_o=20, h=1000, update_frequency=250):
-        p = validate_parameters(_PARAMETERS, {"t_o": t_o, "t_p": t_p, "psi": psi, "l_o": l_o, "h": h,
-                                              "update_frequency": update_frequency})
+        p = check_arguments("LocalGraphPartitioning", t_o=t_o, t_p=t_p, psi=psi, l_o=l_o, h=h,
+                            update_frequency=update_frequency)
         self.t_o, self.t_p, self.l_o, self.h = p["t_o"], p["t_p"], p["l_o"], p["h"]
         self.psi = lgp_psi(p["psi"])
         self.update_frequency = p["update_frequency"]
@@ -432,18 +431,6 @@ class LocalGraphPartitioning:
         """L-Cut's test: at least ``t_o`` visits and a hit ratio of at least ``t_p``."""
         n_seen = self.seen.get(v, 0)
         return n_seen > 0 and self.visits.get(v, 0) >= self.t_o and self.hits.get(v, 0) >= self.t_p * n_seen
-
-
-#: The arguments of :class:`LocalGraphPartitioning`, checked by
-#: :func:`~ogahc_nx.validation.validate_parameters`.
-_PARAMETERS = {
-    "t_o": [Interval(Integral, 1, None)],
-    "t_p": [Interval(Real, 0, 1)],
-    "psi": [Interval(Real, None, None)],
-    "l_o": [Interval(Integral, 2, None)],
-    "h": [Interval(Integral, 2, None)],
-    "update_frequency": [Interval(Integral, 1, None)],
-}
 
 
 def lgp_psi(psi, *, name="psi"):

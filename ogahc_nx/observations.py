@@ -103,9 +103,9 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
     """
     dims = check_dims(dims)
     if state_fn is not None and not callable(state_fn):
-        raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
+        raise ParameterError(f"state_fn must be callable, got {state_fn!r}", "state_fn")
     if abstraction is not None and not callable(abstraction):
-        raise ParameterError(f"abstraction must be callable, got {abstraction!r}")
+        raise ParameterError(f"abstraction must be callable, got {abstraction!r}", "abstraction")
     if getattr(abstraction, "centers_", True) is None:
         raise ParameterError(
             "the KMeansAbstraction is not fitted: call fit(X) on observations first"
@@ -116,12 +116,12 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         if state_key is not None:
             if not isinstance(value, Mapping):
                 raise ParameterError(
-                    f"state_key={state_key!r} needs dict observations, got {type(obs).__name__}"
+                    f"state_key={state_key!r} needs dict observations, got {type(obs).__name__}", "state_key"
                 )
             if state_key not in value:
                 raise ParameterError(
                     f"state_key={state_key!r} is not a key of the observation "
-                    f"(keys {sorted(map(str, value))})"
+                    f"(keys {sorted(map(str, value))})", "state_key"
                 )
             value = value[state_key]
         if dims is not None:
@@ -136,7 +136,7 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
             if bad:
                 raise ParameterError(
                     f"dims must index the {arr.size} components of the observation "
-                    f"(0 .. {arr.size - 1}), got {list(dims)}"
+                    f"(0 .. {arr.size - 1}), got {list(dims)}", "dims"
                 )
             value = arr[list(dims)]
         if state_fn is not None:
@@ -151,7 +151,7 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
         elif state_fn is not None:
             s = value
             if not isinstance(s, Hashable):
-                raise ParameterError(f"state_fn must return a hashable state, got {s!r}")
+                raise ParameterError(f"state_fn must return a hashable state, got {s!r}", "state_fn")
         else:
             s = hashable(value)
             if isinstance(s, tuple):  # e.g. a tuple of numpy ints read with state_attr
@@ -190,22 +190,22 @@ def check_observation_space(space, *, state_key=None, dims=None):
     sub = space
     if state_key is not None:
         if not isinstance(space, gym.spaces.Dict):
-            raise ParameterError(f"state_key={state_key!r} needs a Dict observation space, got {space}")
+            raise ParameterError(f"state_key={state_key!r} needs a Dict observation space, got {space}", "state_key")
         if state_key not in space.spaces:
             raise ParameterError(
                 f"state_key={state_key!r} is not a key of the observation space "
-                f"(keys {sorted(map(str, space.spaces))})"
+                f"(keys {sorted(map(str, space.spaces))})", "state_key"
             )
         sub = space.spaces[state_key]
     if dims is not None:
         shape = getattr(sub, "shape", None)
         if not isinstance(sub, (gym.spaces.Box, gym.spaces.MultiDiscrete)) or shape is None or len(shape) != 1:
             hint = " (give state_key for a Dict space)" if isinstance(sub, gym.spaces.Dict) else ""
-            raise ParameterError(f"dims needs a 1-D Box or MultiDiscrete space, got {sub}{hint}")
+            raise ParameterError(f"dims needs a 1-D Box or MultiDiscrete space, got {sub}{hint}", "dims")
         bad = [i for i in dims if not -shape[0] <= i < shape[0]]
         if bad:
             raise ParameterError(
                 f"dims must index the {shape[0]} components of the observation "
-                f"(0 .. {shape[0] - 1}), got {list(dims)}"
+                f"(0 .. {shape[0] - 1}), got {list(dims)}", "dims"
             )
     return sub

@@ -22,6 +22,7 @@ import networkx as nx
 from ._engine import resolve_engine
 from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
+from .errors import ParameterError
 from .history import StateIndex, UpdateRecord, check_history, check_history_limit
 from .persistence import (
     StateFileError,
@@ -41,16 +42,7 @@ from .sample_graph import (
     transition_graph,
 )
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
-from .validation import (
-    AUTO_PSI,
-    check_criterion,
-    check_neighbors,
-    check_positive_int,
-    check_rho,
-    check_scheme,
-    check_stop,
-    default_psi,
-)
+from .validation import AUTO_PSI, check_arguments, check_rho, check_stop, default_psi
 from .weights import resolve_weights
 
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering", "ogahc_partitions"]
@@ -130,13 +122,11 @@ class OGAHC:
 
     def __init__(self, *, criterion="ncut", weights=None, psi=None, rho=1, neighbors="auto",
                  actions=None, every=None, history=None, engine="auto"):
-        check_criterion(criterion)
-        check_scheme(weights)
+        check_arguments("OGAHC", criterion=criterion, weights=weights, neighbors=neighbors,
+                        every=every)
         resolve_engine(engine)
-        self.psi = default_psi(criterion) if psi is None else psi
+        self.psi = default_psi(criterion) if psi is None else psi  # psi and rho: their setters
         self.rho = rho
-        check_neighbors(neighbors)
-        check_positive_int(every, "every", allow_none=True)
         self.criterion, self.weights, self.neighbors = criterion, weights, neighbors
         self.engine = engine
         self.actions = None if actions is None else list(actions)
@@ -162,7 +152,7 @@ class OGAHC:
     @psi.setter
     def psi(self, value):
         if value is None:
-            raise TypeError(f"psi must be a real number or {AUTO_PSI!r}, not None")
+            raise ParameterError(f"psi must be a real number or {AUTO_PSI!r}, not None", "psi")
         self._psi = check_stop(value, None, required=True)[0]
 
     @property
@@ -457,7 +447,7 @@ def ogahc_partitions(transitions, *, every, criterion="ncut", weights=None, psi=
     .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
        EWRL 2012, Algorithm 2.
     """
-    every = check_positive_int(every, "every")
+    every = check_arguments("ogahc_partitions", every=every)["every"]
     clusterer = OGAHC(criterion=criterion, weights=weights, psi=psi, rho=rho,
                       neighbors=neighbors, actions=actions, history=history, engine=engine)
     return _partitions(clusterer, transitions, every)
@@ -601,8 +591,7 @@ def offline_clustering(transitions, m=None, *, psi=None, n_clusters=None, **kw):
     >>> ox.offline_clustering(moves, psi=-0.6)
     [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
     """
-    if m is not None:
-        check_positive_int(m, "m")
+    if check_arguments("offline_clustering", m=m)["m"] is not None:
         transitions = transitions[:m]
     if psi is None and n_clusters is None:
         psi = default_psi(kw.get("criterion", "ncut"))

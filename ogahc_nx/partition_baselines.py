@@ -124,10 +124,10 @@ def check_methods(methods):
         except TypeError:
             raise ParameterError(
                 "methods must be a sequence of method names or a comma-separated string, "
-                f"got {methods!r}"
+                f"got {methods!r}", "methods"
             ) from None
     if not names:
-        raise ParameterError(f"methods is empty; expected some of {PARTITION_METHODS}")
+        raise ParameterError(f"methods is empty; expected some of {PARTITION_METHODS}", "methods")
     checked = []
     for m in names:
         _check_method(m, name="methods")
@@ -138,10 +138,10 @@ def check_methods(methods):
 
 def _check_options(seed, resolution):
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0):
-        raise ParameterError(f"seed must be a non-negative int or None, got {seed!r}")
+        raise ParameterError(f"seed must be a non-negative int or None, got {seed!r}", "seed")
     if isinstance(resolution, bool) or not isinstance(resolution, Real) or not resolution > 0 \
             or math.isinf(resolution):
-        raise ParameterError(f"resolution must be a positive finite number, got {resolution!r}")
+        raise ParameterError(f"resolution must be a positive finite number, got {resolution!r}", "resolution")
 
 
 def _leiden_modules():

@@ -152,7 +152,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if graph is not None and not isinstance(graph, nx.DiGraph):
             raise TypeError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
         if state_attr is not None and not isinstance(state_attr, str):
-            raise ParameterError(f"state_attr must be an attribute name, got {state_attr!r}")
+            raise ParameterError(f"state_attr must be an attribute name, got {state_attr!r}", "state_attr")
         if state_attr is None:
             check_observation_space(env.observation_space, state_key=state_key, dims=dims)
         elif state_key is not None:
@@ -163,7 +163,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
         if self_loops is None:
             self_loops = "keep" if abstraction is None else "drop"
         if self_loops not in SELF_LOOPS:
-            raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}")
+            raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
         if graph is None and clusterer is None:
             graph = nx.DiGraph()
         if graph is not None:
@@ -187,7 +187,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
             except AttributeError:
                 raise ParameterError(
                     f"state_attr={self.state_attr!r}: the environment "
-                    f"{type(self.env.unwrapped).__name__} has no such attribute"
+                    f"{type(self.env.unwrapped).__name__} has no such attribute", "state_attr"
                 ) from None
         return self._extract(obs)
 

@@ -29,7 +29,7 @@ from ._local_moves import TOLERANCE, EdgeModel, LocalMoves, ncut_term, partition
 from .constraints import split_constraints
 from .errors import ParameterError
 from .partitions import check_partition
-from .validation import check_criterion, check_positive_int, check_transition_graph
+from .validation import check_arguments, check_transition_graph
 from .weights import resolve_weights
 
 __all__ = ["refine_partition", "partition_ncut", "ncut_term", "TOLERANCE"]
@@ -209,15 +209,14 @@ def refine_partition(G, partition, *, constraints=None, weights=None, criterion=
     [frozenset({0, 1, 2, 3}), frozenset({4, 5})]
     """
     check_transition_graph(G)
-    check_criterion(criterion)
+    p = check_arguments("refine_partition", criterion=criterion, max_passes=max_passes,
+                        bridges=bridges)
     if criterion != "ncut":
         raise ParameterError(
             f"refine_partition supports criterion='ncut' only, got {criterion!r}: Mannor's M "
-            "has no partition objective for local moves to lower"
+            "has no partition objective for local moves to lower", "criterion"
         )
-    max_passes = check_positive_int(max_passes, "max_passes", allow_none=True)
-    if not isinstance(bridges, bool):
-        raise ParameterError(f"bridges must be True or False, got {bridges!r}")
+    max_passes = p["max_passes"]
     structured, predicates = split_constraints(constraints)
     model = EdgeModel(G, resolve_weights(criterion, weights))
     clusters = check_partition(partition, G, cover=True)

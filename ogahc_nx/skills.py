@@ -20,13 +20,13 @@ References
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
    Section 3.5.
 """
-import math
 from dataclasses import dataclass, field
 
 from networkx.utils import not_implemented_for
 
 from .boundaries import bottlenecks
 from .partitions import canonical_order, check_partition
+from .validation import check_arguments
 
 __all__ = ["SkillPrototype", "skill_prototypes"]
 
@@ -125,8 +125,7 @@ def skill_prototypes(G, partition, *, r_p=-100.0, terminal_states=()):
     >>> p.termination(0), p.termination(1)
     (0.0, 1.0)
     """
-    if not isinstance(r_p, (int, float)) or isinstance(r_p, bool) or math.isnan(r_p):
-        raise ValueError(f"r_p must be a real number, got {r_p!r}")
+    check_arguments("skill_prototypes", r_p=r_p)
     clusters = check_partition(partition, G)
     pred = G.pred
     stars = [frozenset(u for v in c for u in pred[v]) for c in clusters]

@@ -22,7 +22,7 @@ from networkx.utils import not_implemented_for
 
 from .partitions import canonical_order
 from .sample_graph import clear_cache, undirected_bfs_layers
-from .validation import check_neighbors, check_rho
+from .validation import check_arguments, check_neighbors
 from .weights import SCHEME_WEIGHTS, check_counts
 
 __all__ = ["smooth", "nearest_neighbors", "pseudo_counts", "PseudoCounts", "smoothed_node_counts",
@@ -96,8 +96,7 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
     >>> ox.smooth(G, 0).edges[0, 1]["action_counts"]
     {'r': 2}
     """
-    rho = check_rho(rho)
-    check_neighbors(neighbors)
+    check_arguments("smooth", rho=rho, neighbors=neighbors)
     return _smooth(G, rho, check_counts(G), neighbors, actions, include_self)
 
 

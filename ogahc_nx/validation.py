@@ -35,8 +35,10 @@ __all__ = [
     "NEIGHBORS",
     "PAPER_PSI",
     "WEIGHT_SCHEMES",
+    "PARAMETERS",
     "Interval",
     "Options",
+    "check_arguments",
     "check_int",
     "check_real",
     "validate_parameters",
@@ -81,7 +83,7 @@ NEIGHBORS = ("auto", "euclidean", "hops")
 
 
 def check_criterion(criterion):
-    """Raise ``ValueError`` unless ``criterion`` is one of :data:`CRITERIA`.
+    """Raise unless ``criterion`` is one of :data:`CRITERIA`.
 
     Examples
     --------
@@ -91,11 +93,9 @@ def check_criterion(criterion):
     >>> check_criterion("single")
     Traceback (most recent call last):
     ...
-    ValueError: unknown criterion 'single'; expected one of ('ncut', 'm')
+    ogahc_nx.errors.ParameterError: unknown criterion 'single'; expected one of ('ncut', 'm')
     """
-    if criterion not in CRITERIA:
-        raise ValueError(f"unknown criterion {criterion!r}; expected one of {CRITERIA}")
-    return criterion
+    return validate_parameters(_CRITERION, {"criterion": criterion})["criterion"]
 
 
 def default_psi(criterion):
@@ -107,11 +107,13 @@ def default_psi(criterion):
     >>> default_psi("ncut"), default_psi("m")
     (-0.075, 50.0)
     """
-    return DEFAULT_PSI[check_criterion(criterion)]
+    if isinstance(criterion, str) and criterion in DEFAULT_PSI:  # checked by the caller's table
+        return DEFAULT_PSI[criterion]
+    check_criterion(criterion)  # raises
 
 
 def check_scheme(weights, *, allow_none=True):
-    """Raise ``ValueError`` unless ``weights`` names a scheme of :data:`WEIGHT_SCHEMES`.
+    """Raise unless ``weights`` names a scheme of :data:`WEIGHT_SCHEMES` (or is None).
 
     Examples
     --------
@@ -121,13 +123,11 @@ def check_scheme(weights, *, allow_none=True):
     """
     if weights is None and allow_none:
         return None
-    if weights not in WEIGHT_SCHEMES:
-        raise ValueError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
-    return weights
+    return validate_parameters({"weights": [_SCHEME]}, {"weights": weights})["weights"]
 
 
 def check_psi(psi, *, name="psi"):
-    """ψ as a float; ``TypeError`` for a non-real, ``ValueError`` for NaN.
+    """ψ as a float: a real number, not NaN.
 
     Examples
     --------
@@ -136,9 +136,9 @@ def check_psi(psi, *, name="psi"):
     -0.075
     """
     if isinstance(psi, bool) or not isinstance(psi, Real):
-        raise TypeError(f"{name} must be a real number, got {psi!r}")
+        raise ParameterError(f"{name} must be a real number, got {psi!r}", name)
     if math.isnan(psi):
-        raise ValueError(f"{name} must not be NaN")
+        raise ParameterError(f"{name} must not be NaN", name)
     return float(psi)
 
 
@@ -146,7 +146,8 @@ def check_stop(psi, n_clusters, *, required):
     """The stopping rule of Algorithm 1: ``(psi, n_clusters)``, validated.
 
     With ``required=True`` exactly one of the two must be given. ``psi`` is a real
-    number or ``"auto"`` (the automatic stop, which takes no ``n_clusters``).
+    number or ``"auto"`` (the automatic stop, which takes no ``n_clusters``). A rule
+    between two arguments, so a function rather than an entry of a table.
 
     Examples
     --------
@@ -156,45 +157,44 @@ def check_stop(psi, n_clusters, *, required):
     >>> check_stop(None, None, required=True)
     Traceback (most recent call last):
     ...
-    ValueError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
+    ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
     """
     if (required or psi == AUTO_PSI) and (psi is None) == (n_clusters is None):
-        raise ValueError(
-            "give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number "
-            f"of clusters); got psi={psi!r}, n_clusters={n_clusters!r}"
+        raise ParameterError(
+            "give exactly one of psi (linkage threshold, or 'auto') and {n_clusters} (number "
+            f"of clusters); got psi={psi!r}, n_clusters={n_clusters!r}", ("psi", "n_clusters")
         )
     if isinstance(psi, str):
         if psi != AUTO_PSI:
-            raise TypeError(f"psi must be a real number or {AUTO_PSI!r}, got {psi!r}")
+            raise ParameterError(f"psi must be a real number or {AUTO_PSI!r}, got {psi!r}", "psi")
     elif psi is not None:
         psi = check_psi(psi)
     if n_clusters is not None:
         if isinstance(n_clusters, bool) or not isinstance(n_clusters, Integral):
-            raise TypeError(f"n_clusters must be an int, got {n_clusters!r}")
+            raise ParameterError(f"n_clusters must be an int, got {n_clusters!r}", "n_clusters")
         if n_clusters < 1:
-            raise ValueError(f"n_clusters must be >= 1, got {n_clusters}")
+            raise ParameterError(f"n_clusters must be >= 1, got {n_clusters}", "n_clusters")
         n_clusters = int(n_clusters)
     return psi, n_clusters
 
 
-def check_rho(rho, *, name="rho"):
-    """ρ of SMOOTH: a finite real number >= 0 (returned as given); ``name`` for the message.
+def check_rho(rho):
+    """ρ of SMOOTH: a finite real number >= 0 (returned as given).
 
-    The one check of ρ: :func:`ogahc_nx.smooth`, :class:`ogahc_nx.OGAHC` and
-    :func:`ogahc_nx.analysis.check_parameters` (with ``name="--rho"`` for the command
-    line, whose ``--rho`` is not checked again by its parser) call it.
+    The table entry ``"rho"`` of :data:`PARAMETERS` (``smooth``, ``OGAHC``,
+    ``analyse_transitions``) as a function, for the setter of ``OGAHC.rho``.
 
     Examples
     --------
     >>> from ogahc_nx.validation import check_rho
     >>> check_rho(2)
     2
-    >>> check_rho(-1, name="--rho")
+    >>> check_rho(-1)
     Traceback (most recent call last):
     ...
-    ogahc_nx.errors.ParameterError: --rho must be a finite number >= 0, got -1
+    ogahc_nx.errors.ParameterError: rho must be a finite number >= 0, got -1
     """
-    validate_parameters(_RHO, {"rho": rho}, names={"rho": name})
+    validate_parameters({"rho": [_RHO]}, {"rho": rho})
     return rho
 
 
@@ -207,13 +207,11 @@ def check_neighbors(neighbors):
     >>> check_neighbors("hops")
     'hops'
     """
-    if not callable(neighbors) and neighbors not in NEIGHBORS:
-        raise ValueError(f"neighbors must be one of {NEIGHBORS} or a callable, got {neighbors!r}")
-    return neighbors
+    return validate_parameters({"neighbors": _NEIGHBORS}, {"neighbors": neighbors})["neighbors"]
 
 
 def check_positive_int(value, name, *, allow_none=False):
-    """A positive int (``every=``, ``m=``, ...); ``ValueError`` naming ``name`` otherwise.
+    """A positive int (``every=``, ``m=``, ...); a ParameterError naming ``name`` otherwise.
 
     Examples
     --------
@@ -223,14 +221,10 @@ def check_positive_int(value, name, *, allow_none=False):
     >>> check_positive_int(0, "every", allow_none=True)
     Traceback (most recent call last):
     ...
-    ValueError: every must be a positive int or None, got 0
+    ogahc_nx.errors.ParameterError: every must be a positive int or None, got 0
     """
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
-        extra = " or None" if allow_none else ""
-        raise ValueError(f"{name} must be a positive int{extra}, got {value!r}")
-    return int(value)
+    allowed = [_POSITIVE_INT, None] if allow_none else [_POSITIVE_INT]
+    return validate_parameters({name: allowed}, {name: value})[name]
 
 
 def check_transition_graph(G, *, name="G"):
@@ -268,7 +262,7 @@ class Interval:
     allowed); ``closed`` is ``"both"``, ``"left"``, ``"right"`` or ``"neither"``. Booleans
     are never numbers here, and NaN is in no interval. A value that satisfies it is
     returned as an ``int`` or a ``float``. ``description`` replaces the words of messages
-    (``"a finite number >= 0"``).
+    (``"a finite number >= 0"``); ``message`` the whole message, as for :class:`Options`.
 
     Examples
     --------
@@ -280,13 +274,13 @@ class Interval:
     (True, False)
     """
 
-    def __init__(self, kind, left, right, *, closed="both", description=None):
+    def __init__(self, kind, left, right, *, closed="both", description=None, message=None):
         if kind not in (Integral, Real):
             raise TypeError(f"kind must be numbers.Integral or numbers.Real, got {kind!r}")
         if closed not in ("both", "left", "right", "neither"):
             raise ValueError(f"closed must be 'both', 'left', 'right' or 'neither', got {closed!r}")
         self.kind, self.left, self.right, self.closed = kind, left, right, closed
-        self.description = description
+        self.description, self.message = description, message
 
     def is_satisfied_by(self, value):
         if isinstance(value, bool) or not isinstance(value, self.kind) or value != value:
@@ -318,6 +312,10 @@ class Interval:
 class Options:
     """One of a fixed set of values (strings of a vocabulary, ``True``/``False``, ...).
 
+    ``message``, if given, is the whole message of a value that satisfies no constraint
+    of its argument, formatted with ``name``, ``value`` and ``options`` (for a wording
+    older than the tables: ``"unknown criterion {value!r}; expected one of {options}"``).
+
     Examples
     --------
     >>> from ogahc_nx.validation import Options
@@ -325,8 +323,9 @@ class Options:
     "one of ('ncut', 'm')"
     """
 
-    def __init__(self, options):
+    def __init__(self, options, *, message=None):
         self.options = tuple(options)
+        self.message = message
 
     def is_satisfied_by(self, value):
         # by equality and type, so that 1 is not True and 1.0 not the option 1
@@ -377,15 +376,11 @@ def _numpy_bool():
     return (np.bool_,) if np is not None else ()
 
 
-#: ρ of SMOOTH: finite and >= 0 (checked by :func:`check_rho`).
-_RHO = {"rho": [Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")]}
-
-
 def _constraint(c):
     return c if hasattr(c, "is_satisfied_by") else _Named(c)
 
 
-def validate_parameters(constraints, values, *, names=None):
+def validate_parameters(constraints, values):
     """Check ``values`` against the table ``constraints``; return them converted.
 
     Parameters
@@ -396,9 +391,6 @@ def validate_parameters(constraints, values, *, names=None):
         ``"callable"``, ``None`` or a type.
     values : dict
         ``{argument: value}``; every argument must be in the table.
-    names : dict, optional
-        ``{argument: name}`` to use in messages, e.g. the command-line option that set the
-        argument (``{"t_o": "--t-o"}``); an argument not in it is named as it is.
 
     Returns
     -------
@@ -420,10 +412,11 @@ def validate_parameters(constraints, values, *, names=None):
     >>> table = {"t_o": [Interval(Integral, 1, None)], "t_p": [Interval(Real, 0, 1)]}
     >>> validate_parameters(table, {"t_o": 10, "t_p": 1})
     {'t_o': 10, 't_p': 1.0}
-    >>> validate_parameters(table, {"t_o": 0, "t_p": 0.2}, names={"t_o": "--t-o"})
-    Traceback (most recent call last):
-    ...
-    ogahc_nx.errors.ParameterError: --t-o must be an integer >= 1, got 0
+    >>> try:
+    ...     validate_parameters(table, {"t_o": 0, "t_p": 0.2})
+    ... except ValueError as err:
+    ...     print(err, "|", err.parameter)
+    t_o must be an integer >= 1, got 0 | t_o
     """
     checked = {}
     for name, value in values.items():
@@ -433,12 +426,34 @@ def validate_parameters(constraints, values, *, names=None):
                 checked[name] = c.convert(value)
                 break
         else:
-            label = (names or {}).get(name, name)
-            what = " or ".join(str(c) for c in allowed)
-            err = ParameterError(f"{label} must be {what}, got {value!r}")
-            err.parameter = name
-            raise err
+            message = next((c.message for c in allowed if getattr(c, "message", None)), None)
+            if message is None:
+                what = " or ".join(str(c) for c in allowed)
+                raise ParameterError(f"{name} must be {what}, got {value!r}", name)
+            options = next((c.options for c in allowed if isinstance(c, Options)), ())
+            raise ParameterError(message.format(name="{" + name + "}", value=value,
+                                                options=options), name)
     return checked
+
+
+def check_arguments(entry, **values):
+    """Check the arguments of the public entry point ``entry`` with its table.
+
+    ``entry`` is a key of :data:`PARAMETERS` (``"smooth"``, ``"OGAHC"``, ...);
+    ``values`` are some of its arguments. Returns them converted, as
+    :func:`validate_parameters`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import check_arguments
+    >>> check_arguments("smooth", rho=2, neighbors="hops")
+    {'rho': 2.0, 'neighbors': 'hops'}
+    >>> check_arguments("smooth", rho=-1)
+    Traceback (most recent call last):
+    ...
+    ogahc_nx.errors.ParameterError: rho must be a finite number >= 0, got -1
+    """
+    return validate_parameters(PARAMETERS[entry], values)
 
 
 def check_int(name, value, minimum=None, maximum=None):
@@ -473,6 +488,56 @@ def check_real(name, value, low=None, high=None, *, closed="both"):
     ogahc_nx.errors.ParameterError: alpha must be a real number in (0, 1], got 0
     """
     return validate_parameters({name: [Interval(Real, low, high, closed=closed)]}, {name: value})[name]
+
+
+# -- the tables of the public entry points ------------------------------------------------------
+_POSITIVE_INT = Interval(Integral, 1, None, description="a positive int")
+_POSITIVE_INTEGER = Interval(Integral, 1, None, description="a positive integer")
+_NON_NEGATIVE_INT = Interval(Integral, 0, None, description="a non-negative int")
+_NON_NEGATIVE_INTEGER = Interval(Integral, 0, None, description="a non-negative integer")
+_REAL = Interval(Real, None, None)
+_GYM_SEED = Interval(Integral, 0, None, description="an int >= 0 (Gymnasium's seeds are)")
+_RHO = Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")
+_CRITERION = {"criterion": [Options(CRITERIA, message="unknown criterion {value!r}; expected one of {options}")]}
+_SCHEME = Options(WEIGHT_SCHEMES, message="unknown weight scheme {value!r}; expected one of {options}")
+_NEIGHBORS = [Options(NEIGHBORS), "callable"]
+
+#: The argument tables of the public entry points: ``{entry point: {argument: [constraint,
+#: ...]}}``, checked by :func:`check_arguments` once per call, where the entry point is
+#: called (a public function calling another calls its unchecked private twin, or passes
+#: on only what the other checks). The stopping rule ``psi``/``n_clusters`` is a relation
+#: between two arguments: :func:`check_stop`; ``engine`` is checked where it is resolved
+#: (:func:`ogahc_nx._engine.resolve_engine`, which also knows the graph and constraints).
+PARAMETERS = {
+    "Agglomeration": _CRITERION,
+    "agglomerative_clustering": {"refine": ["boolean"]},
+    # OGAHC's psi and rho: their setters (check_stop, check_rho), also on assignment
+    "OGAHC": {**_CRITERION, "weights": [_SCHEME, None], "neighbors": _NEIGHBORS,
+              "every": [_POSITIVE_INT, None]},
+    "ogahc_partitions": {"every": [_POSITIVE_INT]},
+    "offline_clustering": {"m": [_POSITIVE_INT, None]},
+    "smooth": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "refine_partition": {**_CRITERION, "bridges": ["boolean"], "max_passes": [_POSITIVE_INT, None]},
+    "betweenness_bottlenecks": {"k": [_POSITIVE_INTEGER, None], "radius": [_POSITIVE_INTEGER],
+                                "min_score": [_REAL, None]},
+    "compare_bottlenecks": {"tolerance": [_NON_NEGATIVE_INTEGER]},
+    "skill_prototypes": {"r_p": [_REAL]},
+    "LocalGraphPartitioning": {
+        "t_o": [Interval(Integral, 1, None)],
+        "t_p": [Interval(Real, 0, 1)],
+        "psi": [_REAL],
+        "l_o": [Interval(Integral, 2, None)],
+        "h": [Interval(Integral, 2, None)],
+        "update_frequency": [Interval(Integral, 1, None)],
+    },
+    "read_transitions": {"chunk_size": [_POSITIVE_INTEGER]},
+    # optional arguments (None: the default) are checked when given
+    "analyse_transitions": {**_CRITERION, "weights": [_SCHEME], "online_every": [_POSITIVE_INT],
+                            "rho": [_RHO], "refine": ["boolean"], "betweenness_k": [_NON_NEGATIVE_INT],
+                            "tolerance": [_NON_NEGATIVE_INT]},
+    "record_environment": {"steps": [_POSITIVE_INT], "repeat_action": [_POSITIVE_INT],
+                           "seed": [_GYM_SEED], "reset_seed": [_GYM_SEED]},
+}
 
 
 def caller_stacklevel():

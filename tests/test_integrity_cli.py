@@ -183,18 +183,22 @@ def test_error_texts_keep_paths_and_column_names(tmp_path, capsys, monkeypatch):
     one_line_error(code, err, "error: next_state, line 2, column 'next_state'")
 
 
-@pytest.mark.parametrize("message, expected", [
-    ("online_every/next_state.csv: bad", "online_every/next_state.csv: bad"),
-    ("C:\\data\\next_state.csv: bad", "C:\\data\\next_state.csv: bad"),
-    ("log_next_state.tsv, line 2: next_state is empty", "log_next_state.tsv, line 2: --next-state is empty"),
-    ("column 'online_every' of next_state", "column 'online_every' of --next-state"),
-    ("Gymnasium's seeds: next_state and 'online_every'", "Gymnasium's seeds: --next-state and 'online_every'"),
+@pytest.mark.parametrize("message", [
+    "online_every/next_state.csv: bad",
+    "C:\\data\\next_state.csv: bad",
+    "log_next_state.tsv, line 2: next_state is empty",
+    "column 'online_every' of next_state",
+    "Gymnasium's seeds: next_state and 'online_every'",
 ])
-def test_cli_message_rewrites_only_free_words(message, expected):
+def test_cli_message_rewrites_only_the_parameters_an_error_names(message):
     from ogahc_nx.cli import cli_message
+    from ogahc_nx.errors import ParameterError, StateFileError
 
     names = {"next_state": "--next-state", "online_every": "--online-every"}
-    assert cli_message(message, names) == expected
+    assert cli_message(StateFileError(message), names) == message  # no parameter: as it is
+    assert cli_message(ParameterError(message), names) == message
+    err = ParameterError("{next_state} is empty in " + message, "next_state")
+    assert cli_message(err, names) == "--next-state is empty in " + message
 
 
 def test_escape_codes_in_states_do_not_reach_the_terminal(tmp_path, capsys):

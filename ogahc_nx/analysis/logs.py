@@ -65,7 +65,7 @@ def read_log(path, *, format=None, state="state", action="action", next_state=No
     if scheduler is not None:
         if ordered:
             raise ParameterError("scheduler cannot be used for online analysis: the transitions "
-                                 "are needed in order, on this machine")
+                                 "are needed in order, on this machine", "scheduler")
         source = {"path": os.fspath(path), "scheduler": scheduler}
         options = dict(format=format, state=state, action=action, next_state=next_state,
                        episode=episode)

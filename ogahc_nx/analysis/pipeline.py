@@ -24,7 +24,6 @@ default is the paper's best online value, :math:`\rho = 1` (Section 4.2).
 import math
 import time
 from dataclasses import dataclass, field
-from numbers import Integral
 
 import networkx as nx
 import numpy as np
@@ -34,15 +33,13 @@ from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states, movemen
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
-from ..validation import check_criterion
 from ..metrics import accordance, adjusted_rand_index
 from ..online import OGAHC
 from ..sample_graph import add_transitions
 from ..smoothing import smooth
 from ..agglomerative import Agglomeration
 from ..stopping import alternatives, choose_stop, degeneracy
-from ..validation import AUTO_PSI, check_rho, check_stop, default_psi
-from ..weights import WEIGHT_SCHEMES
+from ..validation import AUTO_PSI, check_arguments, check_stop, default_psi
 from .progress import progress_bar
 
 __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis",
@@ -420,7 +417,7 @@ def _cluster(H, *, kept, criterion, weights, psi, n_clusters, engine, refine):
 def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=None, rho=None,
                      online_every=None, betweenness_k=None, seed=None, tolerance=1,
                      terminal="attach", engine="auto", nx_backend=None, refine=False,
-                     compare=None, names=None):
+                     compare=None):
     r"""Check the parameters of :func:`analyse_transitions` and fill in the defaults.
 
     This is the one place they are checked: :func:`analyse_transitions` calls it, and the
@@ -431,9 +428,6 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     ----------
     criterion, weights, psi, n_clusters, rho, online_every, betweenness_k, seed, tolerance, terminal, engine, nx_backend, refine, compare
         As for :func:`analyse_transitions`.
-    names : dict, optional
-        ``{parameter: name}`` for the messages, e.g. the command line's options
-        (``{"rho": "--rho"}``); so far used for ``rho``.
 
     Returns
     -------
@@ -445,7 +439,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     ------
     ogahc_nx.ParameterError
         (a ``ValueError`` and ``TypeError``) If a parameter is invalid or two conflict; the
-        message names the parameter.
+        message names the parameter, and its ``parameter`` attribute is its name.
 
     Examples
     --------
@@ -460,60 +454,45 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     ...
     ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters ...
     """
-    _as_parameter_error(check_criterion, criterion)
-    if weights is not None and weights not in WEIGHT_SCHEMES:
-        raise ParameterError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
+    optional = {"weights": weights, "online_every": online_every, "rho": rho,
+                "betweenness_k": betweenness_k}  # None: the default
+    check_arguments("analyse_transitions", criterion=criterion, refine=refine, tolerance=tolerance,
+                    **{k: v for k, v in optional.items() if v is not None})
     if psi is None and n_clusters is None:
         psi = DEFAULT_OFFLINE_PSI if online_every is None else default_psi(criterion)
-    psi, n_clusters = _as_parameter_error(check_stop, psi, n_clusters, required=True)
-    if online_every is not None:
-        if isinstance(online_every, bool) or not isinstance(online_every, Integral) or online_every < 1:
-            raise ParameterError(f"online_every must be a positive int, got {online_every!r}")
-        if n_clusters is not None:
-            raise ParameterError(
-                "n_clusters cannot be used with online_every: online clustering stops at "
-                "the threshold psi, so that clusters refine as data arrives"
-            )
-    rho = (0 if online_every is None else 1) if rho is None else check_rho(
-        rho, name=(names or {}).get("rho", "rho"))
+    psi, n_clusters = check_stop(psi, n_clusters, required=True)
+    if online_every is not None and n_clusters is not None:
+        raise ParameterError(
+            "n_clusters cannot be used with {online_every}: online clustering stops at "
+            "the threshold psi, so that clusters refine as data arrives",
+            ("n_clusters", "online_every"))
+    if rho is None:
+        rho = 0 if online_every is None else 1
     if compare is not None:
         from ..partition_baselines import check_methods
 
         compare = check_methods(compare)
-    if refine not in (True, False):
-        raise ParameterError(f"refine must be True or False, got {refine!r}")
     if refine and online_every is not None:
-        raise ParameterError("refine applies to offline clustering, not with online_every")
+        raise ParameterError("refine applies to offline clustering, not with {online_every}",
+                             ("refine", "online_every"))
     if refine and criterion != "ncut":
-        raise ParameterError(f"refine needs criterion 'ncut', got criterion {criterion!r}")
-    if betweenness_k is not None and (
-        isinstance(betweenness_k, bool) or not isinstance(betweenness_k, Integral) or betweenness_k < 0
-    ):
-        raise ParameterError(f"betweenness_k must be a non-negative int, got {betweenness_k!r}")
-    if isinstance(tolerance, bool) or not isinstance(tolerance, Integral) or tolerance < 0:
-        raise ParameterError(f"tolerance must be a non-negative int, got {tolerance!r}")
+        raise ParameterError(f"refine needs criterion 'ncut', got criterion {criterion!r}",
+                             ("refine", "criterion"))
     if terminal not in TERMINAL_HANDLING:
-        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}")
-    _as_parameter_error(resolve_engine, engine)
+        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}",
+                             "terminal")
+    resolve_engine(engine)
     if nx_backend is not None:
         from ..baselines import _backend_option
 
         try:
             _backend_option(nx_backend)
         except (ImportError, TypeError) as err:
-            raise ParameterError(f"nx_backend: {err}") from None
+            raise ParameterError(f"nx_backend: {err}", "nx_backend") from None
     return {"criterion": criterion, "weights": weights, "psi": psi, "n_clusters": n_clusters,
             "rho": rho, "online_every": online_every, "betweenness_k": betweenness_k,
             "seed": seed, "tolerance": tolerance, "terminal": terminal, "engine": engine,
             "nx_backend": nx_backend, "refine": bool(refine), "compare": compare}
-
-
-def _as_parameter_error(check, *args, **kwargs):
-    """``check(*args, **kwargs)``, its ValueError or TypeError raised as ParameterError."""
-    try:
-        return check(*args, **kwargs)
-    except (ValueError, TypeError) as err:
-        raise ParameterError(str(err)) from None
 
 
 def _sample_graph(transitions, p, progress):
@@ -524,13 +503,13 @@ def _sample_graph(transitions, p, progress):
             transitions.is_multigraph() or not transitions.is_directed()):
         raise ParameterError(
             f"transitions must be a networkx.DiGraph (a sample transition graph), not a "
-            f"{type(transitions).__name__}"
+            f"{type(transitions).__name__}", "transitions"
         )
     if isinstance(transitions, nx.DiGraph):
         if p["online_every"] is not None:
             raise ParameterError(
                 "online_every needs the transitions in the order they were observed, "
-                "not a transition graph"
+                "not a transition graph", "online_every"
             )
         G = transitions
         n_transitions = sum(c for _, _, ac in G.edges(data="action_counts") for c in ac.values())

@@ -1,10 +1,10 @@
 """Recording a random-policy run of a Gymnasium environment for the analysis."""
 import warnings
-from numbers import Integral
 
 import numpy as np
 
 from ..errors import ParameterError
+from ..validation import check_arguments
 from .progress import progress_bar
 
 __all__ = ["check_env_kwargs", "record_environment", "refuse_only_self_loops"]
@@ -91,15 +91,8 @@ def record_environment(env_id, steps, *, seed=None, env_kwargs=None, progress=No
     from ..observations import hashable
     from ..recorder import TransitionRecorder
 
-    if isinstance(steps, bool) or not isinstance(steps, Integral) or steps < 1:
-        raise ParameterError(f"steps must be a positive int, got {steps!r}")
-    if isinstance(repeat_action, bool) or not isinstance(repeat_action, Integral) or repeat_action < 1:
-        raise ParameterError(f"repeat_action must be a positive int, got {repeat_action!r}")
-    for name, value in (("seed", seed), ("reset_seed", reset_seed)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, Integral)
-                                  or value < 0):
-            raise ParameterError(f"{name} must be an int >= 0 (Gymnasium's seeds are), "
-                                 f"got {value!r}")
+    seeds = {k: v for k, v in (("seed", seed), ("reset_seed", reset_seed)) if v is not None}
+    check_arguments("record_environment", steps=steps, repeat_action=repeat_action, **seeds)
     if env_id.startswith("ogahc_nx/"):
         from ..envs import register_envs
 
@@ -200,7 +193,7 @@ def check_env_kwargs(gym, env_id, env_kwargs):
         if key in _MAKE_KWARGS:
             test, what = _MAKE_KWARGS[key]
             if not test(value):
-                raise ParameterError(f"env_kwargs {key} must be {what}, got {value!r}")
+                raise ParameterError(f"env_kwargs {key} must be {what}, got {value!r}", "env_kwargs")
     defaults = _constructor_defaults(gym, env_id)
     for key, value in (env_kwargs or {}).items():
         if key in _MAKE_KWARGS or key not in defaults:
@@ -208,7 +201,7 @@ def check_env_kwargs(gym, env_id, env_kwargs):
         default = defaults[key]
         if isinstance(default, bool) and not isinstance(value, bool):
             raise ParameterError(f"env_kwargs {key} must be true or false (the default of "
-                                 f"{env_id} is {default}), got {value!r}")
+                                 f"{env_id} is {default}), got {value!r}", "env_kwargs")
         if isinstance(default, (int, float)) and not isinstance(default, bool) and isinstance(value, str):
             raise ParameterError(f"env_kwargs {key} must be a number (the default of "
                                  f"{env_id} is {default!r}), got the string {value!r}")
@@ -254,7 +247,7 @@ def refuse_only_self_loops(n_raw, transitions, abstraction, *, what="read"):
         raise ParameterError(
             f"all {n_raw:,} {what} transitions stay in their abstract state and were dropped "
             f"as self-loops: {name} is too coarse; give more centres or smaller cells, or "
-            "keep them with self_loops='keep'")
+            "keep them with {self_loops=}'keep'", "self_loops")
 
 
 def _describe_text(described):
@@ -331,7 +324,7 @@ def _sampler(gym, space, subset, seed):
     if subset is None:
         return space.sample
     if not isinstance(space, gym.spaces.Discrete):
-        raise ParameterError(f"action_subset needs a Discrete action space, got {space}")
+        raise ParameterError(f"action_subset needs a Discrete action space, got {space}", "action_subset")
     allowed = list(dict.fromkeys(subset))
     bad = [a for a in allowed if not space.contains(a)]
     if not allowed or bad:

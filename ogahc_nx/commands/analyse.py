@@ -511,7 +511,7 @@ def clustering_parameters(args):
         betweenness_k=args.betweenness_k, seed=args.seed,
         terminal=getattr(args, "terminal", "attach"),
         engine=args.engine, nx_backend=args.nx_backend, refine=args.refine,
-        compare=args.compare, names={"rho": "--rho"},
+        compare=args.compare,
     )
 
 

@@ -103,7 +103,7 @@ def distributed_counts(path, scheduler, options, *, progress=False):
     from tqdm.auto import tqdm
 
     if not isinstance(scheduler, str) or not scheduler:
-        raise ParameterError(f"scheduler must be a Dask scheduler address or 'local', got {scheduler!r}")
+        raise ParameterError(f"scheduler must be a Dask scheduler address or 'local', got {scheduler!r}", "scheduler")
     if options[4] is not None:
         raise ParameterError(
             "episode rows cannot be counted on a Dask cluster (an episode may continue in the "

@@ -268,7 +268,7 @@ def from_episodes(episodes, *, state_fn=None, graph=None, actions=None, state_ke
     ({1: 2}, {1: 2})
     """
     if graph is not None and (not isinstance(graph, nx.DiGraph) or graph.is_multigraph()):
-        raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
+        raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}", "graph")
     from ..abstractions import abstract_transitions
     from ..observations import state_extractor
 

@@ -60,7 +60,7 @@ def read_minari(dataset_id, *, state_key=None, dims=None, state_fn=None, abstrac
     except ImportError:
         raise ImportError("reading a Minari data set needs minari: pip install 'ogahc_nx[minari]'") from None
     if not isinstance(dataset_id, str) or not dataset_id:
-        raise ParameterError(f"dataset_id must be a Minari id (a string), got {dataset_id!r}")
+        raise ParameterError(f"dataset_id must be a Minari id (a string), got {dataset_id!r}", "dataset_id")
     local = _local_ids(minari)
     wanted = dataset_id
     if wanted not in local:

@@ -6,11 +6,11 @@ state, action and successor columns with :mod:`~ogahc_nx.io.coding` and, for epi
 rows, pairs consecutive rows with :class:`~ogahc_nx.io.episodes.EpisodeRows`.
 """
 import os
-from numbers import Integral
 
 import numpy as np
 
 from ..errors import ParameterError, TransitionFileError
+from ..validation import check_arguments
 from .chunks import CodedChunk
 from .coding import StateCoder, ValueCoder, describe, to_numpy
 from .delimited import csv_chunks
@@ -41,11 +41,11 @@ def resolve_format(path, format):
     """The format name of ``path``: ``format`` checked, or from the extension."""
     if format is not None:
         if not isinstance(format, str) or format.lower() not in FORMAT_NAMES:
-            raise ParameterError(f"format must be one of {FORMAT_NAMES}, got {format!r}")
+            raise ParameterError(f"format must be one of {FORMAT_NAMES}, got {format!r}", "format")
         fmt = format.lower()
     elif path == STDIN:
         raise ParameterError(f"standard input ({STDIN!r}) has no file name to tell its format "
-                             f"from: pass format= one of {FORMAT_NAMES}")
+                             f"from: pass {{format=}} one of {FORMAT_NAMES}", "format")
     elif os.path.isdir(path):
         return "parquet"
     else:
@@ -53,7 +53,7 @@ def resolve_format(path, format):
         if ext not in FORMATS:
             raise ParameterError(
                 f"cannot tell the format of {path!r} from its extension {ext!r}: "
-                f"pass format= one of {FORMAT_NAMES}"
+                f"pass {{format=}} one of {FORMAT_NAMES}", "format"
             )
         fmt = FORMATS[ext]
     if fmt in ("npz", "parquet") and compression_of(path) and not os.path.isdir(path):
@@ -71,7 +71,8 @@ def column_list(value, argument):
         return [value]
     if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
         return list(value)
-    raise ParameterError(f"{argument} must be a column name or a non-empty list of names, got {value!r}")
+    raise ParameterError(f"{argument} must be a column name or a non-empty list of names, got {value!r}",
+                         argument)
 
 
 class TransitionReader:
@@ -86,44 +87,42 @@ class TransitionReader:
         if not stream and not os.path.exists(path):
             raise FileNotFoundError(2, "no such transition file", path)
         self.format = resolve_format(path, format)
-        if isinstance(chunk_size, bool) or not isinstance(chunk_size, Integral) or chunk_size < 1:
-            raise ParameterError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-        self.chunk_size = int(chunk_size)
+        self.chunk_size = check_arguments("read_transitions", chunk_size=chunk_size)["chunk_size"]
         self.state = column_list(state, "state")
         if not isinstance(action, str):
-            raise ParameterError(f"action must be a column name, got {action!r}")
+            raise ParameterError(f"action must be a column name, got {action!r}", "action")
         self.action = action
         if reward is not None and not isinstance(reward, str):
-            raise ParameterError(f"reward must be a column name or None, got {reward!r}")
+            raise ParameterError(f"reward must be a column name or None, got {reward!r}", "reward")
         self.reward = reward
         if episode is not None and not isinstance(episode, str):
-            raise ParameterError(f"episode must be a column name or None, got {episode!r}")
+            raise ParameterError(f"episode must be a column name or None, got {episode!r}", "episode")
         self.episode = episode
         if episode is not None:
             if next_state is not None:
                 raise ParameterError(
                     "next_state cannot be given with episode: in episode rows the successor "
-                    "is the next row of the same episode"
+                    "is the next row of the same episode", "next_state"
                 )
             self.next_state = None
         elif next_state is None:
             if len(self.state) > 1:
                 raise ParameterError(
                     f"next_state must be given as a list of {len(self.state)} columns "
-                    f"matching state={self.state!r}"
+                    f"matching state={self.state!r}", "next_state"
                 )
             self.next_state = ["next_state"]
         else:
             self.next_state = column_list(next_state, "next_state")
             if len(self.next_state) != len(self.state):
                 raise ParameterError(
-                    f"next_state={next_state!r} must have as many columns as state={state!r}"
+                    f"next_state={next_state!r} must have as many columns as state={state!r}", "next_state"
                 )
             if self.next_state == self.state:
                 raise ParameterError(
                     f"next_state={next_state!r} names the same column(s) as state: every "
                     "transition would stay in its state; for successors in the next row of "
-                    "an episode give episode= instead"
+                    "an episode give episode= instead", "next_state"
                 )
         needed = list(self.state) + [action]
         if self.next_state:

@@ -1,0 +1,182 @@
+"""The argument tables of the public entry points: each rejects a bad value naming the
+argument, each argument is checked once per call, and the command line names options
+from the errors' data, without reading their messages."""
+import inspect
+import math
+
+import pytest
+
+import ogahc_nx as ox
+import ogahc_nx.cli as cli
+import ogahc_nx.validation as validation
+from ogahc_nx.analysis import analyse_transitions
+from ogahc_nx.baselines import compare_bottlenecks
+from ogahc_nx.cli import cli_message, main, option_names
+from ogahc_nx.errors import ParameterError, TransitionFileError
+from ogahc_nx.validation import PARAMETERS
+
+from cli_helpers import run_cli
+
+ROOMS = [(u, v, v) for r in ((0, 1, 2), (3, 4, 5)) for u in r for v in r if u != v]
+MOVES = ROOMS + [(2, 3, 3), (3, 2, 2)]
+G = ox.transition_graph(MOVES)
+P = [frozenset({0, 1, 2}), frozenset({3, 4, 5})]
+
+
+def _calls(tmp_path):
+    log = tmp_path / "log.csv"
+    log.write_text("state,action,next_state\n0,0,1\n1,0,0\n")
+    return {
+        "Agglomeration": lambda **kw: ox.Agglomeration(G, **kw),
+        "agglomerative_clustering": lambda **kw: ox.agglomerative_clustering(G, psi=-0.6, **kw),
+        "OGAHC": lambda **kw: ox.OGAHC(**kw),
+        "ogahc_partitions": lambda **kw: list(ox.ogahc_partitions(MOVES, **kw)),
+        "offline_clustering": lambda **kw: ox.offline_clustering(MOVES, psi=-0.6, **kw),
+        "smooth": lambda **kw: ox.smooth(G, **{"rho": 1, **kw}),
+        "refine_partition": lambda **kw: ox.refine_partition(G, P, **kw),
+        "betweenness_bottlenecks": lambda **kw: ox.betweenness_bottlenecks(G, **kw),
+        "compare_bottlenecks": lambda **kw: compare_bottlenecks(G, P, **kw),
+        "skill_prototypes": lambda **kw: ox.skill_prototypes(G, P, **kw),
+        "LocalGraphPartitioning": lambda **kw: ox.LocalGraphPartitioning(**kw),
+        "read_transitions": lambda **kw: ox.read_transitions(log, **kw),
+        "analyse_transitions": lambda **kw: analyse_transitions(MOVES, **kw),
+        "record_environment": _record,
+    }
+
+
+def _record(**kw):
+    pytest.importorskip("gymnasium")
+    from ogahc_nx.analysis.recording import record_environment
+
+    return record_environment("FrozenLake-v1", kw.pop("steps", 10), **kw)
+
+
+def _bad_values(constraints):
+    """A value of another type and, where there is one, an out-of-range number."""
+    allowed = [validation._constraint(c) for c in constraints]
+    values = ["nope"] + [v for v in (-1, 0, 1, 2.5, -0.5, math.nan, 1.5) if not isinstance(v, str)]
+    bad = [v for v in values if not any(c.is_satisfied_by(v) for c in allowed)]
+    numbers = [v for v in bad if not isinstance(v, str)]
+    return bad[:1] + numbers[:1]
+
+
+CASES = [(entry, name, value) for entry, table in PARAMETERS.items()
+         for name, constraints in table.items() for value in _bad_values(constraints)]
+
+
+def test_every_table_has_an_entry_point_here(tmp_path):
+    assert set(_calls(tmp_path)) == set(PARAMETERS)
+
+
+@pytest.mark.parametrize("entry, name, value", CASES, ids=[f"{e}-{n}-{v!r}" for e, n, v in CASES])
+def test_each_table_rejects_a_bad_value_naming_the_argument(tmp_path, entry, name, value):
+    with pytest.raises(ParameterError) as info:
+        _calls(tmp_path)[entry](**{name: value})
+    err = info.value
+    assert err.parameter == name
+    if name != "weights":  # "unknown weight scheme ..."
+        assert name in str(err)
+    assert isinstance(err, ox.InputError) and isinstance(err, ValueError)
+
+
+def _twice(reason):
+    return pytest.mark.xfail(strict=True, reason=reason)
+
+
+@pytest.mark.parametrize("call", [
+    lambda: ox.OGAHC(psi=-0.6, rho=0, every=10),
+    lambda: ox.agglomerative_clustering(G, psi=-0.6),
+    lambda: ox.offline_clustering(MOVES, m=10, psi=-0.6),
+    lambda: ox.refine_partition(G, P, max_passes=3),
+    lambda: ox.LocalGraphPartitioning(t_o=5),
+    lambda: ox.betweenness_bottlenecks(G, k=3),
+    pytest.param(lambda: ox.agglomerative_clustering(G, psi=-0.6, refine=True), marks=_twice(
+        "refine=True calls the public refine_partition, which checks criterion again")),
+    pytest.param(lambda: ox.smooth(G, 1, neighbors="hops"), marks=_twice(
+        "the neighbour search keeps its own check of neighbors (for nearest_neighbors, "
+        "pseudo_counts and smoothed_weighted_edges, which have no table yet)")),
+    pytest.param(lambda: list(ox.ogahc_partitions(MOVES, every=14, psi=-0.6, rho=0)), marks=_twice(
+        "ogahc_partitions checks every, then OGAHC checks its own every=None")),
+])
+def test_each_argument_is_checked_once_per_call(monkeypatch, call):
+    checked = []
+    original = validation.validate_parameters
+
+    def recording(constraints, values):
+        checked.extend(values)
+        return original(constraints, values)
+
+    monkeypatch.setattr(validation, "validate_parameters", recording)
+    call()
+    assert checked, "no table was consulted"
+    assert len(checked) == len(set(checked)), checked
+
+
+# -- the command line: option names from the errors' data --------------------------------------
+
+def test_parameter_errors_are_worded_with_the_options_of_the_command():
+    names = option_names(cli._command_parser(cli.build_parser(), cli.build_parser().parse_args(
+        ["analyse", "x.csv", "--out", "o"])))
+    assert names["rho"] == "--rho" and names["dims"] == "--state-dims"
+    err = ParameterError("n_clusters cannot be used with {online_every}: ...", ("n_clusters", "online_every"))
+    assert str(err) == "n_clusters cannot be used with online_every: ..."
+    assert cli_message(err, names) == "--n-clusters cannot be used with --online-every: ..."
+    keyword = ParameterError("keep them with {self_loops=}'keep'", "self_loops")
+    assert str(keyword) == "keep them with self_loops='keep'"
+    assert cli_message(keyword, names) == "keep them with --self-loops 'keep'"
+    # an argument that no option sets keeps its name
+    assert cli_message(ParameterError("t_o must be an integer >= 1, got 0", "t_o"), names) == \
+        "t_o must be an integer >= 1, got 0"
+
+
+@pytest.mark.parametrize("message", [
+    "online_every/next_state.csv: bad",
+    "log_next_state.tsv, line 2: next_state is empty",
+    "column 'online_every' of next_state",
+])
+def test_other_messages_are_never_rewritten(message):
+    names = {"next_state": "--next-state", "online_every": "--online-every"}
+    assert cli_message(TransitionFileError(message, "x"), names) == f"{message}: x"
+    assert cli_message(ParameterError(message), names) == message
+
+
+def test_the_mapping_reads_no_message_with_regular_expressions():
+    source = inspect.getsource(cli)
+    assert "import re" not in source and "re.sub" not in source and "re.compile" not in source
+    assert not hasattr(cli, "re")
+
+
+def test_a_bad_option_is_named_by_the_option(tmp_path, capsys):
+    log = tmp_path / "log.csv"
+    log.write_text("state,action,next_state\n0,r,1\n1,l,0\n")
+    code, _, err = run_cli(["analyse", str(log), "--rho=-1", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert "error: --rho must be a finite number >= 0, got -1.0" in err  # the library's check
+    code, _, err = run_cli(["analyse", str(log), "--n-clusters", "2", "--online-every", "5",
+                            "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "error: --n-clusters cannot be used with --online-every: " in err
+
+
+# -- experiment: only InputError is a user error ---------------------------------------------
+
+def test_experiment_lets_a_library_value_error_through(tmp_path, capsys, monkeypatch):
+    from ogahc_nx.experiments import figure1
+
+    def broken(args):
+        raise ValueError("an error inside the library")
+
+    monkeypatch.setattr(figure1, "run", broken)
+    assert main(["experiment", "linkage", "--quick", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback (most recent call last)" in err and "an error inside the library" in err
+    assert "internal error (ValueError)" in err
+
+
+def test_experiment_option_errors_are_input_errors(tmp_path, capsys, monkeypatch):
+    from ogahc_nx.experiments import figure1
+
+    monkeypatch.setattr(figure1, "run", lambda args: pytest.fail("ran with a bad option"))
+    for argv in (["--n-mdps", "0"], ["--workers", "0"], ["--seed", "-1"]):
+        assert main(["experiment", "linkage", "--quick", *argv, "--out", str(tmp_path)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and argv[0] in err and "Traceback" not in err
