@@ -26,12 +26,11 @@ Examples
 >>> grid.center((0, 2))
 array([0.25, 1.25])
 """
-from numbers import Integral
-
 import numpy as np
 
 from .errors import ParameterError
 from .observations import hashable
+from .validation import check_arguments
 
 __all__ = [
     "GridAbstraction",
@@ -270,10 +269,7 @@ class KMeansAbstraction:
     kind = "kmeans"
 
     def __init__(self, n_states, *, seed=None, standardize=True, iterations=20):
-        if isinstance(n_states, bool) or not isinstance(n_states, Integral) or n_states < 1:
-            raise ParameterError(f"n_states must be a positive int, got {n_states!r}", "n_states")
-        if isinstance(iterations, bool) or not isinstance(iterations, Integral) or iterations < 1:
-            raise ParameterError(f"iterations must be a positive int, got {iterations!r}", "iterations")
+        check_arguments("KMeansAbstraction", n_states=n_states, iterations=iterations)
         self.n_states = int(n_states)
         self.seed = seed
         self.standardize = bool(standardize)

@@ -10,11 +10,12 @@ array as base64.
 """
 import base64
 import math
-from numbers import Integral, Real
+from numbers import Real
 
 import numpy as np
 
 from .errors import StateFileError
+from .validation import check_arguments
 
 __all__ = ["UpdateRecord", "StateIndex", "check_history_limit"]
 
@@ -117,12 +118,7 @@ def check_history_limit(history):
     >>> check_history_limit(10), check_history_limit(None)
     (10, None)
     """
-    if history is None:
-        return None
-    if isinstance(history, bool) or not isinstance(history, Integral) or history < 0:
-        raise ValueError("history must be None (keep every update), 0 (keep none) or a positive "
-                         f"int (keep the last ones), got {history!r}")
-    return int(history)
+    return check_arguments("OGAHC", history=history)["history"]
 
 
 def _label_dtype(n_clusters):

@@ -23,7 +23,7 @@ from ._engine import resolve_engine
 from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
 from .errors import ParameterError
-from .history import StateIndex, UpdateRecord, check_history, check_history_limit
+from .history import StateIndex, UpdateRecord, check_history
 from .persistence import (
     StateFileError,
     check_saved_partition,
@@ -122,8 +122,8 @@ class OGAHC:
 
     def __init__(self, *, criterion="ncut", weights=None, psi=None, rho=1, neighbors="auto",
                  actions=None, every=None, history=None, engine="auto"):
-        check_arguments("OGAHC", criterion=criterion, weights=weights, neighbors=neighbors,
-                        every=every)
+        p = check_arguments("OGAHC", criterion=criterion, weights=weights, neighbors=neighbors,
+                            every=every, history=history)
         resolve_engine(engine)
         self.psi = default_psi(criterion) if psi is None else psi  # psi and rho: their setters
         self.rho = rho
@@ -131,7 +131,7 @@ class OGAHC:
         self.engine = engine
         self.actions = None if actions is None else list(actions)
         self.every = None if every is None else int(every)
-        self.history_limit = check_history_limit(history)
+        self.history_limit = p["history"]
         self.graph = _empty_graph(self.actions)
         self.partition = []
         self.history = []

@@ -46,7 +46,6 @@ References
 """
 import math
 import time
-from numbers import Integral, Real
 from typing import NamedTuple
 
 import networkx as nx
@@ -56,6 +55,7 @@ from .boundaries import bottlenecks
 from .errors import ParameterError
 from .metrics import adjusted_rand_index
 from .partitions import canonical_order, check_partition
+from .validation import check_arguments
 from .weights import edge_weights
 
 __all__ = [
@@ -134,14 +134,6 @@ def check_methods(methods):
         if m not in checked:
             checked.append(m)
     return tuple(checked)
-
-
-def _check_options(seed, resolution):
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0):
-        raise ParameterError(f"seed must be a non-negative int or None, got {seed!r}", "seed")
-    if isinstance(resolution, bool) or not isinstance(resolution, Real) or not resolution > 0 \
-            or math.isinf(resolution):
-        raise ParameterError(f"resolution must be a positive finite number, got {resolution!r}", "resolution")
 
 
 def _leiden_modules():
@@ -260,7 +252,7 @@ def community_partition(G, method="louvain", *, weights="off_policy", seed=0, re
     ogahc_nx.errors.ParameterError: unknown community method 'k-means' in method; expected one of ('louvain', 'greedy_modularity', 'label_propagation', 'leiden')
     """
     _check_method(method)
-    _check_options(seed, resolution)
+    check_arguments("community_partition", seed=seed, resolution=resolution)
     H, nodes = _community_graph(G, weights)
     return _as_partition(_run(H, method, seed, resolution), nodes)
 
@@ -418,7 +410,7 @@ def compare_partitions(G, partition, *, methods=DEFAULT_METHODS, weights="off_po
     (0.333, 0.324)
     """
     methods = check_methods(methods)
-    _check_options(seed, resolution)
+    check_arguments("community_partition", seed=seed, resolution=resolution)
     ours = check_partition(partition, G)
     H, nodes = _community_graph(G, weights)
     ours_boundary = _boundary_states(G, ours)

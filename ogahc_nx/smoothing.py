@@ -22,7 +22,8 @@ from networkx.utils import not_implemented_for
 
 from .partitions import canonical_order
 from .sample_graph import clear_cache, undirected_bfs_layers
-from .validation import check_arguments, check_neighbors
+from .errors import ParameterError
+from .validation import check_arguments
 from .weights import SCHEME_WEIGHTS, check_counts
 
 __all__ = ["smooth", "nearest_neighbors", "pseudo_counts", "PseudoCounts", "smoothed_node_counts",
@@ -102,8 +103,7 @@ def smooth(G, rho, *, neighbors="auto", actions=None, include_self=False):
 
 def _smooth(G, rho, node_counts, neighbors="auto", actions=None, include_self=False):
     """SMOOTH on a graph whose counts were validated (``node_counts`` from check_counts)."""
-    pseudo = pseudo_counts(G, rho, node_counts, neighbors=neighbors, actions=actions,
-                           include_self=include_self)
+    pseudo = _pseudo_counts(G, rho, node_counts, neighbors, actions, include_self)
     # Plain dicts first, one NetworkX bulk insert at the end (views cost per access).
     order = canonical_order(G)
     nodes = {}
@@ -204,6 +204,12 @@ ho`
     >>> pseudo_counts(G, 2, check_counts(G))[0]
     PseudoCounts(near=[1, 2], node={'r': 1}, edge={'r': 0.5})
     """
+    check_arguments("pseudo_counts", rho=rho, neighbors=neighbors)
+    return _pseudo_counts(G, rho, node_counts, neighbors, actions, include_self, near_cache)
+
+
+def _pseudo_counts(G, rho, node_counts, neighbors, actions, include_self, near_cache=None):
+    """:func:`pseudo_counts` with ``rho`` and ``neighbors`` checked by the caller."""
     if rho == 0:
         return {}
     actions = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
@@ -283,9 +289,9 @@ def smoothed_weighted_edges(G, rho, node_counts, scheme, *, neighbors="auto", ac
     >>> sorted(smoothed_weighted_edges(G, 2, check_counts(G), "on_policy"))[:3]
     [(0, 1, 1.5), (0, 2, 0.5), (1, 0, 0.5)]
     """
+    check_arguments("smoothed_weighted_edges", rho=rho, neighbors=neighbors)
     weight = SCHEME_WEIGHTS[scheme]
-    pseudo = pseudo_counts(G, rho, node_counts, neighbors=neighbors, actions=actions,
-                           include_self=include_self, near_cache=near_cache)
+    pseudo = _pseudo_counts(G, rho, node_counts, neighbors, actions, include_self, near_cache)
     succ, get_pseudo, edge_counts = G._succ, pseudo.get, smoothed_edge_counts
     for s in canonical_order(G):
         counts = node_counts[s]
@@ -346,6 +352,7 @@ def nearest_neighbors(G, s, k, *, neighbors="auto", include_self=False, metric=N
         warnings.warn("nearest_neighbors(metric=...) is deprecated and will be removed in 0.3; "
                       "use neighbors=...", DeprecationWarning, stacklevel=3)
         neighbors = metric
+    check_arguments("nearest_neighbors", neighbors=neighbors)
     return _neighbor_finder(G, neighbors, k, include_self)(s)
 
 
@@ -387,13 +394,13 @@ def resolve_neighbors(G, neighbors):
 def _neighbor_finder(G, neighbors, k, include_self):
     if callable(neighbors):
         return _Finder(_callable_finder(G, neighbors, k))
-    neighbors = resolve_neighbors(G, check_neighbors(neighbors))
+    neighbors = resolve_neighbors(G, neighbors)  # checked by the public functions
     if neighbors == "euclidean":
         coords = _coordinates(G)
         if coords is None:
-            raise ValueError(
+            raise ParameterError(
                 "neighbors='euclidean' needs numeric states (numbers or equal-length numeric "
-                "tuples); use neighbors='hops' or a callable"
+                "tuples); use neighbors='hops' or a callable", "neighbors"
             )
         return _euclidean_finder(coords, k, include_self)
     return _Finder(_hops_finder(G, k, include_self))

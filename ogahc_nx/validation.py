@@ -441,7 +441,8 @@ def check_arguments(entry, **values):
 
     ``entry`` is a key of :data:`PARAMETERS` (``"smooth"``, ``"OGAHC"``, ...);
     ``values`` are some of its arguments. Returns them converted, as
-    :func:`validate_parameters`.
+    :func:`validate_parameters`; ``None`` where the table allows it (the default of an
+    optional argument) needs no check.
 
     Examples
     --------
@@ -453,7 +454,9 @@ def check_arguments(entry, **values):
     ...
     ogahc_nx.errors.ParameterError: rho must be a finite number >= 0, got -1
     """
-    return validate_parameters(PARAMETERS[entry], values)
+    table = PARAMETERS[entry]
+    given = {k: v for k, v in values.items() if v is not None or None not in table[k]}
+    return {**values, **validate_parameters(table, given)}
 
 
 def check_int(name, value, minimum=None, maximum=None):
@@ -496,6 +499,9 @@ _POSITIVE_INTEGER = Interval(Integral, 1, None, description="a positive integer"
 _NON_NEGATIVE_INT = Interval(Integral, 0, None, description="a non-negative int")
 _NON_NEGATIVE_INTEGER = Interval(Integral, 0, None, description="a non-negative integer")
 _REAL = Interval(Real, None, None)
+_INT_1, _INT_2 = Interval(Integral, 1, None), Interval(Integral, 2, None)
+_PROBABILITY = Interval(Real, 0, 1)
+_HALF_OPEN = Interval(Real, 0, 0.5, closed="neither", description="a number in (0, 0.5)")
 _GYM_SEED = Interval(Integral, 0, None, description="an int >= 0 (Gymnasium's seeds are)")
 _RHO = Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")
 _CRITERION = {"criterion": [Options(CRITERIA, message="unknown criterion {value!r}; expected one of {options}")]}
@@ -513,10 +519,16 @@ PARAMETERS = {
     "agglomerative_clustering": {"refine": ["boolean"]},
     # OGAHC's psi and rho: their setters (check_stop, check_rho), also on assignment
     "OGAHC": {**_CRITERION, "weights": [_SCHEME, None], "neighbors": _NEIGHBORS,
-              "every": [_POSITIVE_INT, None]},
+              "every": [_POSITIVE_INT, None],
+              "history": [Interval(Integral, 0, None, message=(
+                  "history must be None (keep every update), 0 (keep none) or a positive int "
+                  "(keep the last ones), got {value!r}")), None]},
     "ogahc_partitions": {"every": [_POSITIVE_INT]},
     "offline_clustering": {"m": [_POSITIVE_INT, None]},
     "smooth": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "pseudo_counts": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "smoothed_weighted_edges": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "nearest_neighbors": {"neighbors": _NEIGHBORS},
     "refine_partition": {**_CRITERION, "bridges": ["boolean"], "max_passes": [_POSITIVE_INT, None]},
     "betweenness_bottlenecks": {"k": [_POSITIVE_INTEGER, None], "radius": [_POSITIVE_INTEGER],
                                 "min_score": [_REAL, None]},
@@ -535,6 +547,58 @@ PARAMETERS = {
     "analyse_transitions": {**_CRITERION, "weights": [_SCHEME], "online_every": [_POSITIVE_INT],
                             "rho": [_RHO], "refine": ["boolean"], "betweenness_k": [_NON_NEGATIVE_INT],
                             "tolerance": [_NON_NEGATIVE_INT]},
+    # agents (ogahc_nx.agents)
+    "SkillLibrary": {"r_p": [_REAL]},  # and LGPDiscovery's r_p
+    "OGAHCDiscovery": {"every": [_INT_1]},  # the rest: OGAHC's
+    "OfflineClustering": {"m": [_INT_1], **_CRITERION},
+    "HierarchicalAgent": {"n_states": [_INT_1], "n_actions": [_INT_1], "n_tasks": [_INT_1],
+                          "gamma": [_PROBABILITY], "alpha": [Interval(Real, 0, 1, closed="right")],
+                          "beta": [_PROBABILITY], "q_init": [_REAL],
+                          "option_init": [Options(("prototype", "q_init"))]},
+    "HierarchicalAgent.run_episode": {"slip": [_PROBABILITY]},
+    "SkillOption": {"n_states": [_INT_1], "n_actions": [_INT_1]},
+    "run_multitask": {"n_episodes": [_INT_1], "max_steps": [_INT_1]},
+    # graph families and generators (ogahc_nx.envs)
+    "FourRoomMaze": {"slip": [Interval(Real, 0, 1, description="a probability in [0, 1]")]},
+    "ClusterGridMDP": {"size": [Interval(Integral, 2, None, description=(
+                           "an integer >= 2 (start and terminal differ)"))],
+                       "chi": [Interval(Real, 0, 1, description="a number in [0, 1]")]},
+    "ContinuousRooms": {"step": [_HALF_OPEN], "door": [_HALF_OPEN],
+                        "wall": [Interval(Real, 0, 0.5, closed="left", description="a number in [0, 0.5)")]},
+    "ContinuousRooms.random_walk": {"n_steps": [_POSITIVE_INT], "repeat": [_POSITIVE_INT]},
+    "epsilon_schedule": {"n": [_NON_NEGATIVE_INTEGER],
+                         "epsilon_decay": [Interval(Real, 0, 1, description="a number in [0, 1]")]},
+    "cluster_grid": {"size": [_INT_1], "n_clusters": [_INT_1]},
+    "rooms_with_doors": {"n_rows": [_INT_1], "n_cols": [_INT_1], "side": [_INT_1]},
+    "hierarchical_rooms": {"n_wings": [_INT_2], "n_rows": [_INT_1], "n_cols": [_INT_1],
+                           "side": [_INT_1], "corridor": [_INT_1]},
+    "open_grid": {"n_rows": [_INT_1], "n_cols": [_INT_1, None]},
+    "torus_walk": {"side": [_INT_2], "n_steps": [_INT_1]},
+    "towers_of_hanoi": {"n_discs": [_INT_2]},
+    "ring_of_cliques": {"n_cliques": [_INT_2], "clique_size": [_INT_2], "slip": [_PROBABILITY],
+                        "tries": [_INT_1]},
+    "planted_partition_walk": {"n_blocks": [_INT_1], "block_size": [_INT_2], "p_in": [_PROBABILITY],
+                               "p_out": [_PROBABILITY], "n_steps": [_INT_1]},
+    "cluster_grid_walk": {"n_steps": [_INT_1]},
+    "four_room_walk": {"n_steps": [_INT_1]},
+    # experiments (ogahc_nx.experiments) and ogahc-nx experiment NAME's common options
+    "experiment": {"n_mdps": [_POSITIVE_INTEGER, None], "workers": [_POSITIVE_INTEGER, None],
+                   "n_transitions": [_POSITIVE_INTEGER, None], "seed": [_NON_NEGATIVE_INTEGER]},
+    "linkage_experiment": {"n_mdps": [_POSITIVE_INT], "n_transitions": [_POSITIVE_INT]},
+    "online_experiment": {"n_mdps": [_POSITIVE_INT], "n_transitions": [_POSITIVE_INT],
+                          "every": [_POSITIVE_INT]},
+    "multitask_experiment": {"runs": [_POSITIVE_INT], "episodes": [_POSITIVE_INT],
+                             "slip": [Interval(Real, 0, 1, description="a probability in [0, 1]")]},
+    "skill_kinds_experiment": {"runs": [_POSITIVE_INT], "episodes": [_POSITIVE_INT], "t_o": [_POSITIVE_INT]},
+    "task_seeds": {"seed": [_NON_NEGATIVE_INT], "n_tasks": [_NON_NEGATIVE_INT]},
+    "make_executor": {"workers": [_POSITIVE_INT]},
+    # abstractions, baselines and drawings
+    "KMeansAbstraction": {"n_states": [_POSITIVE_INT], "iterations": [_POSITIVE_INT]},
+    "community_partition": {"seed": [_NON_NEGATIVE_INT, None],
+                          "resolution": [Interval(Real, 0, math.inf, closed="neither",
+                                                  description="a positive finite number")]},
+    "draw_online": {"max_panels": [_POSITIVE_INTEGER], "ncols": [_POSITIVE_INTEGER]},
+    "draw_dendrogram": {"cut": [Interval(Real, 0, None, description="a non-negative number"), None]},
     "record_environment": {"steps": [_POSITIVE_INT], "repeat_action": [_POSITIVE_INT],
                            "seed": [_GYM_SEED], "reset_seed": [_GYM_SEED]},
 }

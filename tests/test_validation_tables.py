@@ -1,19 +1,27 @@
 """The argument tables of the public entry points: each rejects a bad value naming the
 argument, each argument is checked once per call, and the command line names options
 from the errors' data, without reading their messages."""
+import argparse
 import inspect
 import math
+import types
 
 import pytest
 
 import ogahc_nx as ox
 import ogahc_nx.cli as cli
+import ogahc_nx.smoothing as smoothing
 import ogahc_nx.validation as validation
 from ogahc_nx.analysis import analyse_transitions
+from ogahc_nx.agents import HierarchicalAgent, SkillOption, make_discovery, run_multitask
+from ogahc_nx.agents.discovery import SkillLibrary
 from ogahc_nx.baselines import compare_bottlenecks
+from ogahc_nx.envs import generators, graph_families
+from ogahc_nx.experiments import figure1, figure2, figure4, runner, skill_kinds
 from ogahc_nx.cli import cli_message, main, option_names
 from ogahc_nx.errors import ParameterError, TransitionFileError
 from ogahc_nx.validation import PARAMETERS
+from ogahc_nx.weights import check_counts
 
 from cli_helpers import run_cli
 
@@ -33,6 +41,11 @@ def _calls(tmp_path):
         "ogahc_partitions": lambda **kw: list(ox.ogahc_partitions(MOVES, **kw)),
         "offline_clustering": lambda **kw: ox.offline_clustering(MOVES, psi=-0.6, **kw),
         "smooth": lambda **kw: ox.smooth(G, **{"rho": 1, **kw}),
+        "pseudo_counts": lambda **kw: smoothing.pseudo_counts(G, node_counts=check_counts(G),
+                                                              **{"rho": 1, **kw}),
+        "smoothed_weighted_edges": lambda **kw: list(smoothing.smoothed_weighted_edges(
+            G, node_counts=check_counts(G), scheme="on_policy", **{"rho": 1, **kw})),
+        "nearest_neighbors": lambda **kw: smoothing.nearest_neighbors(G, 0, 2, **kw),
         "refine_partition": lambda **kw: ox.refine_partition(G, P, **kw),
         "betweenness_bottlenecks": lambda **kw: ox.betweenness_bottlenecks(G, **kw),
         "compare_bottlenecks": lambda **kw: compare_bottlenecks(G, P, **kw),
@@ -41,6 +54,35 @@ def _calls(tmp_path):
         "read_transitions": lambda **kw: ox.read_transitions(log, **kw),
         "analyse_transitions": lambda **kw: analyse_transitions(MOVES, **kw),
         "record_environment": _record,
+        "SkillLibrary": lambda **kw: SkillLibrary(**kw),
+        "OGAHCDiscovery": lambda **kw: make_discovery("ogahc", kw),
+        "OfflineClustering": lambda **kw: make_discovery("offline", kw),
+        "HierarchicalAgent": lambda **kw: HierarchicalAgent(**{"n_states": 3, "n_actions": 2, **kw}),
+        "HierarchicalAgent.run_episode": lambda **kw: HierarchicalAgent(3, 2).run_episode(
+            lambda s, a: s, 0, 0, 1, **kw),
+        "SkillOption": lambda **kw: SkillOption("k", None, **{"n_states": 3, "n_actions": 2, **kw}),
+        "run_multitask": lambda **kw: run_multitask("none", **kw),
+        "cluster_grid": lambda **kw: generators.cluster_grid(**{"size": 3, "n_clusters": 2, **kw}),
+        "experiment": _experiment_command,
+        "linkage_experiment": lambda **kw: figure1.linkage_experiment(quick=True, **kw),
+        "online_experiment": lambda **kw: figure2.online_experiment(quick=True, **kw),
+        "multitask_experiment": lambda **kw: figure4.multitask_experiment(quick=True, **kw),
+        "skill_kinds_experiment": lambda **kw: skill_kinds.skill_kinds_experiment(**kw),
+        "task_seeds": lambda **kw: runner.task_seeds(**{"seed": 0, "n_tasks": 2, **kw}),
+        "make_executor": _make_executor,
+        "FourRoomMaze": lambda **kw: ox.envs.FourRoomMaze(**kw),
+        "ClusterGridMDP": lambda **kw: ox.envs.ClusterGridMDP(**{"size": 3, "n_clusters": 2, **kw}),
+        "ContinuousRooms": lambda **kw: ox.envs.ContinuousRooms(**kw),
+        "ContinuousRooms.random_walk": lambda **kw: ox.envs.ContinuousRooms().random_walk(
+            **{"n_steps": 5, **kw}),
+        "epsilon_schedule": lambda **kw: ox.envs.epsilon_schedule(**{"n": 3, **kw}),
+        "KMeansAbstraction": lambda **kw: ox.KMeansAbstraction(**{"n_states": 2, **kw}),
+        "community_partition": lambda **kw: ox.community_partition(G, **kw),
+        "draw_online": _draw_online,
+        "draw_dendrogram": _draw_dendrogram,
+        **{name: getattr(graph_families, name) for name in (
+            "rooms_with_doors", "hierarchical_rooms", "open_grid", "torus_walk", "towers_of_hanoi",
+            "ring_of_cliques", "planted_partition_walk", "cluster_grid_walk", "four_room_walk")},
     }
 
 
@@ -49,6 +91,35 @@ def _record(**kw):
     from ogahc_nx.analysis.recording import record_environment
 
     return record_environment("FrozenLake-v1", kw.pop("steps", 10), **kw)
+
+
+def _experiment_command(**kw):
+    from ogahc_nx.commands.experiment import _runner
+
+    args = argparse.Namespace(**{"n_mdps": None, "workers": None, "n_transitions": None,
+                                 "seed": 0, "experiment": "linkage", **kw})
+    _runner(types.SimpleNamespace(run=lambda args: pytest.fail("ran with a bad option")))(args)
+
+
+def _make_executor(**kw):
+    with runner.make_executor(**kw):
+        pytest.fail("made an executor with a bad option")
+
+
+def _draw_online(**kw):
+    pytest.importorskip("matplotlib")
+    from ogahc_nx.draw import draw_online
+
+    draw_online([types.SimpleNamespace(partition=[{1}])], **kw)
+
+
+def _draw_dendrogram(**kw):
+    pytest.importorskip("matplotlib")
+    from ogahc_nx.draw import draw_dendrogram
+
+    agg = ox.Agglomeration(G)
+    agg.run()
+    draw_dendrogram(agg.linkage_matrix(), **kw)
 
 
 def _bad_values(constraints):
@@ -92,11 +163,10 @@ def _twice(reason):
     lambda: ox.betweenness_bottlenecks(G, k=3),
     pytest.param(lambda: ox.agglomerative_clustering(G, psi=-0.6, refine=True), marks=_twice(
         "refine=True calls the public refine_partition, which checks criterion again")),
-    pytest.param(lambda: ox.smooth(G, 1, neighbors="hops"), marks=_twice(
-        "the neighbour search keeps its own check of neighbors (for nearest_neighbors, "
-        "pseudo_counts and smoothed_weighted_edges, which have no table yet)")),
+    lambda: ox.smooth(G, 1, neighbors="hops"),
     pytest.param(lambda: list(ox.ogahc_partitions(MOVES, every=14, psi=-0.6, rho=0)), marks=_twice(
-        "ogahc_partitions checks every, then OGAHC checks its own every=None")),
+        "each OGAHC update calls the public Agglomeration and smoothed_weighted_edges, "
+        "which check criterion, rho and neighbors again")),
 ])
 def test_each_argument_is_checked_once_per_call(monkeypatch, call):
     checked = []

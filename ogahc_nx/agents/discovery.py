@@ -29,10 +29,11 @@ Terminal states (for the terminal-state skills of Section 3.5) are the states in
 episode ended (``done``), in order of first encounter.
 """
 
+from ..errors import ParameterError
 from ..online import OGAHC
 from ..skills import SkillPrototype, skill_prototypes
 from ..sample_graph import transition_graph
-from ..validation import PAPER_PSI, check_int, check_real
+from ..validation import PAPER_PSI, check_arguments, check_stop
 from .lgp_discovery import LGPDiscovery
 from .strategy import SkillDiscovery
 
@@ -110,7 +111,7 @@ class SkillLibrary:
     """
 
     def __init__(self, *, r_p=-100.0, terminal_skills=True):
-        self.r_p = check_real("r_p", r_p)
+        self.r_p = check_arguments("SkillLibrary", r_p=r_p)["r_p"]
         self.terminal_skills = bool(terminal_skills)
         self.skills = {}
         self._n_keys = 0
@@ -307,16 +308,15 @@ class OGAHCDiscovery(_GraphStrategy):
         engine="auto",
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
-        self.rho = check_real("rho", rho, 0.0)
-        self.psi = check_real("psi", psi)
+        self.every = check_arguments("OGAHCDiscovery", every=every)["every"]
         self.criterion = criterion
         self.weights = weights
-        self.every = check_int("every", every, 1)
         self.skip_unchanged = bool(skip_unchanged)
-        self.clusterer = _ogahc(
-            criterion=criterion, weights=weights, psi=self.psi, rho=rho, neighbors=neighbors, actions=self.actions,
+        self.clusterer = _ogahc(  # checks rho, psi, criterion, weights, neighbors, engine
+            criterion=criterion, weights=weights, psi=psi, rho=rho, neighbors=neighbors, actions=self.actions,
             engine=engine,
         )
+        self.rho, self.psi = self.clusterer.rho, self.clusterer.psi
         self.n_reclusterings = 0
         self._pending = []
         self._counts = {}
@@ -446,7 +446,7 @@ class OfflineClustering(_GraphStrategy):
     >>> OfflineClustering(psi=50.0, n_clusters=3)
     Traceback (most recent call last):
     ...
-    ValueError: give psi or n_clusters, not both
+    ogahc_nx.errors.ParameterError: give psi or n_clusters, not both
     """
 
     name = "offline"
@@ -464,16 +464,13 @@ class OfflineClustering(_GraphStrategy):
         terminal_skills=True,
     ):
         super().__init__(r_p=r_p, terminal_skills=terminal_skills, actions=actions)
-        self.m = check_int("m", m, 1)
-        if criterion not in ("m", "ncut"):
-            raise ValueError(f"criterion must be 'm' or 'ncut', got {criterion!r}")
+        self.m = check_arguments("OfflineClustering", m=m, criterion=criterion)["m"]
         if psi is None and n_clusters is None:
             psi = OFFLINE_M_PSI if criterion == "m" else PAPER_PSI
         if psi is not None and n_clusters is not None:
-            raise ValueError("give psi or n_clusters, not both")
+            raise ParameterError("give psi or {n_clusters}, not both", ("psi", "n_clusters"))
         self.criterion = criterion
-        self.psi = None if psi is None else check_real("psi", psi)
-        self.n_clusters = None if n_clusters is None else check_int("n_clusters", n_clusters, 1)
+        self.psi, self.n_clusters = check_stop(psi, n_clusters, required=True)
         self.weights = weights
         self.clustered_at = None
         self.graph = None

@@ -68,7 +68,7 @@ from collections.abc import Mapping
 import numpy as np
 from networkx.utils import create_py_random_state
 
-from ..validation import check_int, check_real
+from ..validation import check_arguments
 
 from .options import SkillOption
 
@@ -77,7 +77,6 @@ __all__ = ["HierarchicalAgent", "PROTOTYPE_OPTION"]
 #: Index of the prototype option among the agent's options.
 PROTOTYPE_OPTION = 0
 
-_OPTION_INITS = ("prototype", "q_init")
 
 
 class HierarchicalAgent:
@@ -129,15 +128,11 @@ class HierarchicalAgent:
         self, n_states, n_actions, n_tasks=1, *, gamma=0.99, alpha=1.0, beta=0.01, q_init=0.0,
         option_init="prototype", seed=None
     ):
-        self.n_states = check_int("n_states", n_states, 1)
-        self.n_actions = check_int("n_actions", n_actions, 1)
-        self.n_tasks = check_int("n_tasks", n_tasks, 1)
-        self.gamma = check_real("gamma", gamma, 0.0, 1.0)
-        self.alpha = check_real("alpha", alpha, 0.0, 1.0, closed="right")
-        self.beta = check_real("beta", beta, 0.0, 1.0)
-        self.q_init = check_real("q_init", q_init)
-        if option_init not in _OPTION_INITS:
-            raise ValueError(f"option_init must be one of {_OPTION_INITS}, got {option_init!r}")
+        p = check_arguments("HierarchicalAgent", n_states=n_states, n_actions=n_actions,
+                            n_tasks=n_tasks, gamma=gamma, alpha=alpha, beta=beta, q_init=q_init,
+                            option_init=option_init)
+        self.n_states, self.n_actions, self.n_tasks = p["n_states"], p["n_actions"], p["n_tasks"]
+        self.gamma, self.alpha, self.beta, self.q_init = p["gamma"], p["alpha"], p["beta"], p["q_init"]
         self.option_init = option_init
         self.rng = create_py_random_state(seed)
         n = self.n_states * self.n_tasks
@@ -329,7 +324,7 @@ class HierarchicalAgent:
         total_reward : float
         n_steps : int
         """
-        slip = check_real("slip", slip, 0.0, 1.0)
+        slip = check_arguments("HierarchicalAgent.run_episode", slip=slip)["slip"]
         if slip and env_random is None:
             raise ValueError("slip > 0 needs env_random, the environment's random numbers")
         n_actions = self.n_actions

@@ -6,7 +6,7 @@
 """
 from ..lgp import LocalGraphPartitioning
 from ..skills import SkillPrototype
-from ..validation import PAPER_PSI, check_real
+from ..validation import PAPER_PSI, check_arguments
 from .strategy import SkillDiscovery
 
 __all__ = ["LGPDiscovery"]
@@ -64,7 +64,7 @@ class LGPDiscovery(SkillDiscovery):
         terminal_skills=False
     ):
         super().__init__()
-        self.r_p = check_real("r_p", r_p)
+        self.r_p = check_arguments("SkillLibrary", r_p=r_p)["r_p"]
         self.lgp = LocalGraphPartitioning(t_o=t_o, t_p=t_p, psi=psi, l_o=l_o, h=h, update_frequency=update_frequency)
         self.terminal_skills = bool(terminal_skills)
         self._pending_terminals = []  # terminal states without a skill, in order of first encounter

@@ -12,7 +12,7 @@ import numpy as np
 from networkx.utils import create_py_random_state
 
 from ..sample_graph import transition_graph
-from ..validation import check_int
+from ..validation import check_arguments
 from .discovery import OGAHCDiscovery, OfflineClustering, LGPDiscovery, make_discovery
 from .hierarchical import HierarchicalAgent
 
@@ -106,8 +106,8 @@ def run_multitask(
     >>> result["episode_rewards"].shape, int(result["n_skills"][-1])
     ((5,), 8)
     """
-    n_episodes = check_int("n_episodes", n_episodes, 1)
-    max_steps = check_int("max_steps", max_steps, 1)
+    n_episodes, max_steps = check_arguments("run_multitask", n_episodes=n_episodes,
+                                            max_steps=max_steps).values()
     if env is None:
         from ..envs import FourRoomMaze
 

@@ -17,7 +17,7 @@ from numbers import Integral
 
 import numpy as np
 
-from ..validation import check_int
+from ..validation import check_arguments
 
 __all__ = ["SkillOption"]
 
@@ -65,8 +65,8 @@ class SkillOption:
 
     def __init__(self, key, prototype, n_states, n_actions, *, q_init=0.0):
         self.key = key
-        self.n_states = check_int("n_states", n_states, 1)
-        self.n_actions = check_int("n_actions", n_actions, 1)
+        p = check_arguments("SkillOption", n_states=n_states, n_actions=n_actions)
+        self.n_states, self.n_actions = p["n_states"], p["n_actions"]
         self.q_init = float(q_init)
         self.q = [[self.q_init] * self.n_actions for _ in range(self.n_states)]
         self.prototype = None

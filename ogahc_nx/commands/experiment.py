@@ -5,7 +5,7 @@ exist; each adds its own options (``ogahc-nx experiment NAME --help``).
 """
 import sys
 
-from ..errors import ParameterError
+from ..validation import check_arguments
 
 
 def add_parser(subparsers):
@@ -34,12 +34,9 @@ def _no_experiment(parser):
 
 def _runner(module):
     def run(args):
-        for name in ("n_mdps", "workers", "n_transitions"):
-            value = getattr(args, name, None)
-            if value is not None and value < 1:
-                raise ParameterError(f"--{name.replace('_', '-')} must be a positive integer, got {value}")
-        if getattr(args, "seed", 0) < 0:
-            raise ParameterError(f"--seed must be a non-negative integer, got {args.seed}")
+        options = {name: getattr(args, name) for name in ("n_mdps", "workers", "n_transitions", "seed")
+                   if hasattr(args, name)}  # early, before any output; cli names the options
+        check_arguments("experiment", **options)
         # Only user errors (InputError: the experiment modules raise ParameterError for a
         # bad option at their boundary) are one line; any other error is a bug (cli.main).
         summary = module.run(args) or {}

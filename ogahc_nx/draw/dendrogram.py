@@ -1,8 +1,9 @@
 """Drawing the merge tree of Algorithm 1 from a SciPy linkage matrix."""
 import math
-from numbers import Real
 
 import numpy as np
+
+from ..validation import check_arguments
 
 __all__ = ["draw_dendrogram"]
 
@@ -102,9 +103,7 @@ def draw_dendrogram(
     except (TypeError, ValueError) as err:
         raise ValueError(f"Z is not a valid linkage matrix: {err}") from None
 
-    if cut is not None:
-        if isinstance(cut, bool) or not isinstance(cut, Real) or math.isnan(cut) or cut < 0:
-            raise ValueError(f"cut must be a non-negative number, got {cut!r}")
+    check_arguments("draw_dendrogram", cut=cut)
     if labels is None and leaves is not None and n <= 80:
         labels = [str(v) for v in leaves]
     no_labels = labels is False or (labels is None and n > 80)

@@ -5,6 +5,7 @@ import networkx as nx
 import numpy as np
 
 from ..partitions import canonical_order, check_partition
+from ..validation import check_arguments
 from .layout import _check_coords, _positions
 from .partition import draw_partition
 from .styles import _count, _legend_handles
@@ -83,10 +84,7 @@ def draw_online(
     history = list(history)
     if not history:
         raise ValueError("history is empty: nothing to draw")
-    if not isinstance(max_panels, int) or isinstance(max_panels, bool) or max_panels < 1:
-        raise ValueError(f"max_panels must be a positive integer, got {max_panels!r}")
-    if not isinstance(ncols, int) or isinstance(ncols, bool) or ncols < 1:
-        raise ValueError(f"ncols must be a positive integer, got {ncols!r}")
+    check_arguments("draw_online", max_panels=max_panels, ncols=ncols)
     _check_coords(coords)
     picks = np.unique(np.linspace(0, len(history) - 1, min(len(history), max_panels)).round())
     records = [history[int(i)] for i in picks]

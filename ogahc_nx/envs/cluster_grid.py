@@ -7,7 +7,6 @@ the grid cells ``(x, y)``, coded as integers ``x * size + y``; actions are the i
 The Gymnasium version is :class:`ogahc_nx.envs.ClusterGridEnv` (needs the ``gym`` extra).
 """
 from bisect import bisect_right
-from numbers import Integral, Real
 
 import numpy as np
 import scipy.sparse as sp
@@ -15,6 +14,7 @@ from networkx.utils import create_random_state
 
 from .generators import GRID_ACTIONS, successor_table, cluster_grid
 from ._actions import action_index
+from ..validation import check_arguments
 
 __all__ = ["ClusterGridMDP"]
 
@@ -121,12 +121,7 @@ class ClusterGridMDP:
     reward = -1.0
 
     def __init__(self, size=20, n_clusters=7, chi=0.0, *, border="stay", seed=None):
-        if isinstance(size, bool) or not isinstance(size, Integral):
-            raise TypeError(f"size must be an integer, got {size!r}")
-        if size < 2:
-            raise ValueError(f"size must be at least 2 (start and terminal differ), got {size}")
-        if isinstance(chi, bool) or not isinstance(chi, Real) or not 0.0 <= chi <= 1.0:
-            raise ValueError(f"chi must be a number in [0, 1], got {chi!r}")
+        check_arguments("ClusterGridMDP", size=size, chi=chi)
         if border not in _BORDERS:
             raise ValueError(f"border must be one of {_BORDERS}, got {border!r}")
         self.size = int(size)

@@ -12,9 +12,9 @@ the positions should give back the four rooms.
 :class:`ContinuousRooms` is pure NumPy; its Gymnasium version is
 :class:`~ogahc_nx.envs.gym_envs.ContinuousRoomsEnv` (id ``ogahc_nx/ContinuousRooms-v0``).
 """
-from numbers import Integral, Real
-
 import numpy as np
+
+from ..validation import check_arguments
 
 __all__ = ["ContinuousRooms"]
 
@@ -45,9 +45,7 @@ class ContinuousRooms:
     """
 
     def __init__(self, step=0.02, door=0.1, wall=0.04):
-        for name, v, lo in (("step", step, 0), ("door", door, 0), ("wall", wall, -1e-300)):
-            if isinstance(v, bool) or not isinstance(v, Real) or not lo < v < 0.5:
-                raise ValueError(f"{name} must be a number in ({max(lo, 0)}, 0.5), got {v!r}")
+        check_arguments("ContinuousRooms", step=step, door=door, wall=wall)
         self.step = float(step)
         self.door = float(door)
         self.wall = float(wall)
@@ -86,10 +84,7 @@ class ContinuousRooms:
             ``observations`` (shape ``(n_steps + 1, 2)``) and ``actions`` (shape
             ``(n_steps, 2)``): one episode, as :func:`ogahc_nx.io.from_episodes` reads it.
         """
-        if isinstance(n_steps, bool) or not isinstance(n_steps, Integral) or n_steps < 1:
-            raise ValueError(f"n_steps must be a positive int, got {n_steps!r}")
-        if isinstance(repeat, bool) or not isinstance(repeat, Integral) or repeat < 1:
-            raise ValueError(f"repeat must be a positive int, got {repeat!r}")
+        check_arguments("ContinuousRooms.random_walk", n_steps=n_steps, repeat=repeat)
         rng = np.random.default_rng(seed)
         angles = rng.uniform(0, 2 * np.pi, -(-n_steps // repeat))
         directions = np.repeat(np.column_stack([np.cos(angles), np.sin(angles)]), repeat, axis=0)

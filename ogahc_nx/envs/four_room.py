@@ -9,7 +9,7 @@ is :class:`ogahc_nx.envs.FourRoomMazeEnv` (needs the ``gym`` extra).
 import itertools
 import os
 from importlib import resources
-from numbers import Integral, Real
+from numbers import Integral
 
 import networkx as nx
 import numpy as np
@@ -18,6 +18,7 @@ from scipy import ndimage
 
 from .generators import GRID_ACTIONS
 from ._actions import action_index
+from ..validation import check_arguments
 
 __all__ = ["FourRoomMaze", "read_maze_layout"]
 
@@ -208,7 +209,7 @@ class FourRoomMaze:
         if doorway_room not in _DOORWAY_ROOMS:
             raise ValueError(f"doorway_room must be one of {_DOORWAY_ROOMS}, got {doorway_room!r}")
         self.doorway_room = doorway_room
-        self.slip = _check_slip(slip)
+        self.slip = check_arguments("FourRoomMaze", slip=slip)["slip"]
         rows = read_maze_layout(layout)
         self.layout = "\n".join(rows)
         self.shape = (len(rows), len(rows[0]))
@@ -396,7 +397,3 @@ class FourRoomMaze:
         return f"{type(self).__name__}(shape={self.shape}, n_states={self.n_states}, n_tasks={self.n_tasks}{slip})"
 
 
-def _check_slip(slip):
-    if isinstance(slip, bool) or not isinstance(slip, Real) or not 0.0 <= slip <= 1.0:
-        raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
-    return float(slip)

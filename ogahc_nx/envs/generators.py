@@ -17,7 +17,7 @@ import numpy as np
 from networkx.utils import np_random_state
 from scipy import ndimage
 
-from ..validation import check_int
+from ..validation import check_arguments
 
 __all__ = [
     "GRID_ACTIONS",
@@ -133,8 +133,7 @@ def cluster_grid(size=20, n_clusters=7, *, seed=None):
     .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering",
        JMLR Workshop and Conference Proceedings 24 (EWRL 2012), Section 4.
     """
-    size = check_int("size", size, 1)
-    n_clusters = check_int("n_clusters", n_clusters, 1)
+    size, n_clusters = check_arguments("cluster_grid", size=size, n_clusters=n_clusters).values()
     n_cells = size * size
     if n_clusters > n_cells:
         raise ValueError(

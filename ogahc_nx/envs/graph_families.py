@@ -50,7 +50,7 @@ from networkx.utils import np_random_state
 from ..errors import ParameterError
 from ..partitions import canonical_order
 from ..sample_graph import transition_graph
-from ..validation import check_int, check_real
+from ..validation import check_arguments
 from .cluster_grid import ClusterGridMDP
 from .four_room import FourRoomMaze
 from .generators import GRID_ACTIONS
@@ -195,8 +195,8 @@ def rooms_with_doors(n_rows=2, n_cols=2, side=10):
     >>> len(f.G), [len(level) for level in f.levels], f.structured
     (404, [4], True)
     """
-    n_rows, n_cols = check_int("n_rows", n_rows, 1), check_int("n_cols", n_cols, 1)
-    side = check_int("side", side, 1)
+    n_rows, n_cols, side = check_arguments("rooms_with_doors", n_rows=n_rows, n_cols=n_cols,
+                                           side=side).values()
     free, room = _rooms_map(n_rows, n_cols, side)
     G, positions = _grid_graph(free)
     w = free.shape[1]
@@ -235,10 +235,10 @@ def hierarchical_rooms(n_wings=2, n_rows=2, n_cols=2, side=6, corridor=4):
     >>> [len(level) for level in f.levels]
     [3, 12]
     """
-    n_wings = check_int("n_wings", n_wings, 2)
-    corridor = check_int("corridor", corridor, 1)
-    free1, room1 = _rooms_map(check_int("n_rows", n_rows, 1), check_int("n_cols", n_cols, 1),
-                              check_int("side", side, 1))
+    n_wings, n_rows, n_cols, side, corridor = check_arguments(
+        "hierarchical_rooms", n_wings=n_wings, n_rows=n_rows, n_cols=n_cols, side=side,
+        corridor=corridor).values()
+    free1, room1 = _rooms_map(n_rows, n_cols, side)
     h, w1 = free1.shape
     per_wing = n_rows * n_cols
     width = n_wings * w1 + (n_wings - 1) * corridor
@@ -283,8 +283,8 @@ def open_grid(n_rows=10, n_cols=None):
     >>> len(f.G), f.levels, f.structured
     (100, [], False)
     """
-    n_rows = check_int("n_rows", n_rows, 1)
-    n_cols = n_rows if n_cols is None else check_int("n_cols", n_cols, 1)
+    n_rows, n_cols = check_arguments("open_grid", n_rows=n_rows, n_cols=n_cols).values()
+    n_cols = n_rows if n_cols is None else n_cols
     G, positions = _grid_graph(np.ones((n_rows, n_cols), dtype=bool))
     return GraphFamily(f"open-{n_rows}x{n_cols}", G, [], False,
                        f"open {n_rows}x{n_cols} grid, every move once", positions)
@@ -317,8 +317,7 @@ def torus_walk(side=20, n_steps=2000, *, seed=None):
     >>> len(f.G), f.structured
     (100, False)
     """
-    side = check_int("side", side, 2)
-    n_steps = check_int("n_steps", n_steps, 1)
+    side, n_steps = check_arguments("torus_walk", side=side, n_steps=n_steps).values()
     actions = np.floor(seed.random(n_steps) * len(GRID_ACTIONS)).astype(np.int64)
     d = np.array(GRID_ACTIONS, dtype=np.int64)[actions]
     r = np.concatenate([[0], np.cumsum(d[:, 0])]) % side
@@ -359,7 +358,7 @@ def towers_of_hanoi(n_discs=3):
     >>> len(f.G), [len(level) for level in f.levels]
     (27, [3, 9])
     """
-    n = check_int("n_discs", n_discs, 2)
+    n = check_arguments("towers_of_hanoi", n_discs=n_discs)["n_discs"]
     transitions = []
     for state in itertools.product(range(3), repeat=n):
         top = {}
@@ -412,10 +411,9 @@ def ring_of_cliques(n_cliques=6, clique_size=8, *, slip=0.2, tries=4, seed=None)
     >>> len(f.G), [len(level) for level in f.levels]
     (20, [4])
     """
-    n_cliques = check_int("n_cliques", n_cliques, 2)
-    clique_size = check_int("clique_size", clique_size, 2)
-    slip = check_real("slip", slip, 0, 1)
-    tries = check_int("tries", tries, 1)
+    n_cliques, clique_size, slip, tries = check_arguments(
+        "ring_of_cliques", n_cliques=n_cliques, clique_size=clique_size, slip=slip,
+        tries=tries).values()
     base = nx.ring_of_cliques(n_cliques, clique_size)
     transitions = []
     for s in range(len(base)):
@@ -468,10 +466,9 @@ def planted_partition_walk(n_blocks=4, block_size=25, p_in=0.3, p_out=0.01, n_st
     >>> len(f.G), [len(level) for level in f.levels]
     (60, [3])
     """
-    n_blocks = check_int("n_blocks", n_blocks, 1)
-    block_size = check_int("block_size", block_size, 2)
-    p_in, p_out = check_real("p_in", p_in, 0, 1), check_real("p_out", p_out, 0, 1)
-    n_steps = check_int("n_steps", n_steps, 1)
+    n_blocks, block_size, p_in, p_out, n_steps = check_arguments(
+        "planted_partition_walk", n_blocks=n_blocks, block_size=block_size, p_in=p_in,
+        p_out=p_out, n_steps=n_steps).values()
     n = n_blocks * block_size
     u, v = np.triu_indices(n, 1)
     p = np.where(u // block_size == v // block_size, p_in, p_out)
@@ -531,7 +528,8 @@ def cluster_grid_walk(size=20, n_clusters=7, chi=0.0, n_steps=30000, *, seed=Non
     """
     mdp = ClusterGridMDP(size, n_clusters, chi, seed=seed)
     policy = np.zeros(mdp.n_states, dtype=np.int64)  # never used at epsilon 1
-    T = sample_trajectory(mdp, check_int("n_steps", n_steps, 1), policy=policy, seed=seed)
+    T = sample_trajectory(mdp, check_arguments("cluster_grid_walk", n_steps=n_steps)["n_steps"],
+                          policy=policy, seed=seed)
     G = transition_graph(T, actions=range(mdp.n_actions))
     truth = [frozenset(x * mdp.size + y for x, y in c) for c in mdp.ground_truth]
     positions = {s: divmod(s, mdp.size) for s in canonical_order(G)}
@@ -569,7 +567,7 @@ def four_room_walk(n_steps=30000, *, slip=0.0, seed=None):
     (488, [4])
     """
     maze = FourRoomMaze(slip=slip)
-    n_steps = check_int("n_steps", n_steps, 1)
+    n_steps = check_arguments("four_room_walk", n_steps=n_steps)["n_steps"]
     chosen = np.floor(seed.random(n_steps) * maze.n_actions).astype(np.int64)
     slipped = seed.random(n_steps) < maze.slip
     executed = np.where(slipped, np.floor(seed.random(n_steps) * maze.n_actions), chosen)

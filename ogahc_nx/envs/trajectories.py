@@ -1,10 +1,10 @@
 r"""ε-greedy sample trajectories of the cluster-grid MDPs (Section 4)."""
 from bisect import bisect_right
-from numbers import Integral, Real
 
 import numpy as np
 from networkx.utils import np_random_state
 
+from ..validation import check_arguments
 from .generators import random_integers
 
 __all__ = ["epsilon_schedule", "sample_trajectory"]
@@ -39,10 +39,7 @@ def epsilon_schedule(n, epsilon_decay=0.0):
     >>> epsilon_schedule(4, 0.5)
     array([1.   , 0.5  , 0.25 , 0.125])
     """
-    if isinstance(n, bool) or not isinstance(n, Integral) or n < 0:
-        raise ValueError(f"n must be a non-negative integer, got {n!r}")
-    if isinstance(epsilon_decay, bool) or not isinstance(epsilon_decay, Real) or not 0.0 <= epsilon_decay <= 1.0:
-        raise ValueError(f"epsilon_decay must be a number in [0, 1], got {epsilon_decay!r}")
+    check_arguments("epsilon_schedule", n=n, epsilon_decay=epsilon_decay)
     return (1.0 - float(epsilon_decay)) ** np.arange(n, dtype=np.float64)
 
 

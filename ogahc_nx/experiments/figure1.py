@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..validation import check_arguments
 from ..metrics import accordance, adjusted_rand_index
 from ..agglomerative import agglomerative_clustering
 from ..envs import ClusterGridMDP, sample_trajectory
@@ -197,10 +197,8 @@ def linkage_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, 
     defaults = _QUICK if quick else _FULL
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps
     n_transitions = defaults["n_transitions"] if n_transitions is None else n_transitions
-    if isinstance(n_mdps, bool) or not isinstance(n_mdps, int) or n_mdps < 1:
-        raise ParameterError(f"n_mdps must be a positive int, got {n_mdps!r}")
-    if isinstance(n_transitions, bool) or not isinstance(n_transitions, int) or n_transitions < 1:
-        raise ParameterError(f"n_transitions must be a positive int, got {n_transitions!r}")
+    n_mdps, n_transitions = check_arguments("linkage_experiment", n_mdps=n_mdps,
+                                            n_transitions=n_transitions).values()
     params = {
         "n_mdps": n_mdps, "n_transitions": n_transitions, "n_clusters": n_clusters,
         "grid_size": GRID_SIZE, "mdp_clusters": N_CLUSTERS,

@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from ..errors import ParameterError
+from ..validation import check_arguments
 from ..agglomerative import agglomerative_clustering
 from ..linkages import PAPER_PSI
 from ..online import OGAHC
@@ -177,11 +178,11 @@ def online_experiment(*, n_mdps=None, seed=0, quick=False, n_transitions=None, r
     n_mdps = defaults["n_mdps"] if n_mdps is None else n_mdps
     n_transitions = defaults["n_transitions"] if n_transitions is None else n_transitions
     rhos = defaults["rhos"] if rhos is None else rhos
-    for name, value in (("n_mdps", n_mdps), ("n_transitions", n_transitions), ("every", every)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ParameterError(f"{name} must be a positive int, got {value!r}")
+    n_mdps, n_transitions, every = check_arguments(
+        "online_experiment", n_mdps=n_mdps, n_transitions=n_transitions, every=every).values()
     if n_transitions % every:
-        raise ParameterError(f"n_transitions ({n_transitions}) must be a multiple of every ({every})")
+        raise ParameterError(f"n_transitions ({n_transitions}) must be a multiple of {{every}} ({every})",
+                             ("n_transitions", "every"))
     ms = list(range(every, n_transitions + 1, every)) if ms is None else [int(m) for m in ms]
     params = {
         "n_mdps": n_mdps, "n_transitions": n_transitions, "every": every, "psi": float(psi),

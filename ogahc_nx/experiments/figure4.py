@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..validation import check_arguments
 from .._engine import numba_available
 from .figure4_plots import plot_figure4, plot_learning_curves, plot_slip_sensitivity
 from .figure4_settings import MS, PAPER, PARAMETER, RHOS, T_OS, setting_label
@@ -259,17 +260,14 @@ def multitask_experiment(*, runs=None, episodes=None, seed=0, quick=False, rhos=
     defaults = _QUICK if quick else _FULL
     runs = defaults["runs"] if runs is None else runs
     episodes = defaults["episodes"] if episodes is None else episodes
-    for name, value in (("runs", runs), ("episodes", episodes)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ParameterError(f"{name} must be a positive int, got {value!r}")
+    runs, episodes = check_arguments("multitask_experiment", runs=runs, episodes=episodes).values()
     grid = {k: tuple(defaults[k] if v is None else v) for k, v in (("rhos", rhos), ("t_os", t_os), ("ms", ms))}
     for name, values in grid.items():
         for v in values:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= (0 if name == "rhos" else 1):
-                raise ParameterError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}")
-    if isinstance(slip, bool) or not isinstance(slip, (int, float)) or not 0.0 <= slip <= 1.0:
-        raise ParameterError(f"slip must be a probability in [0, 1], got {slip!r}")
-    slip = float(slip)
+                raise ParameterError(f"{name} must hold numbers >= {0 if name == 'rhos' else 1}, got {v!r}",
+                                     name)
+    slip = check_arguments("multitask_experiment", slip=slip)["slip"]
     sweep = settings(**grid)
     params = {
         "runs": runs, "episodes": episodes, "quick": bool(quick),

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError
+from ..validation import check_arguments
 from ..atomic import atomic_path, staged_files
 from ..persistence import jsonable
 
@@ -93,10 +94,8 @@ def task_seeds(seed, n_tasks):
     >>> a[1].generate_state(1) == b[1].generate_state(1)
     array([ True])
     """
-    seed = _check_seed(seed)
-    if isinstance(n_tasks, bool) or not isinstance(n_tasks, Integral) or n_tasks < 0:
-        raise ValueError(f"n_tasks must be a non-negative int, got {n_tasks!r}")
-    return [np.random.SeedSequence(seed, spawn_key=(i,)) for i in range(int(n_tasks))]
+    seed, n_tasks = check_arguments("task_seeds", seed=seed, n_tasks=n_tasks).values()
+    return [np.random.SeedSequence(seed, spawn_key=(i,)) for i in range(n_tasks)]
 
 
 def derive_seed(seq, *keys):
@@ -129,12 +128,6 @@ def _key_int(key):
     if isinstance(key, Integral) and not isinstance(key, bool) and key >= 0:
         return int(key)
     return zlib.crc32(repr(key).encode()) | (1 << 32)  # never equal to a small int key
-
-
-def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
-        raise ParameterError(f"seed must be a non-negative int, got {seed!r}")
-    return int(seed)
 
 
 # -- executors ------------------------------------------------------------------------------
@@ -211,7 +204,8 @@ def make_executor(*, workers=None, scheduler=None):
         finally:
             client.close()
         return
-    workers = _check_workers(workers)
+    workers = _default_workers() if workers is None else check_arguments(
+        "make_executor", workers=workers)["workers"]
     if workers == 1:
         yield None
         return
@@ -221,14 +215,6 @@ def make_executor(*, workers=None, scheduler=None):
             yield pool
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _check_workers(workers):
-    if workers is None:
-        return _default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, Integral) or workers < 1:
-        raise ParameterError(f"workers must be a positive int, got {workers!r}")
-    return int(workers)
 
 
 def run_tasks(func, tasks, *, workers=None, scheduler=None, executor=None, progress=True, desc=None,

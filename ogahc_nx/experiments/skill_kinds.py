@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 from ..errors import ParameterError
+from ..validation import check_arguments
 from .figure4 import multitask_task
 from .runner import add_runner_arguments, mean_sem, new_figure, run_tasks, task_seeds, task_store, write_experiment_outputs
 
@@ -71,12 +72,11 @@ def skill_kinds_experiment(*, runs=15, episodes=1000, t_o=20, slips=(0.0, 0.175)
     >>> [e["label"] for e in s["mazes"][0]["settings"]][:3]
     ['none', 'predefined', 'predefined, door skills only']
     """
-    for name, value in (("runs", runs), ("episodes", episodes), ("t_o", t_o)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ParameterError(f"{name} must be a positive int, got {value!r}")
+    runs, episodes, t_o = check_arguments("skill_kinds_experiment", runs=runs, episodes=episodes,
+                                          t_o=t_o).values()
     slips = [float(p) for p in slips]
     if not slips or not all(0.0 <= p <= 1.0 for p in slips):
-        raise ParameterError(f"slips must be probabilities in [0, 1], got {slips!r}")
+        raise ParameterError(f"slips must be probabilities in [0, 1], got {slips!r}", "slips")
     params = {"runs": runs, "episodes": episodes, "t_o": t_o, "slips": slips,
               "settings": [{"label": lab, "strategy": st, "params": extra} for lab, st, _, extra in SETTINGS]}
     seqs = task_seeds(seed, runs)
