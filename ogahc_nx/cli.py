@@ -7,7 +7,9 @@ Exit codes and messages:
 
 * a user error (:class:`ogahc_nx.InputError`: a bad input file, a bad state file, bad
   arguments; an input or output path that does not exist, is of the wrong kind or may
-  not be used; a missing optional extra) ends with exit code 2 and one line on stderr;
+  not be used; a missing optional extra) ends with exit code 2 and one line on stderr
+  (a :class:`~ogahc_nx.errors.ParameterError` names the arguments it speaks of by the
+  options that set them, from its ``parameters``: :func:`cli_message`);
   ``--traceback`` shows its traceback as well;
 * anything else is a bug: its traceback and one line asking to report it, exit code 1;
 * Ctrl-C ends with exit code 130; a closed pipe (``ogahc-nx demo | head``) quietly.
