@@ -17,6 +17,8 @@ References
 .. [1] J. H. Metzen, "Online Skill Discovery using Graph-based Clustering", EWRL 2012,
    Sections 3.2-3.4 and 4 (ψ = -0.075; ψ_M = 50 is the experiments' value for M).
 """
+import contextvars
+import functools
 import math
 import os
 import sys
@@ -51,6 +53,7 @@ __all__ = [
     "check_stop",
     "check_transition_graph",
     "default_psi",
+    "skip_nested_checks",
 ]
 
 #: The paper's threshold ψ for the N̂cut linkage (Section 4): pairs merge while
@@ -159,6 +162,8 @@ def check_stop(psi, n_clusters, *, required):
     ...
     ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
     """
+    if _NESTED.get():  # checked by the entry point (skip_nested_checks)
+        return psi, n_clusters
     if (required or psi == AUTO_PSI) and (psi is None) == (n_clusters is None):
         raise ParameterError(
             "give exactly one of psi (linkage threshold, or 'auto') and {n_clusters} (number "
@@ -418,6 +423,12 @@ def validate_parameters(constraints, values):
     ...     print(err, "|", err.parameter)
     t_o must be an integer >= 1, got 0 | t_o
     """
+    if _NESTED.get():  # inside an entry point that checked them (skip_nested_checks)
+        return dict(values)
+    return _checked(constraints, values)
+
+
+def _checked(constraints, values):
     checked = {}
     for name, value in values.items():
         allowed = [_constraint(c) for c in constraints[name]]
@@ -491,6 +502,37 @@ def check_real(name, value, low=None, high=None, *, closed="both"):
     ogahc_nx.errors.ParameterError: alpha must be a real number in (0, 1], got 0
     """
     return validate_parameters({name: [Interval(Real, low, high, closed=closed)]}, {name: value})[name]
+
+
+#: True inside a function decorated with :func:`skip_nested_checks`.
+_NESTED = contextvars.ContextVar("ogahc_nx_nested_checks_skipped", default=False)
+
+
+def skip_nested_checks(func):
+    """Run ``func`` with the argument checks of the public functions it calls skipped.
+
+    For a function whose arguments its caller checked with the table of the entry point
+    (as scikit-learn's ``prefer_skip_nested_validation``): the public functions it calls
+    with those values (``agglomerative_clustering``, ``OGAHC``, ``smooth``, ...) do not
+    check them again. :func:`validate_parameters` (and so :func:`check_arguments` and the
+    ``check_*`` functions built on it) and :func:`check_stop` return the values as given
+    inside; checks of data (graphs, partitions, files) still run.
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import check_rho, skip_nested_checks
+    >>> skip_nested_checks(lambda: check_rho(-1))()  # trusted: checked by the caller
+    -1
+    """
+    @functools.wraps(func)
+    def run(*args, **kwargs):
+        token = _NESTED.set(True)
+        try:
+            return func(*args, **kwargs)
+        finally:
+            _NESTED.reset(token)
+
+    return run
 
 
 # -- the tables of the public entry points ------------------------------------------------------

@@ -161,6 +161,8 @@ def _twice(reason):
     lambda: ox.refine_partition(G, P, max_passes=3),
     lambda: ox.LocalGraphPartitioning(t_o=5),
     lambda: ox.betweenness_bottlenecks(G, k=3),
+    lambda: analyse_transitions(MOVES, n_clusters=2),
+    lambda: analyse_transitions(MOVES, online_every=7, rho=1),
     pytest.param(lambda: ox.agglomerative_clustering(G, psi=-0.6, refine=True), marks=_twice(
         "refine=True calls the public refine_partition, which checks criterion again")),
     lambda: ox.smooth(G, 1, neighbors="hops"),
@@ -170,13 +172,13 @@ def _twice(reason):
 ])
 def test_each_argument_is_checked_once_per_call(monkeypatch, call):
     checked = []
-    original = validation.validate_parameters
+    original = validation._checked
 
     def recording(constraints, values):
         checked.extend(values)
         return original(constraints, values)
 
-    monkeypatch.setattr(validation, "validate_parameters", recording)
+    monkeypatch.setattr(validation, "_checked", recording)
     call()
     assert checked, "no table was consulted"
     assert len(checked) == len(set(checked)), checked

@@ -39,7 +39,7 @@ from ..sample_graph import add_transitions
 from ..smoothing import smooth
 from ..agglomerative import Agglomeration
 from ..stopping import alternatives, choose_stop, degeneracy
-from ..validation import AUTO_PSI, check_arguments, check_stop, default_psi
+from ..validation import AUTO_PSI, check_arguments, check_stop, default_psi, skip_nested_checks
 from .progress import progress_bar
 
 __all__ = ["AnalysisResult", "analyse_transitions", "check_parameters", "run_analysis",
@@ -279,12 +279,15 @@ def analyse_transitions(
                         progress=progress, terminal_states=terminal_states)
 
 
+@skip_nested_checks
 def run_analysis(transitions, parameters, *, actions=None, ground_truth=None, progress=False,
                  terminal_states=None):
     """:func:`analyse_transitions` with parameters already checked by :func:`check_parameters`.
 
     For callers that check the parameters before a long step (the command line checks
-    its options before it reads the log): the parameters are not checked again.
+    its options before it reads the log): the parameters are not checked again, neither
+    here nor by the public functions called with them
+    (:func:`~ogahc_nx.validation.skip_nested_checks`).
 
     Parameters
     ----------
