@@ -24,11 +24,10 @@ Two rooms {0, 1, 2} and {3, 4, 5}, each with a door into a shared goal ``"G"``:
 from .agglomerative import agglomerative_clustering
 from .errors import ParameterError
 from .partitions import canonical_order, check_partition
+from .validation import TERMINAL_HANDLING, check_arguments
 
 __all__ = ["attach_states", "cluster_with_terminal_states", "movement_graph", "TERMINAL_HANDLING"]
 
-#: Values of ``terminal`` in :func:`cluster_with_terminal_states`.
-TERMINAL_HANDLING = ("attach", "cluster", "separate")
 
 
 def attach_states(G, partition, states):
@@ -125,8 +124,7 @@ def cluster_with_terminal_states(G, terminal_states, *, terminal="attach",
     >>> ox.cluster_with_terminal_states(G, ["goal"], terminal="separate", n_clusters=1)
     [frozenset({0, 1}), frozenset({'goal'})]
     """
-    if terminal not in TERMINAL_HANDLING:
-        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}", "terminal")
+    check_arguments("cluster_with_terminal_states", terminal=terminal)
     absorbing = {t for t in terminal_states if t in G}
     if terminal == "cluster" or not absorbing:
         return cluster(G, **kwargs)

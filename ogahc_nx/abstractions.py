@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .observations import hashable
-from .validation import check_arguments
+from .validation import SELF_LOOPS, check_arguments
 
 __all__ = [
     "GridAbstraction",
@@ -44,8 +44,6 @@ __all__ = [
 
 #: Names accepted by :func:`action_abstraction`.
 ACTION_ABSTRACTIONS = ("auto", "none", "sign", "grid")
-#: Values of ``self_loops``.
-SELF_LOOPS = ("keep", "drop")
 
 
 def _as_matrix(X, name="X"):
@@ -467,8 +465,7 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
     """
     if self_loops is None:
         self_loops = "keep" if abstraction is None else "drop"
-    if self_loops not in SELF_LOOPS:
-        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
+    check_arguments("abstract_transitions", self_loops=self_loops)
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
     try:
@@ -501,8 +498,7 @@ def abstract_counts(counts, *, abstraction=None, actions=None, self_loops=None):
     """
     if self_loops is None:
         self_loops = "keep" if abstraction is None else "drop"
-    if self_loops not in SELF_LOOPS:
-        raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
+    check_arguments("abstract_transitions", self_loops=self_loops)
     label = action_abstraction("auto" if actions is None else actions)
     states = _state_map(list(dict.fromkeys(x for s, _, t in counts for x in (s, t))), abstraction)
     out = {}

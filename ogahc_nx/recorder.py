@@ -10,11 +10,11 @@ from collections.abc import Hashable
 
 import networkx as nx
 
-from .abstractions import SELF_LOOPS
 from .abstractions import action_abstraction as action_abstraction_fn
 from .observations import check_observation_space, state_extractor
 from .errors import ParameterError
 from .sample_graph import add_transitions
+from .validation import check_arguments
 
 try:
     import gymnasium as gym
@@ -162,8 +162,7 @@ class TransitionRecorder(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._label = action_abstraction_fn(action_abstraction)
         if self_loops is None:
             self_loops = "keep" if abstraction is None else "drop"
-        if self_loops not in SELF_LOOPS:
-            raise ParameterError(f"self_loops must be one of {SELF_LOOPS}, got {self_loops!r}", "self_loops")
+        check_arguments("TransitionRecorder", self_loops=self_loops)
         if graph is None and clusterer is None:
             graph = nx.DiGraph()
         if graph is not None:

@@ -38,6 +38,8 @@ __all__ = [
     "PAPER_PSI",
     "WEIGHT_SCHEMES",
     "PARAMETERS",
+    "SELF_LOOPS",
+    "TERMINAL_HANDLING",
     "Interval",
     "Options",
     "check_arguments",
@@ -83,6 +85,13 @@ WEIGHT_SCHEMES = ("uniform", "on_policy", "off_policy")
 
 #: Named neighbour searches of SMOOTH (a callable is accepted too).
 NEIGHBORS = ("auto", "euclidean", "hops")
+
+#: Values of ``self_loops`` (abstractions, the recorder): keep or drop the transitions that
+#: stay in their abstract state.
+SELF_LOOPS = ("keep", "drop")
+
+#: Values of ``terminal`` in :func:`ogahc_nx.cluster_with_terminal_states`.
+TERMINAL_HANDLING = ("attach", "cluster", "separate")
 
 
 def check_criterion(criterion):
@@ -588,7 +597,10 @@ PARAMETERS = {
     # optional arguments (None: the default) are checked when given
     "analyse_transitions": {**_CRITERION, "weights": [_SCHEME], "online_every": [_POSITIVE_INT],
                             "rho": [_RHO], "refine": ["boolean"], "betweenness_k": [_NON_NEGATIVE_INT],
-                            "tolerance": [_NON_NEGATIVE_INT]},
+                            "tolerance": [_NON_NEGATIVE_INT], "terminal": [Options(TERMINAL_HANDLING)]},
+    "cluster_with_terminal_states": {"terminal": [Options(TERMINAL_HANDLING)]},
+    "abstract_transitions": {"self_loops": [Options(SELF_LOOPS)]},  # and abstract_counts
+    "TransitionRecorder": {"self_loops": [Options(SELF_LOOPS)]},
     # agents (ogahc_nx.agents)
     "SkillLibrary": {"r_p": [_REAL]},  # and LGPDiscovery's r_p
     "OGAHCDiscovery": {"every": [_INT_1]},  # the rest: OGAHC's

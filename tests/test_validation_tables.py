@@ -9,6 +9,7 @@ import types
 import pytest
 
 import ogahc_nx as ox
+import ogahc_nx.abstractions as abstractions
 import ogahc_nx.cli as cli
 import ogahc_nx.smoothing as smoothing
 import ogahc_nx.validation as validation
@@ -79,6 +80,10 @@ def _calls(tmp_path):
         "KMeansAbstraction": lambda **kw: ox.KMeansAbstraction(**{"n_states": 2, **kw}),
         "community_partition": lambda **kw: ox.community_partition(G, **kw),
         "draw_online": _draw_online,
+        "cluster_with_terminal_states": lambda **kw: ox.cluster_with_terminal_states(
+            G, [5], n_clusters=2, **kw),
+        "abstract_transitions": lambda **kw: abstractions.abstract_transitions(MOVES, **kw),
+        "TransitionRecorder": _recorder,
         "draw_dendrogram": _draw_dendrogram,
         **{name: getattr(graph_families, name) for name in (
             "rooms_with_doors", "hierarchical_rooms", "open_grid", "torus_walk", "towers_of_hanoi",
@@ -104,6 +109,13 @@ def _experiment_command(**kw):
 def _make_executor(**kw):
     with runner.make_executor(**kw):
         pytest.fail("made an executor with a bad option")
+
+
+def _recorder(**kw):
+    gym = pytest.importorskip("gymnasium")
+    from ogahc_nx.recorder import TransitionRecorder
+
+    TransitionRecorder(gym.make("FrozenLake-v1"), **kw)
 
 
 def _draw_online(**kw):

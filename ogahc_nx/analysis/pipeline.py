@@ -29,7 +29,7 @@ import networkx as nx
 import numpy as np
 
 from .._engine import resolve_engine
-from ..absorbing import TERMINAL_HANDLING, cluster_with_terminal_states, movement_graph
+from ..absorbing import cluster_with_terminal_states, movement_graph
 from ..baselines import betweenness_bottlenecks, compare_bottlenecks
 from ..boundaries import bottlenecks as boundaries_of
 from ..errors import ParameterError
@@ -460,7 +460,7 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     optional = {"weights": weights, "online_every": online_every, "rho": rho,
                 "betweenness_k": betweenness_k}  # None: the default
     check_arguments("analyse_transitions", criterion=criterion, refine=refine, tolerance=tolerance,
-                    **{k: v for k, v in optional.items() if v is not None})
+                    terminal=terminal, **{k: v for k, v in optional.items() if v is not None})
     if psi is None and n_clusters is None:
         psi = DEFAULT_OFFLINE_PSI if online_every is None else default_psi(criterion)
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
@@ -481,9 +481,6 @@ def check_parameters(*, criterion="ncut", weights=None, psi=None, n_clusters=Non
     if refine and criterion != "ncut":
         raise ParameterError(f"refine needs criterion 'ncut', got criterion {criterion!r}",
                              ("refine", "criterion"))
-    if terminal not in TERMINAL_HANDLING:
-        raise ParameterError(f"terminal must be one of {TERMINAL_HANDLING}, got {terminal!r}",
-                             "terminal")
     resolve_engine(engine)
     if nx_backend is not None:
         from ..baselines import _backend_option
