@@ -9,10 +9,10 @@ import types
 import pytest
 
 import ogahc_nx as ox
+import ogahc_nx._param_validation as _param_validation
 import ogahc_nx.abstractions as abstractions
 import ogahc_nx.cli as cli
 import ogahc_nx.smoothing as smoothing
-import ogahc_nx.validation as validation
 from ogahc_nx.analysis import analyse_transitions
 from ogahc_nx.agents import HierarchicalAgent, SkillOption, make_discovery, run_multitask
 from ogahc_nx.agents.discovery import SkillLibrary
@@ -136,7 +136,7 @@ def _draw_dendrogram(**kw):
 
 def _bad_values(constraints):
     """A value of another type and, where there is one, an out-of-range number."""
-    allowed = [validation._constraint(c) for c in constraints]
+    allowed = [_param_validation._constraint(c) for c in constraints]
     values = ["nope"] + [v for v in (-1, 0, 1, 2.5, -0.5, math.nan, 1.5) if not isinstance(v, str)]
     bad = [v for v in values if not any(c.is_satisfied_by(v) for c in allowed)]
     numbers = [v for v in bad if not isinstance(v, str)]
@@ -184,13 +184,13 @@ def _twice(reason):
 ])
 def test_each_argument_is_checked_once_per_call(monkeypatch, call):
     checked = []
-    original = validation._checked
+    original = _param_validation._checked
 
     def recording(constraints, values):
         checked.extend(values)
         return original(constraints, values)
 
-    monkeypatch.setattr(validation, "_checked", recording)
+    monkeypatch.setattr(_param_validation, "_checked", recording)
     call()
     assert checked, "no table was consulted"
     assert len(checked) == len(set(checked)), checked
