@@ -208,6 +208,10 @@ def test_parameter_errors_are_worded_with_the_options_of_the_command():
     keyword = ParameterError("keep them with {self_loops=}'keep'", "self_loops")
     assert str(keyword) == "keep them with self_loops='keep'"
     assert cli_message(keyword, names) == "keep them with --self-loops 'keep'"
+    both = ParameterError("{scheduler=} reads Parquet data sets, not {format=}'csv'", ("scheduler", "format"))
+    assert str(both) == "scheduler= reads Parquet data sets, not format='csv'"
+    assert cli_message(both, {**names, "scheduler": "--scheduler"}) == \
+        "--scheduler reads Parquet data sets, not --format 'csv'"
     # an argument that no option sets keeps its name
     assert cli_message(ParameterError("t_o must be an integer >= 1, got 0", "t_o"), names) == \
         "t_o must be an integer >= 1, got 0"

@@ -183,7 +183,7 @@ def read_transitions(
         G = nx.DiGraph()
         G.graph["actions"] = set()
     elif not isinstance(graph, nx.DiGraph) or graph.is_multigraph():
-        raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}")
+        raise ParameterError(f"graph must be a networkx.DiGraph, got {type(graph).__name__}", "graph")
     else:
         G = graph
     if actions is not None:
@@ -195,7 +195,8 @@ def read_transitions(
         from .distributed import distributed_counts
 
         if format not in (None, "parquet"):
-            raise ParameterError(f"scheduler= reads Parquet data sets, not format={format!r}")
+            raise ParameterError(f"{{scheduler=}} reads Parquet data sets, not {{format=}}{format!r}",
+                                 ("scheduler", "format"))
         counts = distributed_counts(path, scheduler, (state, action, next_state, reward, episode,
                                                       chunk_size))
         if not counts:
