@@ -13,7 +13,7 @@ from numbers import Integral, Real
 from .errors import ParameterError
 
 __all__ = ["Interval", "Options", "validate_parameters", "check_int", "check_real",
-           "skip_nested_checks"]
+           "skip_nested_checks", "nested_checks_skipped"]
 
 class Interval:
     """The numbers of ``kind`` (``Integral`` or ``Real``) between ``left`` and ``right``.
@@ -238,6 +238,18 @@ def check_real(name, value, low=None, high=None, *, closed="both"):
 
 #: True inside a function decorated with :func:`skip_nested_checks`.
 _NESTED = contextvars.ContextVar("ogahc_nx_nested_checks_skipped", default=False)
+
+
+def nested_checks_skipped():
+    """Whether the caller runs inside a function decorated with :func:`skip_nested_checks`.
+
+    Examples
+    --------
+    >>> from ogahc_nx.validation import nested_checks_skipped, skip_nested_checks
+    >>> nested_checks_skipped(), skip_nested_checks(nested_checks_skipped)()
+    (False, True)
+    """
+    return _NESTED.get()
 
 
 def skip_nested_checks(func):

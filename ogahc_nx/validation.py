@@ -27,7 +27,8 @@ import networkx as nx
 from networkx.utils import not_implemented_for
 
 from ._param_validation import (  # noqa: F401 (exported here: the names of the tables)
-    _NESTED, Interval, Options, check_int, check_real, skip_nested_checks, validate_parameters)
+    Interval, Options, check_int, check_real, nested_checks_skipped, skip_nested_checks,
+    validate_parameters)
 from .errors import ParameterError
 
 __all__ = [
@@ -56,6 +57,7 @@ __all__ = [
     "check_stop",
     "check_transition_graph",
     "default_psi",
+    "nested_checks_skipped",
     "skip_nested_checks",
 ]
 
@@ -172,7 +174,7 @@ def check_stop(psi, n_clusters, *, required):
     ...
     ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
     """
-    if _NESTED.get():  # checked by the entry point (skip_nested_checks)
+    if nested_checks_skipped():  # checked by the entry point (skip_nested_checks)
         return psi, n_clusters
     if (required or psi == AUTO_PSI) and (psi is None) == (n_clusters is None):
         raise ParameterError(
