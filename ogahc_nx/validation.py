@@ -5,7 +5,8 @@ each raises a ``TypeError`` or ``ValueError`` that names the argument and the ba
 
 The checks of plain values are declarative, in the spirit of scikit-learn's
 ``_parameter_constraints``: a table maps each argument to the constraints it may satisfy
-(:class:`Interval`, :class:`Options`, ``"boolean"``, ``"callable"``, ``None``, a type), and
+(:class:`Interval`, :class:`Options`, ``"boolean"``, ``"callable"``, ``None``, a type;
+defined in :mod:`ogahc_nx._param_validation` and exported here), and
 :func:`validate_parameters` checks them all at once, raising
 :class:`~ogahc_nx.errors.ParameterError` (both a ``ValueError`` and a ``TypeError``) whose
 message names the argument -- or, through ``names=``, the command-line option that set it.
@@ -25,6 +26,9 @@ from numbers import Integral, Real
 import networkx as nx
 from networkx.utils import not_implemented_for
 
+from ._param_validation import (  # noqa: F401 (exported here: the names of the tables)
+    Interval, Options, check_int, check_real, nested_checks_skipped, skip_nested_checks,
+    validate_parameters)
 from .errors import ParameterError
 
 __all__ = [
@@ -35,8 +39,12 @@ __all__ = [
     "NEIGHBORS",
     "PAPER_PSI",
     "WEIGHT_SCHEMES",
+    "PARAMETERS",
+    "SELF_LOOPS",
+    "TERMINAL_HANDLING",
     "Interval",
     "Options",
+    "check_arguments",
     "check_int",
     "check_real",
     "validate_parameters",
@@ -49,6 +57,8 @@ __all__ = [
     "check_stop",
     "check_transition_graph",
     "default_psi",
+    "nested_checks_skipped",
+    "skip_nested_checks",
 ]
 
 #: The paper's threshold ψ for the N̂cut linkage (Section 4): pairs merge while
@@ -79,9 +89,16 @@ WEIGHT_SCHEMES = ("uniform", "on_policy", "off_policy")
 #: Named neighbour searches of SMOOTH (a callable is accepted too).
 NEIGHBORS = ("auto", "euclidean", "hops")
 
+#: Values of ``self_loops`` (abstractions, the recorder): keep or drop the transitions that
+#: stay in their abstract state.
+SELF_LOOPS = ("keep", "drop")
+
+#: Values of ``terminal`` in :func:`ogahc_nx.cluster_with_terminal_states`.
+TERMINAL_HANDLING = ("attach", "cluster", "separate")
+
 
 def check_criterion(criterion):
-    """Raise ``ValueError`` unless ``criterion`` is one of :data:`CRITERIA`.
+    """Raise unless ``criterion`` is one of :data:`CRITERIA`.
 
     Examples
     --------
@@ -91,11 +108,9 @@ def check_criterion(criterion):
     >>> check_criterion("single")
     Traceback (most recent call last):
     ...
-    ValueError: unknown criterion 'single'; expected one of ('ncut', 'm')
+    ogahc_nx.errors.ParameterError: unknown criterion 'single'; expected one of ('ncut', 'm')
     """
-    if criterion not in CRITERIA:
-        raise ValueError(f"unknown criterion {criterion!r}; expected one of {CRITERIA}")
-    return criterion
+    return validate_parameters(_CRITERION, {"criterion": criterion})["criterion"]
 
 
 def default_psi(criterion):
@@ -107,11 +122,13 @@ def default_psi(criterion):
     >>> default_psi("ncut"), default_psi("m")
     (-0.075, 50.0)
     """
-    return DEFAULT_PSI[check_criterion(criterion)]
+    if isinstance(criterion, str) and criterion in DEFAULT_PSI:  # checked by the caller's table
+        return DEFAULT_PSI[criterion]
+    check_criterion(criterion)  # raises
 
 
 def check_scheme(weights, *, allow_none=True):
-    """Raise ``ValueError`` unless ``weights`` names a scheme of :data:`WEIGHT_SCHEMES`.
+    """Raise unless ``weights`` names a scheme of :data:`WEIGHT_SCHEMES` (or is None).
 
     Examples
     --------
@@ -121,13 +138,11 @@ def check_scheme(weights, *, allow_none=True):
     """
     if weights is None and allow_none:
         return None
-    if weights not in WEIGHT_SCHEMES:
-        raise ValueError(f"unknown weight scheme {weights!r}; expected one of {WEIGHT_SCHEMES}")
-    return weights
+    return validate_parameters({"weights": [_SCHEME]}, {"weights": weights})["weights"]
 
 
 def check_psi(psi, *, name="psi"):
-    """ψ as a float; ``TypeError`` for a non-real, ``ValueError`` for NaN.
+    """ψ as a float: a real number, not NaN.
 
     Examples
     --------
@@ -136,9 +151,9 @@ def check_psi(psi, *, name="psi"):
     -0.075
     """
     if isinstance(psi, bool) or not isinstance(psi, Real):
-        raise TypeError(f"{name} must be a real number, got {psi!r}")
+        raise ParameterError(f"{name} must be a real number, got {psi!r}", name)
     if math.isnan(psi):
-        raise ValueError(f"{name} must not be NaN")
+        raise ParameterError(f"{name} must not be NaN", name)
     return float(psi)
 
 
@@ -146,7 +161,8 @@ def check_stop(psi, n_clusters, *, required):
     """The stopping rule of Algorithm 1: ``(psi, n_clusters)``, validated.
 
     With ``required=True`` exactly one of the two must be given. ``psi`` is a real
-    number or ``"auto"`` (the automatic stop, which takes no ``n_clusters``).
+    number or ``"auto"`` (the automatic stop, which takes no ``n_clusters``). A rule
+    between two arguments, so a function rather than an entry of a table.
 
     Examples
     --------
@@ -156,45 +172,46 @@ def check_stop(psi, n_clusters, *, required):
     >>> check_stop(None, None, required=True)
     Traceback (most recent call last):
     ...
-    ValueError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
+    ogahc_nx.errors.ParameterError: give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number of clusters); got psi=None, n_clusters=None
     """
+    if nested_checks_skipped():  # checked by the entry point (skip_nested_checks)
+        return psi, n_clusters
     if (required or psi == AUTO_PSI) and (psi is None) == (n_clusters is None):
-        raise ValueError(
-            "give exactly one of psi (linkage threshold, or 'auto') and n_clusters (number "
-            f"of clusters); got psi={psi!r}, n_clusters={n_clusters!r}"
+        raise ParameterError(
+            "give exactly one of psi (linkage threshold, or 'auto') and {n_clusters} (number "
+            f"of clusters); got psi={psi!r}, n_clusters={n_clusters!r}", ("psi", "n_clusters")
         )
     if isinstance(psi, str):
         if psi != AUTO_PSI:
-            raise TypeError(f"psi must be a real number or {AUTO_PSI!r}, got {psi!r}")
+            raise ParameterError(f"psi must be a real number or {AUTO_PSI!r}, got {psi!r}", "psi")
     elif psi is not None:
         psi = check_psi(psi)
     if n_clusters is not None:
         if isinstance(n_clusters, bool) or not isinstance(n_clusters, Integral):
-            raise TypeError(f"n_clusters must be an int, got {n_clusters!r}")
+            raise ParameterError(f"n_clusters must be an int, got {n_clusters!r}", "n_clusters")
         if n_clusters < 1:
-            raise ValueError(f"n_clusters must be >= 1, got {n_clusters}")
+            raise ParameterError(f"n_clusters must be >= 1, got {n_clusters}", "n_clusters")
         n_clusters = int(n_clusters)
     return psi, n_clusters
 
 
-def check_rho(rho, *, name="rho"):
-    """ρ of SMOOTH: a finite real number >= 0 (returned as given); ``name`` for the message.
+def check_rho(rho):
+    """ρ of SMOOTH: a finite real number >= 0 (returned as given).
 
-    The one check of ρ: :func:`ogahc_nx.smooth`, :class:`ogahc_nx.OGAHC` and
-    :func:`ogahc_nx.analysis.check_parameters` (with ``name="--rho"`` for the command
-    line, whose ``--rho`` is not checked again by its parser) call it.
+    The table entry ``"rho"`` of :data:`PARAMETERS` (``smooth``, ``OGAHC``,
+    ``analyse_transitions``) as a function, for the setter of ``OGAHC.rho``.
 
     Examples
     --------
     >>> from ogahc_nx.validation import check_rho
     >>> check_rho(2)
     2
-    >>> check_rho(-1, name="--rho")
+    >>> check_rho(-1)
     Traceback (most recent call last):
     ...
-    ogahc_nx.errors.ParameterError: --rho must be a finite number >= 0, got -1
+    ogahc_nx.errors.ParameterError: rho must be a finite number >= 0, got -1
     """
-    validate_parameters(_RHO, {"rho": rho}, names={"rho": name})
+    validate_parameters({"rho": [_RHO]}, {"rho": rho})
     return rho
 
 
@@ -207,13 +224,11 @@ def check_neighbors(neighbors):
     >>> check_neighbors("hops")
     'hops'
     """
-    if not callable(neighbors) and neighbors not in NEIGHBORS:
-        raise ValueError(f"neighbors must be one of {NEIGHBORS} or a callable, got {neighbors!r}")
-    return neighbors
+    return validate_parameters({"neighbors": _NEIGHBORS}, {"neighbors": neighbors})["neighbors"]
 
 
 def check_positive_int(value, name, *, allow_none=False):
-    """A positive int (``every=``, ``m=``, ...); ``ValueError`` naming ``name`` otherwise.
+    """A positive int (``every=``, ``m=``, ...); a ParameterError naming ``name`` otherwise.
 
     Examples
     --------
@@ -223,14 +238,10 @@ def check_positive_int(value, name, *, allow_none=False):
     >>> check_positive_int(0, "every", allow_none=True)
     Traceback (most recent call last):
     ...
-    ValueError: every must be a positive int or None, got 0
+    ogahc_nx.errors.ParameterError: every must be a positive int or None, got 0
     """
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
-        extra = " or None" if allow_none else ""
-        raise ValueError(f"{name} must be a positive int{extra}, got {value!r}")
-    return int(value)
+    allowed = [_POSITIVE_INT, None] if allow_none else [_POSITIVE_INT]
+    return validate_parameters({name: allowed}, {name: value})[name]
 
 
 def check_transition_graph(G, *, name="G"):
@@ -260,219 +271,141 @@ def _directed_simple(G):
     return G
 
 
-# -- declarative checks ------------------------------------------------------------------------
-class Interval:
-    """The numbers of ``kind`` (``Integral`` or ``Real``) between ``left`` and ``right``.
+def check_arguments(entry, **values):
+    """Check the arguments of the public entry point ``entry`` with its table.
 
-    ``None`` for a bound leaves that side open to infinity (where an infinite real is
-    allowed); ``closed`` is ``"both"``, ``"left"``, ``"right"`` or ``"neither"``. Booleans
-    are never numbers here, and NaN is in no interval. A value that satisfies it is
-    returned as an ``int`` or a ``float``. ``description`` replaces the words of messages
-    (``"a finite number >= 0"``).
+    ``entry`` is a key of :data:`PARAMETERS` (``"smooth"``, ``"OGAHC"``, ...);
+    ``values`` are some of its arguments. Returns them converted, as
+    :func:`validate_parameters`; ``None`` where the table allows it (the default of an
+    optional argument) needs no check.
 
     Examples
     --------
-    >>> from numbers import Integral, Real
-    >>> from ogahc_nx.validation import Interval
-    >>> str(Interval(Integral, 1, None)), str(Interval(Real, 0, 1, closed="right"))
-    ('an integer >= 1', 'a real number in (0, 1]')
-    >>> Interval(Real, 0, None).is_satisfied_by(float("inf")), Interval(Integral, 1, None).is_satisfied_by(True)
-    (True, False)
-    """
-
-    def __init__(self, kind, left, right, *, closed="both", description=None):
-        if kind not in (Integral, Real):
-            raise TypeError(f"kind must be numbers.Integral or numbers.Real, got {kind!r}")
-        if closed not in ("both", "left", "right", "neither"):
-            raise ValueError(f"closed must be 'both', 'left', 'right' or 'neither', got {closed!r}")
-        self.kind, self.left, self.right, self.closed = kind, left, right, closed
-        self.description = description
-
-    def is_satisfied_by(self, value):
-        if isinstance(value, bool) or not isinstance(value, self.kind) or value != value:
-            return False
-        if self.left is not None and (value < self.left or (
-                value == self.left and self.closed in ("right", "neither"))):
-            return False
-        return self.right is None or not (value > self.right or (
-            value == self.right and self.closed in ("left", "neither")))
-
-    def convert(self, value):
-        return int(value) if self.kind is Integral else float(value)
-
-    def __str__(self):
-        if self.description is not None:
-            return self.description
-        what = "an integer" if self.kind is Integral else "a real number"
-        if self.left is None and self.right is None:
-            return what
-        if self.right is None:
-            return f"{what} {'>=' if self.closed in ('both', 'left') else '>'} {self.left:g}"
-        if self.left is None:
-            return f"{what} {'<=' if self.closed in ('both', 'right') else '<'} {self.right:g}"
-        low = "[" if self.closed in ("both", "left") else "("
-        high = "]" if self.closed in ("both", "right") else ")"
-        return f"{what} in {low}{self.left:g}, {self.right:g}{high}"
-
-
-class Options:
-    """One of a fixed set of values (strings of a vocabulary, ``True``/``False``, ...).
-
-    Examples
-    --------
-    >>> from ogahc_nx.validation import Options
-    >>> str(Options(("ncut", "m")))
-    "one of ('ncut', 'm')"
-    """
-
-    def __init__(self, options):
-        self.options = tuple(options)
-
-    def is_satisfied_by(self, value):
-        # by equality and type, so that 1 is not True and 1.0 not the option 1
-        return any(value == o and type(value) is type(o) for o in self.options)
-
-    def convert(self, value):
-        return value
-
-    def __str__(self):
-        return f"one of {self.options!r}"
-
-
-class _Named:
-    """``"boolean"``, ``"callable"``, ``None`` or a type, as a constraint."""
-
-    def __init__(self, constraint):
-        self.constraint = constraint
-
-    def is_satisfied_by(self, value):
-        c = self.constraint
-        if c is None:
-            return value is None
-        if c == "boolean":
-            return isinstance(value, (bool, _numpy_bool()))
-        if c == "callable":
-            return callable(value)
-        return isinstance(value, c)
-
-    def convert(self, value):
-        return bool(value) if self.constraint == "boolean" else value
-
-    def __str__(self):
-        c = self.constraint
-        if c is None:
-            return "None"
-        if c == "boolean":
-            return "True or False"
-        if c == "callable":
-            return "a callable"
-        return f"a {c.__name__}"
-
-
-def _numpy_bool():
-    """NumPy's bool type, if NumPy is loaded (a ``numpy.bool_`` is a boolean too)."""
-    import sys
-
-    np = sys.modules.get("numpy")
-    return (np.bool_,) if np is not None else ()
-
-
-#: ρ of SMOOTH: finite and >= 0 (checked by :func:`check_rho`).
-_RHO = {"rho": [Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")]}
-
-
-def _constraint(c):
-    return c if hasattr(c, "is_satisfied_by") else _Named(c)
-
-
-def validate_parameters(constraints, values, *, names=None):
-    """Check ``values`` against the table ``constraints``; return them converted.
-
-    Parameters
-    ----------
-    constraints : dict
-        ``{argument: [constraint, ...]}``; a value must satisfy one of the constraints of
-        its argument: an :class:`Interval`, :class:`Options`, ``"boolean"``,
-        ``"callable"``, ``None`` or a type.
-    values : dict
-        ``{argument: value}``; every argument must be in the table.
-    names : dict, optional
-        ``{argument: name}`` to use in messages, e.g. the command-line option that set the
-        argument (``{"t_o": "--t-o"}``); an argument not in it is named as it is.
-
-    Returns
-    -------
-    dict
-        ``{argument: value}``, in the order of ``values``: integers as ``int``, reals as
-        ``float``, booleans as ``bool``.
-
-    Raises
-    ------
-    ogahc_nx.errors.ParameterError
-        (a ``ValueError`` and a ``TypeError``) naming the first argument that satisfies
-        none of its constraints, what it must be, and the bad value; its ``parameter``
-        attribute is the argument's name.
-
-    Examples
-    --------
-    >>> from numbers import Integral, Real
-    >>> from ogahc_nx.validation import Interval, validate_parameters
-    >>> table = {"t_o": [Interval(Integral, 1, None)], "t_p": [Interval(Real, 0, 1)]}
-    >>> validate_parameters(table, {"t_o": 10, "t_p": 1})
-    {'t_o': 10, 't_p': 1.0}
-    >>> validate_parameters(table, {"t_o": 0, "t_p": 0.2}, names={"t_o": "--t-o"})
+    >>> from ogahc_nx.validation import check_arguments
+    >>> check_arguments("smooth", rho=2, neighbors="hops")
+    {'rho': 2.0, 'neighbors': 'hops'}
+    >>> check_arguments("smooth", rho=-1)
     Traceback (most recent call last):
     ...
-    ogahc_nx.errors.ParameterError: --t-o must be an integer >= 1, got 0
+    ogahc_nx.errors.ParameterError: rho must be a finite number >= 0, got -1
     """
-    checked = {}
-    for name, value in values.items():
-        allowed = [_constraint(c) for c in constraints[name]]
-        for c in allowed:
-            if c.is_satisfied_by(value):
-                checked[name] = c.convert(value)
-                break
-        else:
-            label = (names or {}).get(name, name)
-            what = " or ".join(str(c) for c in allowed)
-            err = ParameterError(f"{label} must be {what}, got {value!r}")
-            err.parameter = name
-            raise err
-    return checked
+    table = PARAMETERS[entry]
+    given = {k: v for k, v in values.items() if v is not None or None not in table[k]}
+    return {**values, **validate_parameters(table, given)}
 
 
-def check_int(name, value, minimum=None, maximum=None):
-    """One integer argument, checked with :func:`validate_parameters`; ``int(value)``.
+# -- the tables of the public entry points ------------------------------------------------------
+_POSITIVE_INT = Interval(Integral, 1, None, description="a positive int")
+_POSITIVE_INTEGER = Interval(Integral, 1, None, description="a positive integer")
+_NON_NEGATIVE_INT = Interval(Integral, 0, None, description="a non-negative int")
+_NON_NEGATIVE_INTEGER = Interval(Integral, 0, None, description="a non-negative integer")
+_REAL = Interval(Real, None, None)
+_INT_1, _INT_2 = Interval(Integral, 1, None), Interval(Integral, 2, None)
+_PROBABILITY = Interval(Real, 0, 1)
+_HALF_OPEN = Interval(Real, 0, 0.5, closed="neither", description="a number in (0, 0.5)")
+_GYM_SEED = Interval(Integral, 0, None, description="an int >= 0 (Gymnasium's seeds are)")
+_RHO = Interval(Real, 0, math.inf, closed="left", description="a finite number >= 0")
+_CRITERION = {"criterion": [Options(CRITERIA, message="unknown criterion {value!r}; expected one of {options}")]}
+_SCHEME = Options(WEIGHT_SCHEMES, message="unknown weight scheme {value!r}; expected one of {options}")
+_NEIGHBORS = [Options(NEIGHBORS), "callable"]
 
-    Examples
-    --------
-    >>> from ogahc_nx.validation import check_int
-    >>> check_int("n_steps", 3, 1)
-    3
-    >>> check_int("n_steps", 2.5, 1)
-    Traceback (most recent call last):
-    ...
-    ogahc_nx.errors.ParameterError: n_steps must be an integer >= 1, got 2.5
-    """
-    return validate_parameters({name: [Interval(Integral, minimum, maximum)]}, {name: value})[name]
-
-
-def check_real(name, value, low=None, high=None, *, closed="both"):
-    """One real argument (not NaN), checked with :func:`validate_parameters`; ``float(value)``.
-
-    ``None`` for a bound leaves it open (infinite values allowed on that side).
-
-    Examples
-    --------
-    >>> from ogahc_nx.validation import check_real
-    >>> check_real("slip", 0, 0, 1)
-    0.0
-    >>> check_real("alpha", 0, 0, 1, closed="right")
-    Traceback (most recent call last):
-    ...
-    ogahc_nx.errors.ParameterError: alpha must be a real number in (0, 1], got 0
-    """
-    return validate_parameters({name: [Interval(Real, low, high, closed=closed)]}, {name: value})[name]
+#: The argument tables of the public entry points: ``{entry point: {argument: [constraint,
+#: ...]}}``, checked by :func:`check_arguments` once per call, where the entry point is
+#: called (a public function calling another calls its unchecked private twin, or passes
+#: on only what the other checks). The stopping rule ``psi``/``n_clusters`` is a relation
+#: between two arguments: :func:`check_stop`; ``engine`` is checked where it is resolved
+#: (:func:`ogahc_nx._engine.resolve_engine`, which also knows the graph and constraints).
+PARAMETERS = {
+    "Agglomeration": _CRITERION,
+    "agglomerative_clustering": {"refine": ["boolean"]},
+    # OGAHC's psi and rho: their setters (check_stop, check_rho), also on assignment
+    "OGAHC": {**_CRITERION, "weights": [_SCHEME, None], "neighbors": _NEIGHBORS,
+              "every": [_POSITIVE_INT, None],
+              "history": [Interval(Integral, 0, None, message=(
+                  "history must be None (keep every update), 0 (keep none) or a positive int "
+                  "(keep the last ones), got {value!r}")), None]},
+    "ogahc_partitions": {"every": [_POSITIVE_INT]},
+    "offline_clustering": {"m": [_POSITIVE_INT, None]},
+    "smooth": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "pseudo_counts": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "smoothed_weighted_edges": {"rho": [_RHO], "neighbors": _NEIGHBORS},
+    "nearest_neighbors": {"neighbors": _NEIGHBORS},
+    "refine_partition": {**_CRITERION, "bridges": ["boolean"], "max_passes": [_POSITIVE_INT, None]},
+    "betweenness_bottlenecks": {"k": [_POSITIVE_INTEGER, None], "radius": [_POSITIVE_INTEGER],
+                                "min_score": [_REAL, None]},
+    "compare_bottlenecks": {"tolerance": [_NON_NEGATIVE_INTEGER]},
+    "skill_prototypes": {"r_p": [_REAL]},
+    "LocalGraphPartitioning": {
+        "t_o": [Interval(Integral, 1, None)],
+        "t_p": [Interval(Real, 0, 1)],
+        "psi": [_REAL],
+        "l_o": [Interval(Integral, 2, None)],
+        "h": [Interval(Integral, 2, None)],
+        "update_frequency": [Interval(Integral, 1, None)],
+    },
+    "read_transitions": {"chunk_size": [_POSITIVE_INTEGER]},
+    # optional arguments (None: the default) are checked when given
+    "analyse_transitions": {**_CRITERION, "weights": [_SCHEME], "online_every": [_POSITIVE_INT],
+                            "rho": [_RHO], "refine": ["boolean"], "betweenness_k": [_NON_NEGATIVE_INT],
+                            "tolerance": [_NON_NEGATIVE_INT], "terminal": [Options(TERMINAL_HANDLING)]},
+    "cluster_with_terminal_states": {"terminal": [Options(TERMINAL_HANDLING)]},
+    "abstract_transitions": {"self_loops": [Options(SELF_LOOPS)]},  # and abstract_counts
+    "TransitionRecorder": {"self_loops": [Options(SELF_LOOPS)]},
+    # agents (ogahc_nx.agents)
+    "SkillLibrary": {"r_p": [_REAL]},  # and LGPDiscovery's r_p
+    "OGAHCDiscovery": {"every": [_INT_1]},  # the rest: OGAHC's
+    "OfflineClustering": {"m": [_INT_1], **_CRITERION},
+    "HierarchicalAgent": {"n_states": [_INT_1], "n_actions": [_INT_1], "n_tasks": [_INT_1],
+                          "gamma": [_PROBABILITY], "alpha": [Interval(Real, 0, 1, closed="right")],
+                          "beta": [_PROBABILITY], "q_init": [_REAL],
+                          "option_init": [Options(("prototype", "q_init"))]},
+    "HierarchicalAgent.run_episode": {"slip": [_PROBABILITY]},
+    "SkillOption": {"n_states": [_INT_1], "n_actions": [_INT_1]},
+    "run_multitask": {"n_episodes": [_INT_1], "max_steps": [_INT_1]},
+    # graph families and generators (ogahc_nx.envs)
+    "FourRoomMaze": {"slip": [Interval(Real, 0, 1, description="a probability in [0, 1]")]},
+    "ClusterGridMDP": {"size": [Interval(Integral, 2, None, description=(
+                           "an integer >= 2 (start and terminal differ)"))],
+                       "chi": [Interval(Real, 0, 1, description="a number in [0, 1]")]},
+    "ContinuousRooms": {"step": [_HALF_OPEN], "door": [_HALF_OPEN],
+                        "wall": [Interval(Real, 0, 0.5, closed="left", description="a number in [0, 0.5)")]},
+    "ContinuousRooms.random_walk": {"n_steps": [_POSITIVE_INT], "repeat": [_POSITIVE_INT]},
+    "epsilon_schedule": {"n": [_NON_NEGATIVE_INTEGER],
+                         "epsilon_decay": [Interval(Real, 0, 1, description="a number in [0, 1]")]},
+    "cluster_grid": {"size": [_INT_1], "n_clusters": [_INT_1]},
+    "rooms_with_doors": {"n_rows": [_INT_1], "n_cols": [_INT_1], "side": [_INT_1]},
+    "hierarchical_rooms": {"n_wings": [_INT_2], "n_rows": [_INT_1], "n_cols": [_INT_1],
+                           "side": [_INT_1], "corridor": [_INT_1]},
+    "open_grid": {"n_rows": [_INT_1], "n_cols": [_INT_1, None]},
+    "torus_walk": {"side": [_INT_2], "n_steps": [_INT_1]},
+    "towers_of_hanoi": {"n_discs": [_INT_2]},
+    "ring_of_cliques": {"n_cliques": [_INT_2], "clique_size": [_INT_2], "slip": [_PROBABILITY],
+                        "tries": [_INT_1]},
+    "planted_partition_walk": {"n_blocks": [_INT_1], "block_size": [_INT_2], "p_in": [_PROBABILITY],
+                               "p_out": [_PROBABILITY], "n_steps": [_INT_1]},
+    "cluster_grid_walk": {"n_steps": [_INT_1]},
+    "four_room_walk": {"n_steps": [_INT_1]},
+    # experiments (ogahc_nx.experiments) and ogahc-nx experiment NAME's common options
+    "experiment": {"n_mdps": [_POSITIVE_INTEGER, None], "workers": [_POSITIVE_INTEGER, None],
+                   "n_transitions": [_POSITIVE_INTEGER, None], "seed": [_NON_NEGATIVE_INTEGER]},
+    "linkage_experiment": {"n_mdps": [_POSITIVE_INT], "n_transitions": [_POSITIVE_INT]},
+    "online_experiment": {"n_mdps": [_POSITIVE_INT], "n_transitions": [_POSITIVE_INT],
+                          "every": [_POSITIVE_INT]},
+    "multitask_experiment": {"runs": [_POSITIVE_INT], "episodes": [_POSITIVE_INT],
+                             "slip": [Interval(Real, 0, 1, description="a probability in [0, 1]")]},
+    "skill_kinds_experiment": {"runs": [_POSITIVE_INT], "episodes": [_POSITIVE_INT], "t_o": [_POSITIVE_INT]},
+    "task_seeds": {"seed": [_NON_NEGATIVE_INT], "n_tasks": [_NON_NEGATIVE_INT]},
+    "make_executor": {"workers": [_POSITIVE_INT]},
+    # abstractions, baselines and drawings
+    "KMeansAbstraction": {"n_states": [_POSITIVE_INT], "iterations": [_POSITIVE_INT]},
+    "community_partition": {"seed": [_NON_NEGATIVE_INT, None],
+                          "resolution": [Interval(Real, 0, math.inf, closed="neither",
+                                                  description="a positive finite number")]},
+    "draw_online": {"max_panels": [_POSITIVE_INTEGER], "ncols": [_POSITIVE_INTEGER]},
+    "draw_dendrogram": {"cut": [Interval(Real, 0, None, description="a non-negative number"), None]},
+    "record_environment": {"steps": [_POSITIVE_INT], "repeat_action": [_POSITIVE_INT],
+                           "seed": [_GYM_SEED], "reset_seed": [_GYM_SEED]},
+}
 
 
 def caller_stacklevel():
