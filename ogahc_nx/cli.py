@@ -112,6 +112,9 @@ def cli_message(err, names):
     """
     if isinstance(err, ParameterError):
         return err.worded(names)
+    inner = getattr(err, "parameter_error", None)  # a file error about an option's value
+    if isinstance(inner, ParameterError):
+        return str(err).replace(str(inner), inner.worded(names))
     return str(err)
 
 

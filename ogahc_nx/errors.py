@@ -210,6 +210,6 @@ class ObservationError(ParameterError):
     (True, (0, 2))
     """
 
-    def __init__(self, message, observation=None):
-        super().__init__(message)
+    def __init__(self, message, observation=None, parameters=()):
+        super().__init__(message, parameters)
         self.observation = observation

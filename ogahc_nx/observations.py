@@ -121,7 +121,7 @@ def one_hot_indices(rows, *, what="observations"):
     arr = np.asarray(rows)
     if arr.ndim != 2 or arr.dtype.kind not in "biuf":
         raise ParameterError(f"one_hot needs {what} as rows of numbers (shape (n, k)), got "
-                             f"{'shape ' + str(arr.shape) if arr.dtype.kind in 'biuf' else arr.dtype}")
+                             f"{'shape ' + str(arr.shape) if arr.dtype.kind in 'biuf' else arr.dtype}", "one_hot")
     ones = arr == 1
     good = (ones.sum(axis=1) == 1) & ((ones | (arr == 0)).all(axis=1))
     if not good.all():
@@ -129,7 +129,7 @@ def one_hot_indices(rows, *, what="observations"):
         row = arr[i].tolist()
         shown = repr(row) if len(row) <= 20 else repr(row[:20])[:-1] + f", ... ({len(row)} values)]"
         raise ParameterError(f"one_hot: {what} row {i} is not one-hot: {shown} (one 1 and "
-                             "zeros elsewhere expected)")
+                             "zeros elsewhere expected)", "one_hot")
     return ones.argmax(axis=1).astype(np.int64)
 
 
@@ -154,9 +154,9 @@ def one_hot_index(observation):
     if arr.ndim == 0:
         raise ObservationError(f"one_hot: the observation {_shown(observation)} is a single "
                                "value, not a one-hot vector (of a log file, give the vector's "
-                               "columns as the state columns, one per component)", observation)
+                               "columns as the state columns, one per component)", observation, "one_hot")
     raise ObservationError(f"one_hot: the observation {_shown(observation)} is not one-hot "
-                           "(one 1 and zeros elsewhere expected)", observation)
+                           "(one 1 and zeros elsewhere expected)", observation, "one_hot")
 
 
 def _shown(x, limit=80, raw=False):
@@ -195,11 +195,11 @@ def load_state_fn(spec):
     ogahc_nx.errors.ParameterError: state_fn no_such_module_here:f: cannot import no_such_module_here (ModuleNotFoundError: No module named 'no_such_module_here'); is it on PYTHONPATH or in the current directory?
     """
     if not isinstance(spec, str):
-        raise ParameterError(f"state_fn must be MODULE:FUNCTION, got {spec!r}")
+        raise ParameterError(f"state_fn must be MODULE:FUNCTION, got {spec!r}", "state_fn")
     module_name, sep, name = spec.partition(":")
     if not sep or not module_name.strip() or not name.strip():
         raise ParameterError(f"state_fn must be MODULE:FUNCTION (e.g. mystates:position), "
-                             f"got {spec!r}")
+                             f"got {spec!r}", "state_fn")
     cwd_added = os.getcwd() not in sys.path and "" not in sys.path
     if cwd_added:  # the command line's sys.path[0] is the script's directory, not the cwd
         sys.path.append(os.getcwd())
@@ -208,18 +208,19 @@ def load_state_fn(spec):
     except Exception as err:
         raise ParameterError(f"state_fn {spec}: cannot import {module_name} "
                              f"({type(err).__name__}: {err}); is it on PYTHONPATH or in the "
-                             "current directory?") from None
+                             "current directory?", "state_fn") from None
     finally:
         if cwd_added:
             sys.path.remove(os.getcwd())
     fn = module
     for part in name.split("."):
         if not hasattr(fn, part):
-            raise ParameterError(f"state_fn {spec}: {module_name} has no attribute {name!r}")
+            raise ParameterError(f"state_fn {spec}: {module_name} has no attribute {name!r}",
+                                 "state_fn")
         fn = getattr(fn, part)
     if not callable(fn):
         raise ParameterError(f"state_fn {spec}: {name} is not callable, got "
-                             f"{type(fn).__name__}")
+                             f"{type(fn).__name__}", "state_fn")
 
     def state_fn(observation):
         try:
@@ -227,12 +228,12 @@ def load_state_fn(spec):
         except Exception as err:
             raise ObservationError(f"state_fn {spec} raised {type(err).__name__} on the "
                                    f"observation {_shown(observation)}: {err}",
-                                   observation) from None
+                                   observation, "state_fn") from None
         if not isinstance(s, Hashable):
             raise ObservationError(f"state_fn {spec} returned {_shown(s, raw=True)} for the "
                                    f"observation "
                                    f"{_shown(observation)}: a state must be hashable (a "
-                                   "number, string or tuple)", observation)
+                                   "number, string or tuple)", observation, "state_fn")
         return s
 
     state_fn.__name__ = spec
@@ -252,7 +253,7 @@ def observation_decoder(*, one_hot=False, state_fn=None):
     (1, True)
     """
     if state_fn is not None and not callable(state_fn):
-        raise ParameterError(f"state_fn must be callable, got {state_fn!r}")
+        raise ParameterError(f"state_fn must be callable, got {state_fn!r}", "state_fn")
     if not one_hot:
         return state_fn
     if state_fn is None:
@@ -262,7 +263,7 @@ def observation_decoder(*, one_hot=False, state_fn=None):
         try:
             return state_fn(one_hot_index(observation))
         except ObservationError as err:  # name the observation, not its index
-            raise ObservationError(str(err), observation) from None
+            raise ObservationError(err.template, observation, err.parameters) from None
 
     decode.__name__ = f"one_hot+{getattr(state_fn, '__name__', 'state_fn')}"
     return decode
@@ -295,7 +296,7 @@ def state_extractor(*, state_key=None, dims=None, state_fn=None, abstraction=Non
     """
     dims = check_dims(dims)
     if not isinstance(one_hot, (bool, np.bool_)):
-        raise ParameterError(f"one_hot must be True or False, got {one_hot!r}")
+        raise ParameterError(f"one_hot must be True or False, got {one_hot!r}", "one_hot")
     if state_fn is not None and not callable(state_fn):
         raise ParameterError(f"state_fn must be callable, got {state_fn!r}", "state_fn")
     if abstraction is not None and not callable(abstraction):

@@ -172,6 +172,8 @@ def decode_log(transitions, terminal_states, decoder, path, *, self_loops=None, 
         if found is None:
             raise
         where, columns = found
-        raise TransitionFileError(path, str(err), location=where,
-                                  column=columns[0] if len(columns) == 1 else None) from None
+        file_error = TransitionFileError(path, str(err), location=where,
+                                         column=columns[0] if len(columns) == 1 else None)
+        file_error.parameter_error = err  # the command line names the option in its words
+        raise file_error from None
     return out, terminal_states
