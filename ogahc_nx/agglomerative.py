@@ -36,7 +36,8 @@ from .constraints import split_constraints
 from .merge_tree import Merge, roots
 from .linkages import LOWER_BOUND
 from .errors import ParameterError
-from .validation import AUTO_PSI, check_arguments, check_stop, check_transition_graph, default_psi
+from .validation import (AUTO_PSI, check_arguments, check_scheme, check_stop, check_transition_graph,
+                         default_psi, skip_nested_checks)
 from .partitions import canonical_order
 from .weights import edge_weight_arrays, resolve_weights, weighted_edges
 
@@ -636,10 +637,19 @@ def agglomerative_clustering(
     if psi is None and n_clusters is None:
         psi = default_psi(criterion)  # -0.075 for N̂cut, 50 for M (validation.DEFAULT_PSI)
     psi, n_clusters = check_stop(psi, n_clusters, required=True)
-    check_arguments("agglomerative_clustering", refine=refine)  # criterion: Agglomeration's
+    check_arguments("agglomerative_clustering", refine=refine)
+    check_arguments("Agglomeration", criterion=criterion)
+    if weights is None or isinstance(weights, str):  # (a mapping is data, checked with G)
+        check_scheme(weights)
     if refine and criterion != "ncut":
         raise ParameterError(f"refine=True needs criterion='ncut', got criterion={criterion!r}",
                              ("refine", "criterion"))
+    return _cluster(G, criterion, weights, psi, n_clusters, constraints, engine, refine)
+
+
+@skip_nested_checks
+def _cluster(G, criterion, weights, psi, n_clusters, constraints, engine, refine):
+    """agglomerative_clustering on checked arguments (the calls below do not check them again)."""
     agg = Agglomeration(G, criterion=criterion, weights=weights, constraints=constraints)
     partition = agg.run(psi=psi, n_clusters=n_clusters, engine=engine)
     if refine:

@@ -42,7 +42,7 @@ from .sample_graph import (
     transition_graph,
 )
 from .smoothing import resolve_neighbors, smoothed_weighted_edges
-from .validation import AUTO_PSI, check_arguments, check_rho, check_stop, default_psi
+from .validation import AUTO_PSI, check_arguments, check_rho, check_stop, default_psi, skip_nested_checks
 from .weights import resolve_weights
 
 __all__ = ["OGAHC", "UpdateRecord", "offline_clustering", "ogahc_partitions"]
@@ -220,6 +220,7 @@ class OGAHC:
             self._metric, self._metric_key = resolve_neighbors(self.graph, self.neighbors), key
         return self._metric
 
+    @skip_nested_checks  # criterion, weights, rho, psi, neighbors: checked when they were set
     def _recluster(self, n_transitions):
         """Algorithm 1 on SMOOTH(G, rho) under the constraints of the last partition.
 

@@ -175,12 +175,9 @@ def _twice(reason):
     lambda: ox.betweenness_bottlenecks(G, k=3),
     lambda: analyse_transitions(MOVES, n_clusters=2),
     lambda: analyse_transitions(MOVES, online_every=7, rho=1),
-    pytest.param(lambda: ox.agglomerative_clustering(G, psi=-0.6, refine=True), marks=_twice(
-        "refine=True calls the public refine_partition, which checks criterion again")),
+    lambda: ox.agglomerative_clustering(G, psi=-0.6, refine=True),
     lambda: ox.smooth(G, 1, neighbors="hops"),
-    pytest.param(lambda: list(ox.ogahc_partitions(MOVES, every=14, psi=-0.6, rho=0)), marks=_twice(
-        "each OGAHC update calls the public Agglomeration and smoothed_weighted_edges, "
-        "which check criterion, rho and neighbors again")),
+    lambda: list(ox.ogahc_partitions(MOVES, every=14, psi=-0.6, rho=0)),
 ])
 def test_each_argument_is_checked_once_per_call(monkeypatch, call):
     checked = []
