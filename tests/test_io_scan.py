@@ -105,3 +105,16 @@ def test_state_line_finds_the_first_row(tmp_path):
     assert state_line(path, 2) == ("line 3", ["next_state"])
     assert state_line(path, 9) == ("line 5", ["state"])
     assert state_line(path, 42) is None
+
+
+def test_read_transitions_takes_the_flag_columns(tmp_path):
+    path = tmp_path / "log.csv"
+    path.write_text("s,a,t,done,cut\n0,0,1,false,false\n1,0,2,true,false\n2,1,0,true,true\n5,0,6,1,0\n")
+    columns = dict(state="s", action="a", next_state="t")
+    G = ox.read_transitions(path, terminated="done", truncated="cut", **columns)
+    assert G.graph["terminal_states"] == {2, 6} == ox.read_terminal_states(
+        path, terminated="done", truncated="cut", **columns)
+    assert ox.read_transitions(path, terminated="done", **columns).graph["terminal_states"] == {0, 2, 6}
+    assert "terminal_states" not in ox.read_transitions(path, **columns).graph
+    with pytest.raises(ox.ParameterError, match="truncated= needs terminated="):
+        ox.read_transitions(path, truncated="cut", **columns)

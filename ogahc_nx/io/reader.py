@@ -23,6 +23,9 @@ from .textfile import COMPRESSIONS, compression_of, strip_suffix
 
 __all__ = ["FORMATS", "FORMAT_NAMES", "TransitionReader", "resolve_format"]
 
+#: Default number of rows per chunk.
+DEFAULT_CHUNK_SIZE = 1 << 18
+
 #: File extension -> format name.
 FORMATS = {
     ".csv": "csv",

@@ -16,9 +16,8 @@ import numpy as np
 from ..errors import ParameterError, TransitionFileError
 from .chunks import shown
 from .coding import StringColumn, to_numpy
-from .reader import TransitionReader
+from .reader import DEFAULT_CHUNK_SIZE, TransitionReader
 from .streams import is_stream
-from .transitions import DEFAULT_CHUNK_SIZE
 
 __all__ = ["read_terminal_states", "state_line", "FLAG_TEXTS"]
 

@@ -19,12 +19,11 @@ from ..errors import ParameterError, TransitionFileError
 from .._counts import fill_from_triples
 from ..sample_graph import add_counts, clear_cache
 from .._counts import TripleCounts
-from .reader import TransitionReader
+from .reader import DEFAULT_CHUNK_SIZE, TransitionReader
+from .scan import read_terminal_states
 
 __all__ = ["read_transitions", "iter_transition_chunks", "DEFAULT_CHUNK_SIZE"]
 
-#: Default number of rows per chunk.
-DEFAULT_CHUNK_SIZE = 1 << 18
 
 
 def read_transitions(
@@ -43,6 +42,8 @@ def read_transitions(
     action_abstraction="auto",
     self_loops=None,
     scheduler=None,
+    terminated=None,
+    truncated=None,
 ):
     r"""Read a sample transition graph from a file of transitions.
 
@@ -104,6 +105,12 @@ def read_transitions(
         Each file is read and counted on a worker by the same reader (same checks, same
         errors); only the distinct triples and their counts travel back, and the graph
         is built here. Not with ``episode`` (an episode may continue in the next file).
+    terminated, truncated : str, optional
+        Columns of flags, as Gymnasium's ``step`` returns them: a terminal state is the
+        next state of a row that terminated and was not truncated (a time limit says
+        nothing about the state). They become ``G.graph["terminal_states"]``, abstracted
+        with the states (:func:`ogahc_nx.io.read_terminal_states` reads them alone; the
+        file is read twice, so not from standard input).
 
     Returns
     -------
@@ -179,6 +186,30 @@ def read_transitions(
     >>> sorted(G.edges(data="action_counts"))
     [(0, 1, {'r': 1}), (1, 2, {'r': 1}), (5, 4, {'l': 1})]
     """
+    terminal = None
+    if terminated is not None or truncated is not None:
+        if terminated is None:
+            raise ParameterError("{truncated=} needs {terminated=} (a terminal state is the next state "
+                                 "of a row that terminated and was not truncated)",
+                                 ("truncated", "terminated"))
+        terminal = read_terminal_states(path, terminated=terminated, truncated=truncated, format=format,
+                                        state=state, action=action, next_state=next_state,
+                                        episode=episode, chunk_size=chunk_size)
+    G = _read_graph(path, format=format, state=state, action=action, next_state=next_state,
+                    reward=reward, episode=episode, graph=graph, actions=actions,
+                    chunk_size=chunk_size, abstraction=abstraction,
+                    action_abstraction=action_abstraction, self_loops=self_loops,
+                    scheduler=scheduler)
+    if terminal is not None:
+        if abstraction is not None:
+            terminal = {abstraction(t) for t in terminal}
+        G.graph["terminal_states"] = {t for t in terminal if t in G}
+    return G
+
+
+def _read_graph(path, *, format, state, action, next_state, reward, episode, graph, actions,
+                chunk_size, abstraction, action_abstraction, self_loops, scheduler):
+    """read_transitions without the flag columns."""
     if graph is None:
         G = nx.DiGraph()
         G.graph["actions"] = set()
