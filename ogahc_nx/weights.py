@@ -33,6 +33,7 @@ from operator import itemgetter, methodcaller
 import numpy as np
 from networkx.utils import not_implemented_for
 
+from ._counts import off_policy_arrays
 from .sample_graph import is_count
 from .validation import WEIGHT_SCHEMES, caller_stacklevel, check_scheme, check_transition_graph
 
@@ -379,17 +380,7 @@ def _off_policy_array(edge_counts, n, I, node_counts, node_values, rank):
         N[nc_key[order][np.minimum(pos, len(order) - 1)] != term_key] = 0.0
     if (N[n > 0] <= 0).any() or (len(n) and max(n.max(), N.max()) >= 2**53):
         return None
-    terms = np.zeros(len(n))
-    np.divide(n, N, out=terms, where=n > 0)  # off_policy_weight skips zero counts
-    W = np.zeros(len(sizes))
-    some = np.flatnonzero(sizes)
-    starts = np.cumsum(sizes) - sizes
-    if len(some):
-        W[some] = np.add.reduceat(terms, starts[some])  # (0.0 + t1) + t2 == t1 + t2
-    fsum = math.fsum
-    for e in np.flatnonzero(sizes > 2).tolist():  # as off_policy_weight: exactly rounded
-        W[e] = fsum(terms[starts[e]:starts[e] + sizes[e]].tolist())
-    return W
+    return off_policy_arrays(n, N, np.cumsum(sizes) - sizes)
 
 
 def _checked_weighted_edges(G, weight, node_counts):

@@ -13,7 +13,7 @@ model.
 from .counting import TripleCounts, count_triples, integer_columns, ranks, run_starts, unique_triples
 from .export import fill_from_triples
 from .growing import MAX_TABLE_CELLS, CountArrays
-from .model import TransitionCounts, attach, counts_of
+from .model import TransitionCounts, attach, counts_of, off_policy_arrays
 
-__all__ = ["TransitionCounts", "CountArrays", "MAX_TABLE_CELLS", "attach", "counts_of", "count_triples", "unique_triples", "TripleCounts", "fill_from_triples",
+__all__ = ["TransitionCounts", "off_policy_arrays", "CountArrays", "MAX_TABLE_CELLS", "attach", "counts_of", "count_triples", "unique_triples", "TripleCounts", "fill_from_triples",
            "integer_columns", "ranks", "run_starts"]

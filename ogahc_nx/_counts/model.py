@@ -25,7 +25,7 @@ from ..partitions import canonical_order
 from ..validation import WEIGHT_SCHEMES
 from .counting import integer_columns, ranks, run_starts
 
-__all__ = ["TransitionCounts", "counts_of", "attach"]
+__all__ = ["TransitionCounts", "counts_of", "attach", "off_policy_arrays"]
 
 # Above this, a key (s, s', a) of ranks would overflow int64: a lexicographic sort instead.
 _KEY_LIMIT = 2**62
@@ -166,16 +166,43 @@ class TransitionCounts:
         elif scheme == "on_policy":
             W = np.add.reduceat(self.C, starts).astype(np.float64) if len(starts) else np.zeros(0)
         else:
-            terms = self.C / self.node_action_counts()
-            W = np.add.reduceat(terms, starts) if len(starts) else np.zeros(0)
-            sizes = np.diff(starts, append=len(self.S))
-            for k in np.flatnonzero(sizes > 2).tolist():  # as weighted_edges: exactly rounded
-                W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
+            W = off_policy_arrays(self.C, self.node_action_counts(), starts)
         return I.astype(np.int64), J.astype(np.int64), W
 
     def fingerprint(self):
         """``(states, edges)``: what :func:`counts_of` compares with a graph."""
         return self.n_states, self.n_edges
+
+
+def off_policy_arrays(n, N, starts):
+    r"""Off-policy weights of edges as an array: the one array form of the off-policy scheme.
+
+    ``n`` holds :math:`N(s, a, s')` of each (edge, action) row, ``N`` its :math:`N(s, a)`,
+    and the rows of edge ``k`` are ``starts[k]`` up to the next start. The weight of an
+    edge is :math:`\sum_a N(s, a, s') / N(s, a)` over its rows with a positive count,
+    formed as :func:`ogahc_nx.weights.off_policy_weight` forms it: at most two terms added
+    in order, more exactly rounded by :func:`math.fsum`. Used by :meth:`TransitionCounts.weight_arrays`
+    and by the bulk read-out of a graph (:func:`ogahc_nx.weights.edge_weight_arrays`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ogahc_nx._counts.model import off_policy_arrays
+    >>> off_policy_arrays(np.array([1., 3., 2.]), np.array([4., 4., 2.]), np.array([0, 2]))
+    array([1., 1.])
+    """
+    n = np.asarray(n, dtype=np.float64)
+    starts = np.asarray(starts, dtype=np.int64)
+    terms = np.zeros(len(n))
+    np.divide(n, N, out=terms, where=n > 0)  # off_policy_weight skips zero counts
+    sizes = np.diff(starts, append=len(n))
+    W = np.zeros(len(starts))
+    some = np.flatnonzero(sizes)
+    if len(some):
+        W[some] = np.add.reduceat(terms, starts[some])  # (0.0 + t1) + t2 == t1 + t2
+    for k in np.flatnonzero(sizes > 2).tolist():  # as off_policy_weight: exactly rounded
+        W[k] = math.fsum(terms[starts[k]:starts[k] + sizes[k]].tolist())
+    return W
 
 
 def _count_ranked(si, ti, ai, n, n_a, weights=None):
