@@ -7,7 +7,6 @@ The clustering options are checked by the pipeline
 options go together with a file or with ``--env``.
 """
 import argparse
-import math
 import sys
 import time
 
@@ -33,6 +32,22 @@ from ..analysis.recording import refuse_only_self_loops
 from ..analysis.summary import console_text, format_clusters, state_warning
 from ..errors import ParameterError
 from ..validation import CRITERIA, M_PSI, PAPER_PSI, WEIGHT_SCHEMES
+from .analyse_inputs import (
+    action_labelling,
+    check_flag_options,
+    check_terminal_states,
+    column_option,
+    decoded_log,
+    decoder_of,
+    episode_ends,
+    flagged_terminal_states,
+    parse_env_kwargs,
+    parse_state,
+    preprocessing_of,
+    state_abstraction,
+    with_decoder,
+)
+from .argtypes import non_negative_int, positive_int, positive_real, real, real_or_auto
 
 DESCRIPTION = """\
 Read a log of transitions (s, a, s'), cluster its sample transition graph with OGAHC's
@@ -245,10 +260,10 @@ def run(args):
         raise ParameterError("give a log file PATH or --env ID or --minari ID (one of them)")
     abstraction = state_abstraction(args)
     action_labels = action_labelling(args)
-    decoder = _decoder(args)  # before reading: an unimportable --state-fn fails at once
-    _check_flag_options(args)
+    decoder = decoder_of(args)  # before reading: an unimportable --state-fn fails at once
+    check_flag_options(args)
     cells = actions = terminal = None
-    preprocessing = _preprocessing(args, abstraction)
+    preprocessing = preprocessing_of(args, abstraction)
     if args.env is None:
         for name in ("steps", "env_kwargs", "repeat_action", "action_subset", "reset_seed",
                      "state_attr"):
@@ -276,7 +291,7 @@ def run(args):
         source, actions, cells = info["source"], info["actions"], info["cells"]
         terminal, preprocessing = info["terminal_states"], info["preprocessing"]
         if decoder is not None:
-            preprocessing = _with_decoder(preprocessing or _preprocessing(args, abstraction), args)
+            preprocessing = with_decoder(preprocessing or preprocessing_of(args, abstraction), args)
         data, state_columns, title = transitions, None, args.env
     elif args.minari is not None:
         if args.online_every is not None:
@@ -293,9 +308,9 @@ def run(args):
     else:
         data, source = read_log(
             args.path, format=args.format,
-            state=_one(args.state) if args.state else "state",
+            state=column_option(args.state) if args.state else "state",
             action=args.action or "action",
-            next_state=_one(args.next_state) if args.next_state else None,
+            next_state=column_option(args.next_state) if args.next_state else None,
             episode=args.episode,
             ordered=args.online_every is not None or abstraction is not None
             or args.self_loops is not None or args.action_abstraction != "auto"
@@ -308,15 +323,15 @@ def run(args):
                                  "episode); give it without other states, or write the state "
                                  "named last as '\"last\"'")
         if args.terminal_states == ["last"]:
-            terminal = _episode_ends(data)
+            terminal = episode_ends(data)
         elif args.terminal_states is not None:
             terminal = {parse_state(text) for text in args.terminal_states}
         if args.terminated is not None:
-            terminal = _flagged_terminal_states(args)
+            terminal = flagged_terminal_states(args)
             source.update({k: getattr(args, k) for k in ("terminated", "truncated")
                            if getattr(args, k) is not None})
         if decoder is not None:
-            data, terminal = _decoded(data, terminal, decoder, args)
+            data, terminal = decoded_log(data, terminal, decoder, args)
         if not isinstance(data, nx.DiGraph) and (
                 abstraction is not None or args.self_loops is not None
                 or args.action_abstraction != "auto"):
@@ -330,7 +345,7 @@ def run(args):
             if terminal and abstraction is not None:
                 terminal = {abstraction(t) for t in terminal}
         if args.terminal_states is not None and args.terminal_states != ["last"]:
-            _check_terminal_states(terminal, data, args.terminal_states)
+            check_terminal_states(terminal, data, args.terminal_states)
         state_columns = args.state if abstraction is None and decoder is None else None
         from pathlib import Path
 
@@ -343,144 +358,6 @@ def run(args):
         ground_truth=truth, ground_truth_path=args.ground_truth,
     )
     return 0
-
-
-def state_abstraction(args):
-    """The state abstraction the options ask for (None for none).
-
-    Examples
-    --------
-    >>> import argparse
-    >>> from ogahc_nx.commands.analyse import state_abstraction
-    >>> state_abstraction(argparse.Namespace(cell_size=[0.1, 0.01], cell_origin=None,
-    ...                                      kmeans=None, seed=None))
-    GridAbstraction([0.1, 0.01])
-    """
-    from ..abstractions import GridAbstraction, KMeansAbstraction
-
-    if args.cell_size is not None and args.kmeans is not None:
-        raise ParameterError("give --cell-size or --kmeans, not both")
-    if args.cell_origin is not None and args.cell_size is None:
-        raise ParameterError("--cell-origin needs --cell-size")
-    if args.cell_size is not None:
-        size = args.cell_size[0] if len(args.cell_size) == 1 else args.cell_size
-        origin = 0.0 if args.cell_origin is None else (
-            args.cell_origin[0] if len(args.cell_origin) == 1 else args.cell_origin)
-        return GridAbstraction(size, origin=origin)
-    if args.kmeans is not None:
-        return KMeansAbstraction(args.kmeans, seed=args.seed)
-    return None
-
-
-def action_labelling(args):
-    """The action abstraction of ``--action-abstraction`` (a name, or a grid)."""
-    from ..abstractions import action_abstraction
-
-    if args.action_cell_size is not None and args.action_abstraction != "grid":
-        raise ParameterError("--action-cell-size needs --action-abstraction grid")
-    if args.action_abstraction == "grid":
-        if args.action_cell_size is None:
-            raise ParameterError("--action-abstraction grid needs --action-cell-size")
-        size = args.action_cell_size
-        return action_abstraction("grid", cell_size=size[0] if len(size) == 1 else size)
-    return args.action_abstraction
-
-
-def _preprocessing(args, abstraction):
-    from ..abstractions import describe
-
-    if (abstraction is None and args.state_key is None and args.dims is None
-            and args.state_attr is None and args.self_loops is None
-            and args.action_abstraction == "auto"
-            and not args.one_hot and args.state_fn is None):
-        return None
-    return _with_decoder(
-        {"state": describe(abstraction), "state_key": args.state_key,
-         "dims": args.dims, "state_attr": args.state_attr,
-         "actions": args.action_abstraction,
-         "self_loops": args.self_loops or ("keep" if abstraction is None else "drop")}, args)
-
-
-def _with_decoder(preprocessing, args):
-    """``preprocessing`` with ``one_hot`` and ``state_fn`` when they are given."""
-    if args.one_hot or args.state_fn is not None:
-        preprocessing = {**preprocessing, "one_hot": bool(args.one_hot), "state_fn": args.state_fn}
-    return preprocessing
-
-
-def _decoder(args):
-    """The function of ``--one-hot`` and ``--state-fn`` (one-hot index first), or None."""
-    from ..observations import load_state_fn, observation_decoder
-
-    state_fn = None if args.state_fn is None else load_state_fn(args.state_fn)
-    return observation_decoder(one_hot=args.one_hot, state_fn=state_fn)
-
-
-def _read_options(args):
-    return dict(format=args.format, state=_one(args.state) if args.state else "state",
-                action=args.action or "action",
-                next_state=_one(args.next_state) if args.next_state else None,
-                episode=args.episode)
-
-
-def _check_flag_options(args):
-    if args.truncated is not None and args.terminated is None:
-        raise ParameterError("--truncated needs --terminated (a terminal state is the next "
-                             "state of a row that terminated and was not truncated)")
-    if args.terminated is not None and args.terminal_states is not None:
-        raise ParameterError("give --terminated or --terminal-states, not both")
-
-
-def _flagged_terminal_states(args):
-    """The terminal states of ``--terminated`` (and ``--truncated``) columns."""
-    from ..io import read_terminal_states
-
-    return read_terminal_states(args.path, terminated=args.terminated,
-                                truncated=args.truncated, **_read_options(args))
-
-
-def _decoded(data, terminal, decoder, args):
-    """The transitions and terminal states with ``--one-hot``/``--state-fn`` applied."""
-    from ..analysis.logs import decode_log
-
-    return decode_log(data, terminal, decoder, args.path, self_loops=args.self_loops,
-                      **_read_options(args))
-
-
-def _episode_ends(transitions):
-    """The last state of every episode of ordered transitions (a state not continued)."""
-    if isinstance(transitions, np.ndarray):
-        transitions = list(map(tuple, transitions.tolist()))
-    ends = {t for (_, _, t), (s, _, _) in zip(transitions, transitions[1:]) if s != t}
-    if transitions:
-        ends.add(transitions[-1][2])
-    return ends
-
-
-#: Python's spellings of the JSON constants, accepted in ``--env-kwargs`` values.
-PYTHON_CONSTANTS = {"True": True, "False": False, "None": None}
-
-
-def _check_terminal_states(terminal, data, texts):
-    """Refuse ``--terminal-states`` values that are no state of the (abstracted) log."""
-    if isinstance(data, nx.DiGraph):
-        states = data
-    elif isinstance(data, np.ndarray):
-        states = set(data[:, 0].tolist()) | set(data[:, -1].tolist())
-    else:
-        states = {t[0] for t in data} | {t[-1] for t in data}
-    unmatched = [t for t in terminal if t not in states]
-    if unmatched:
-        examples = ", ".join(_short(repr(s)) for s in sorted(states, key=repr)[:3])
-        raise ParameterError(
-            f"--terminal-states {' '.join(map(_short, texts))}: "
-            f"{', '.join(_short(repr(t)) for t in unmatched)} "
-            f"{'is' if len(unmatched) == 1 else 'are'} no state of the log (its states look "
-            f"like {examples}); give states as JSON values (5, \"s1\", [3, 4]) or 'last'")
-
-
-def _short(text, limit=40):
-    return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
 def _cluster_count_note(result):
@@ -498,68 +375,6 @@ def _cluster_count_note(result):
     return (f"{n} clusters, not --n-clusters {k}: only clusters joined by a transition merge, "
             f"and the graph has {nx.number_weakly_connected_components(result.graph)} weakly "
             "connected components (without terminal states, if they are left out)")
-
-
-def parse_env_kwargs(items):
-    """``KEY=VALUE`` words as a dict; VALUE is JSON when it parses as JSON, else a string.
-
-    Python's ``True``, ``False`` and ``None`` are read as JSON's ``true``, ``false`` and
-    ``null`` (the string ``"False"`` would be true). A VALUE that starts like a JSON list,
-    object or string (``[``, ``{``, ``"``) but is not valid JSON is an error, not a string.
-
-    Examples
-    --------
-    >>> from ogahc_nx.commands.analyse import parse_env_kwargs
-    >>> parse_env_kwargs(["map_name=8x8", "is_slippery=false", "max_steps=100", "p=[1, 2]"])
-    {'map_name': '8x8', 'is_slippery': False, 'max_steps': 100, 'p': [1, 2]}
-    >>> parse_env_kwargs(["is_slippery=False", "desc=None"])
-    {'is_slippery': False, 'desc': None}
-    >>> parse_env_kwargs(['desc=["SF","FG"'])
-    Traceback (most recent call last):
-    ...
-    ogahc_nx.errors.ParameterError: --env-kwargs desc: '["SF","FG"' is not valid JSON (expecting ',' delimiter at character 10); quote a string that starts with [, { or " as a JSON string
-    """
-    import json
-
-    if items is None:
-        return None
-    out = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.isidentifier():
-            raise ParameterError(f"--env-kwargs takes KEY=VALUE words, got {item!r}")
-        if value in PYTHON_CONSTANTS:
-            out[key] = PYTHON_CONSTANTS[value]
-            continue
-        try:
-            out[key] = json.loads(value)
-        except ValueError as err:
-            if value.lstrip()[:1] in ("[", "{", '"'):
-                reason = f"{err.msg} at character {err.pos}".lower()
-                raise ParameterError(
-                    f"--env-kwargs {key}: {value!r} is not valid JSON ({reason}); quote a "
-                    "string that starts with [, { or \" as a JSON string") from None
-            out[key] = value
-    return out
-
-
-def parse_state(text):
-    """A state given on the command line: a JSON value (lists become tuples), else the text."""
-    value = _json_or_text(text)
-
-    def tuples(v):
-        return tuple(tuples(x) for x in v) if isinstance(v, list) else v
-
-    return tuples(value)
-
-
-def _json_or_text(text):
-    import json
-
-    try:
-        return json.loads(text)
-    except ValueError:
-        return text
 
 
 def clustering_parameters(args):
@@ -642,61 +457,11 @@ def _check_truth_covers(truth, G, path):
             "of partition.csv (the same columns and values)")
 
 
-def _one(columns):
-    return columns[0] if len(columns) == 1 else list(columns)
-
-
 def _use_agg():
     import matplotlib
 
     if "matplotlib.pyplot" not in sys.modules:
         matplotlib.use("Agg")
-
-
-# -- argument types ------------------------------------------------------------------------
-
-
-def real_or_auto(text):
-    """``"auto"`` or a real number (see :func:`real`)."""
-    return "auto" if text.strip().lower() == "auto" else real(text)
-
-
-def real(text):
-    """A finite or infinite real number, not NaN."""
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if math.isnan(x):
-        raise argparse.ArgumentTypeError("must be a number, not NaN")
-    return x
-
-
-def positive_real(text):
-    x = real(text)
-    if x <= 0 or math.isinf(x):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return x
-
-
-def positive_int(text):
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
-    return n
-
-
-def non_negative_int(text):
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"must be at least 0, got {n}")
-    return n
 
 
 __all__ = ["add_parser", "run", "OUTPUT_FILES"]
