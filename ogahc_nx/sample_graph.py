@@ -44,6 +44,16 @@ def transition_graph(transitions, *, actions=None):
         ``{a: N(s, a, s')}``, ``G.graph["actions"]`` is a set. States only ever observed as
         successors are nodes with empty action counts.
 
+    Notes
+    -----
+    A graph built from an integer array (and one read by :func:`ogahc_nx.read_transitions`)
+    also keeps its counts as sorted arrays, in NetworkX's per-graph cache
+    (``G.__networkx_cache__``), so that clustering it reads none of its dicts. Every
+    NetworkX mutator (``add_edge``, ``remove_node``, ...) and :func:`add_transitions` drop
+    them. Code that writes counts into the attribute dicts directly
+    (``G.edges[u, v]["action_counts"][a] = n``) must call
+    :func:`ogahc_nx.sample_graph.clear_cache` afterwards, as for NetworkX's own cache.
+
     Raises
     ------
     ValueError
