@@ -73,6 +73,9 @@ class Agglomeration:
         The number of clusters now (``n`` before the first merge). Named with a
         trailing underscore, as scikit-learn names fitted quantities, to keep it apart
         from the ``n_clusters=`` stopping rule; ``n_clusters`` is a deprecated alias.
+    engine_ : {"python", "numba"} or None
+        The engine that runs the contraction (see :meth:`run`), None before the first
+        :meth:`run` or :meth:`steps`.
 
     References
     ----------
