@@ -39,9 +39,11 @@ __all__ = []
 
 # -- layout ------------------------------------------------------------------------------
 # The loop's time goes to memory accesses at random slots and pairs, so what it reads
-# together sits together: one row of 8 float64 (one cache line) per slot, one row of 6
-# per pair, one row of 2 int64 per neighbour-list entry. Slot ids, keys and sizes are
-# integers below 2**53, exact in float64 (see ogahc_nx._engine.KERNEL_MAX_STATES).
+# together sits together: one row of 8 float64 (one cache line) per slot, one row of 5
+# per pair with its flags in an int8 array beside it (as fast as flags in the float64 row,
+# or faster: benchmarks/bench_kernel_layout.py), one row of 2 int64 per neighbour-list
+# entry. Slot ids, keys and sizes are integers below 2**53, exact in float64 (see
+# ogahc_nx._engine.KERNEL_MAX_STATES).
 #
 # S[x]: slot x's cluster and its best candidate pair: the admissible pair {x, y} least in
 # the Python heap's order (linkage, min key, max key), the keys as ``min key * n + max
@@ -51,18 +53,19 @@ _ALIVE, _KEY, _SIZE, _VOLUME, _BEST_V, _BEST_K, _BEST_Y, _DIRTY = range(8)
 # L[x]: x's neighbour list, entries (N[q, 0], N[q, 1]) = (neighbour, pair row) for q in
 # START : START + LENGTH, room for CAP; and x's position in the heap (-1: not in it).
 _START, _LENGTH, _CAP, _POS = range(4)
-# R[r]: pair r joins END0 and END1; C01 = c(end 0, end 1), C10 = c(end 1, end 0); FLAGS
-# bit 0 / bit 1 when the edge end 0 -> end 1 / end 1 -> end 0 exists (an absent direction
-# keeps mass 0.0; a mass of 0 still connects), bit 2 when the constraints separate the
-# pair (no candidate; labels are only ever filled in, so it stays so); V its linkage.
-_END0, _END1, _C01, _C10, _FLAGS, _V = range(6)
+# R[r]: pair r joins END0 and END1; C01 = c(end 0, end 1), C10 = c(end 1, end 0); V its
+# linkage. F[r], its flags: bit 0 / bit 1 when the edge end 0 -> end 1 / end 1 -> end 0
+# exists (an absent direction keeps mass 0.0; a mass of 0 still connects), bit 2 when the
+# constraints separate the pair (no candidate; labels are only ever filled in, so it
+# stays so).
+_END0, _END1, _C01, _C10, _V = range(5)
 _SEPARATED = 4
 # meta: clusters left, merges done, heap size, pool cells used.
 _CLUSTERS, _MERGES, _HEAP, _POOL = range(4)
-# The state the loop carries between runs: the arrays above, the heap (HK, Hx, below) and
+# The state the loop carries between runs: the arrays above, the heap (HK, Hx, below),
 # mark, a scratch array of one entry per slot (-1 between merges; during a merge into a,
-# mark[y] is the row of the pair {a, y}).
-State = namedtuple("State", ["S", "L", "R", "N", "HK", "Hx", "meta", "mark"])
+# mark[y] is the row of the pair {a, y}), and the pairs' flags F.
+State = namedtuple("State", ["S", "L", "R", "N", "HK", "Hx", "meta", "mark", "F"])
 # The clusters' ids and the merges, as the Python engine records them: stamp[x], the merge
 # that last changed slot x (-1: none); sid[x], the id of x's cluster (n + t after merge t);
 # per merge t: ids[t] (least first), values[t] (its linkage), sizes[t], masses[t] =
@@ -203,7 +206,8 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
         S[x, _VOLUME] = volume[x]
         S[x, _BEST_Y] = -1.0
     L = np.zeros((n, 4), dtype=np.int64)
-    R = np.zeros((n_pairs, 6), dtype=np.float64)
+    R = np.zeros((n_pairs, 5), dtype=np.float64)
+    F = np.zeros(n_pairs, dtype=np.int8)
     r = 0
     p = 0
     while r < m:
@@ -238,7 +242,7 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
             k = _pair_key(S, n, a, b)
             _offer(S, a, v, k, b)
             _offer(S, b, v, k, a)
-        R[p, _FLAGS] = flags
+        F[p] = flags
         p += 1
     total = 0
     for x in range(n):
@@ -266,7 +270,7 @@ def _initial_state(n, I, J, W, pair, order, volume, ncut, labels):
     for i in range(size // 2 - 1, -1, -1):
         _sift_down(HK, Hx, L, size, i)
     meta = np.array([n, 0, size, total], dtype=np.int64)
-    return State(S, L, R, N, HK, Hx, meta, np.full(n, -1, dtype=np.int64))
+    return State(S, L, R, N, HK, Hx, meta, np.full(n, -1, dtype=np.int64), F)
 
 
 @njit(cache=True)
@@ -293,7 +297,7 @@ def _append(N, L, meta, u, y, r):
 
 
 @njit(cache=True)
-def _rescan(S, L, R, N, n, y):
+def _rescan(S, L, R, N, n, y, F):
     """Slot y's best pair from its pair rows (dropping merged slots from its list)."""
     S[y, _BEST_Y] = -1.0
     S[y, _DIRTY] = 0.0
@@ -307,7 +311,7 @@ def _rescan(S, L, R, N, n, y):
         N[w, 0] = z
         N[w, 1] = r
         w += 1
-        if int(R[r, _FLAGS]) & _SEPARATED:
+        if F[r] & _SEPARATED:
             continue
         _offer(S, y, R[r, _V], _pair_key(S, n, y, z), z)
     L[y, _LENGTH] = w - start
@@ -317,7 +321,7 @@ def _rescan(S, L, R, N, n, y):
 def _contract(state, hist, labels, logs, psi, stop_at, ncut):
     """Merge until the best admissible pair's linkage exceeds ``psi`` or ``stop_at``
     clusters remain; record the merges. Returns the (possibly reallocated) state."""
-    S, L, R, N, HK, Hx, meta, mark = state
+    S, L, R, N, HK, Hx, meta, mark, F = state
     stamp, sid, merge_ids, merge_vals, merge_size, merge_mass = hist
     n = len(S)
     n_labels = labels.shape[0]
@@ -328,7 +332,7 @@ def _contract(state, hist, labels, logs, psi, stop_at, ncut):
             break
         a = Hx[0]
         if S[a, _DIRTY] != 0:  # a lower bound at the top: read a's pairs, look again
-            _rescan(S, L, R, N, n, a)
+            _rescan(S, L, R, N, n, a, F)
             _heap_set(HK, Hx, L, S, meta, a)
             continue
         value = HK[0, 0]
@@ -347,8 +351,8 @@ def _contract(state, hist, labels, logs, psi, stop_at, ncut):
                 r_ab = N[q, 1]
         # the merge's cross masses c(a, b), c(b, a) (0.0 for an absent direction)
         ab, ba, f_ab, f_ba = _columns(R, r_ab, a)
-        c_ab = R[r_ab, ab] if int(R[r_ab, _FLAGS]) & f_ab else 0.0
-        c_ba = R[r_ab, ba] if int(R[r_ab, _FLAGS]) & f_ba else 0.0
+        c_ab = R[r_ab, ab] if F[r_ab] & f_ab else 0.0
+        c_ba = R[r_ab, ba] if F[r_ab] & f_ba else 0.0
         start_b = L[b, _START]
         for q in range(start_b, start_b + L[b, _LENGTH]):
             y = N[q, 0]
@@ -366,15 +370,15 @@ def _contract(state, hist, labels, logs, psi, stop_at, ncut):
                 continue
             by, yb, f_by, f_yb = _columns(R, r_b, b)
             ay, ya, f_ay, f_ya = _columns(R, r_a, a)
-            f_b = int(R[r_b, _FLAGS])
-            f_a = int(R[r_a, _FLAGS])
+            f_b = F[r_b]
+            f_a = F[r_a]
             if f_b & f_by:  # c(a, y) = c(b, y) + c(a, y) (0.0 if absent)
                 R[r_a, ay] = R[r_b, by] + R[r_a, ay]
                 f_a |= f_ay
             if f_b & f_yb:  # c(y, a) = c(y, b) + c(y, a)
                 R[r_a, ya] = R[r_b, yb] + R[r_a, ya]
                 f_a |= f_ya
-            R[r_a, _FLAGS] = f_a
+            F[r_a] = f_a
         start_a = L[a, _START]
         for q in range(start_a, start_a + L[a, _LENGTH]):
             mark[N[q, 0]] = -1
@@ -415,12 +419,12 @@ def _contract(state, hist, labels, logs, psi, stop_at, ncut):
             w += 1
             best_y = S[y, _BEST_Y]
             if _separated(labels, a, y):  # and so it stays: no candidate again
-                R[r, _FLAGS] = float(int(R[r, _FLAGS]) | _SEPARATED)
+                F[r] = F[r] | _SEPARATED
                 if best_y == a or best_y == b:
                     S[y, _DIRTY] = 1.0
                 continue
             ay, ya, f_ay, _ = _columns(R, r, a)
-            has_ay = int(R[r, _FLAGS]) & f_ay != 0
+            has_ay = F[r] & f_ay != 0
             c_ay = R[r, ay]
             c_ya = R[r, ya]
             cut = c_ay + c_ya if has_ay else c_ya
@@ -462,7 +466,7 @@ def _contract(state, hist, labels, logs, psi, stop_at, ncut):
                 _heap_set(HK, Hx, L, S, meta, y)
         L[a, _LENGTH] = w - start_a
         _heap_set(HK, Hx, L, S, meta, a)
-    return State(S, L, R, N, HK, Hx, meta, mark)
+    return State(S, L, R, N, HK, Hx, meta, mark, F)
 
 
 @njit(cache=True)
@@ -582,9 +586,10 @@ class Kernel:
         ordered by ``(i, j)``."""
         S, R = self._state.S, self._state.R
         ends = R[:, [_END0, _END1]].astype(np.int64)
-        R = R[(S[ends[:, 0], _ALIVE] != 0) & (S[ends[:, 1], _ALIVE] != 0)]
+        live = (S[ends[:, 0], _ALIVE] != 0) & (S[ends[:, 1], _ALIVE] != 0)
+        R = R[live]
         ends = R[:, [_END0, _END1]].astype(np.int64)
-        flags = R[:, _FLAGS].astype(np.int64)
+        flags = self._state.F[live].astype(np.int64)
         fwd, back = (flags & 1) != 0, (flags & 2) != 0
         I = np.concatenate([ends[fwd, 0], ends[back, 1]])
         J = np.concatenate([ends[fwd, 1], ends[back, 0]])
