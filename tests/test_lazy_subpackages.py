@@ -6,7 +6,9 @@ import pytest
 
 
 @pytest.mark.parametrize("name, attribute", [("analysis", "analyse_transitions"),
-                                             ("experiments", "EXPERIMENTS")])
+                                             ("experiments", "EXPERIMENTS"),
+                                             ("envs", "FourRoomMaze"), ("agents", "run_multitask"),
+                                             ("draw", "draw_partition")])
 def test_a_subpackage_is_an_attribute(name, attribute):
     code = (f"import ogahc_nx as ox; import sys; assert 'ogahc_nx.{name}' not in sys.modules; "
             f"assert hasattr(ox.{name}, {attribute!r}); assert {name!r} in dir(ox)")
