@@ -135,7 +135,7 @@ _MOVED = {
 
 #: Documented subpackages loaded on first access (``ox.analysis.analyse_transitions``):
 #: they import Matplotlib, SciPy's image tools or the experiments' dependencies only when
-#: used (``import ogahc_nx`` took 0.63 s with them, 0.47 s without).
+#: used (``import ogahc_nx`` took 0.63 s with them; 0.30 s now, with SciPy loaded on first use too).
 _LAZY_SUBPACKAGES = ("agents", "analysis", "draw", "envs", "experiments")
 
 

@@ -48,10 +48,6 @@ from collections import deque
 
 import networkx as nx
 import numpy as np
-import scipy.linalg
-import scipy.sparse
-import scipy.sparse.csgraph
-import scipy.sparse.linalg
 
 from .linkages import ncut_linkage_values
 from .partitions import canonical_order
@@ -153,6 +149,7 @@ def _bisect(N, *, connected=False):
     For a matrix that is not weakly connected, the mask is the largest component.
     ``connected=True`` promises a weakly connected matrix (the check is skipped).
     """
+    import scipy.sparse.csgraph  # (SciPy's sparse tools load with the first use)
     n = N.shape[0]
     W = N + N.T
     if not connected:
@@ -182,6 +179,9 @@ _DENSE_LIMIT = 100
 
 def _fiedler(W, d_isqrt):
     """Eigenvector of the second-smallest eigenvalue of the normalized Laplacian of W."""
+    import scipy.linalg
+    import scipy.sparse
+    import scipy.sparse.linalg
     n = W.shape[0]
     if n > _DENSE_LIMIT:
         A = scipy.sparse.csc_array(W)
@@ -372,6 +372,7 @@ class LocalGraphPartitioning:
         >>> sorted(lgp.near(5)), sorted(lgp.near(9))
         ([3, 4], [])
         """
+        import scipy.sparse.csgraph
         N, states = self._window_counts()
         index = {u: i for i, u in enumerate(states)}
         if v not in index:
@@ -395,6 +396,7 @@ class LocalGraphPartitioning:
 
     def _cut(self, N, states):
         """Cut one local graph (dense counts over ``states``): count seen states and hits."""
+        import scipy.sparse.csgraph
         self.n_windows += 1
         W = N + N.T
         n_comp, labels = scipy.sparse.csgraph.connected_components(

@@ -18,7 +18,6 @@ References
    193–218 (1985).
 """
 import numpy as np
-from scipy.sparse import coo_matrix
 
 from .partitions import check_partition
 
@@ -151,6 +150,8 @@ def _pair_counts(P1, P2, nodes, missing, caller):
     n = len(index)
     l1 = _labels(P1, index, missing, "P1")
     l2 = _labels(P2, index, missing, "P2")
+    from scipy.sparse import coo_matrix  # (loads with the first use: import ogahc_nx stays quick)
+
     table = coo_matrix((np.ones(n), (l1, l2))).tocsr()
     table.sum_duplicates()
     same_both = float((table.data**2).sum())
