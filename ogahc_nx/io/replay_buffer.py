@@ -37,8 +37,9 @@ def from_replay_buffer(buffer, *, state_key=None, dims=None, one_hot=False, stat
         optionally ``timeouts``, each of shape ``(buffer_size, n_envs, ...)``; ``pos``
         (the next row to write) and ``full``. Only the rows written are read (the first
         ``pos``, or all when ``full``), from every environment column. A buffer made with
-        ``optimize_memory_usage=True`` (``next_observations`` is None: the next
-        observation of row ``i`` is ``observations[i + 1]``) is read too; once full, its
+        ``optimize_memory_usage=True`` (no ``next_observations``: Stable-Baselines3 then
+        has no such attribute; None counts the same; the next observation of row ``i`` is
+        ``observations[i + 1]``) is read too; once full, its
         row ``pos`` is left out, as Stable-Baselines3 does when it samples.
     state_key, dims, one_hot, state_fn, abstraction, action_abstraction, self_loops, action_set
         As for :func:`~ogahc_nx.io.from_arrays`. A ``Discrete`` observation or action
