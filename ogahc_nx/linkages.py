@@ -57,8 +57,14 @@ def connectivity_mass(G, A, B, *, weights="off_policy"):
     1.0
     """
     A, B = _node_set(G, A, "A"), _node_set(G, B, "B")
-    w = weights if isinstance(weights, dict) else edge_weights(G, weights)
+    w = weights if isinstance(weights, dict) else _weights_out_of(G, A, weights)
     return _mass(G, w, A, B)
+
+
+def _weights_out_of(G, nodes, weights):
+    """:func:`~ogahc_nx.edge_weights` of the edges out of ``nodes`` only (and only they are
+    checked): a loop over many node sets of a large graph stays linear in what it reads."""
+    return edge_weights(G.edge_subgraph([(u, v) for u in nodes for v in G._succ[u]]), weights)
 
 
 @not_implemented_for("undirected")
@@ -115,7 +121,7 @@ def linkage(G, A, B, *, criterion="ncut", weights=None):
     if A & B:
         raise ValueError(f"A and B must be disjoint; they share {sorted(map(repr, A & B))[:5]}")
     scheme = resolve_weights(criterion, weights)
-    w = edge_weights(G, scheme)
+    w = _weights_out_of(G, A | B, scheme)
     c_ab, c_ba = _mass(G, w, A, B), _mass(G, w, B, A)
     if criterion == "m":
         return m_linkage_value(len(A), len(B), c_ab, c_ba)

@@ -124,3 +124,42 @@ def test_linkage_does_not_depend_on_insertion_order(seed):
 
 def test_paper_psi():
     assert PAPER_PSI == -0.075 and ox.OGAHC().psi == PAPER_PSI
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["ncut", "m"]),
+       st.sampled_from([None, "uniform", "on_policy", "off_policy"]))
+def test_linkage_reads_only_the_edges_out_of_its_sets_and_equals_the_whole_graph_formula(seed, criterion, weights):
+    import math
+
+    from ogahc_nx.linkages import m_linkage_value, ncut_linkage_value
+    from reference import random_transitions
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(4, 30))
+    G = ox.transition_graph(random_transitions(rng, n, n_transitions=int(rng.integers(n, 5 * n))))
+    nodes = sorted(G)
+    rng.shuffle(nodes)
+    k = int(rng.integers(1, len(nodes)))
+    A, B = set(nodes[:k]), set(nodes[k:k + int(rng.integers(1, len(nodes) - k + 1))])
+    w = ox.edge_weights(G, ("uniform" if criterion == "m" else "off_policy") if weights is None else weights)
+
+    def mass(X, Y):  # over the weights of the whole graph, literally
+        terms = [w[u, v] for u, v in G.edges if u in X and v in Y]
+        return sum(terms) if all(type(t) is int for t in terms) else math.fsum(terms)
+
+    if criterion == "m":
+        want = m_linkage_value(len(A), len(B), mass(A, B), mass(B, A))
+    else:
+        want = ncut_linkage_value(mass(A, B), mass(B, A), mass(A, set(G)), mass(B, set(G)))
+    assert ox.linkage(G, A, B, criterion=criterion, weights=weights) == want
+    if weights is not None:
+        assert ox.connectivity_mass(G, A, B, weights=weights) == mass(A, B)
+
+
+def test_a_weight_mapping_needs_values_only_for_the_edges_it_reads():
+    G = ox.transition_graph([(0, 0, 1), (1, 0, 0), (1, 0, 2), (2, 0, 3), (3, 0, 2)])
+    w = {(0, 1): 1.0, (1, 0): 1.0, (1, 2): 0.5}  # nothing for the edges out of 2 and 3
+    assert ox.linkage(G, {0}, {1}, weights=w) == -((2 / 2.5) + (2 / 2))  # c(A, V) = 1, c(B, V) = 1.5
+    with pytest.raises(ValueError, match="no value for edge"):
+        ox.linkage(G, {2}, {3}, weights=w)
