@@ -35,6 +35,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from .merge_tree import Merge
+
 __all__ = []
 
 # -- layout ------------------------------------------------------------------------------
@@ -555,8 +557,6 @@ class Kernel:
 
     def merge_tuples(self, start):
         """The merges from ``start`` on, as :class:`~ogahc_nx.merge_tree.Merge` tuples."""
-        from .merge_tree import Merge
-
         ids, values, sizes = self.merges()
         rows = zip(ids[start:, 0].tolist(), ids[start:, 1].tolist(), values[start:].tolist(),
                    sizes[start:].tolist())

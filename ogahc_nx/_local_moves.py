@@ -18,6 +18,7 @@ from collections import deque
 
 import numpy as np
 
+from ._counts import counts_of
 from ._exact_sums import exact_row_sums
 from .errors import ParameterError
 from .partitions import canonical_order
@@ -67,10 +68,13 @@ class EdgeModel:
     """The weighted edges of ``G`` as arrays of canonical ranks, sorted by (tail, head)."""
 
     def __init__(self, G, weights):
-        self.leaves = leaves = canonical_order(G)
+        model = counts_of(G) if isinstance(weights, str) else None
+        self.leaves = leaves = model.states if model is not None else canonical_order(G)
         self.n = n = len(leaves)
         index = dict(zip(leaves, range(n)))
-        if isinstance(weights, str):
+        if model is not None:  # counted at ingestion: no read-out of G's dicts
+            I, J, W = model.weight_arrays(weights)
+        elif isinstance(weights, str):
             I, J, W = edge_weight_arrays(G, weights, index)
         else:  # a mapping (validated by weighted_edges)
             edges = list(weighted_edges(G, weights))

@@ -71,11 +71,12 @@ class PythonEngine:
         self.parked, self.park_above = [], math.inf
 
     @classmethod
-    def from_engine(cls, other, merge_list, predicates=(), leaves=None):
+    def from_engine(cls, other, merge_list):
         """Continue another engine's run (its state read through the common methods).
 
         The masses are the other engine's (the same numbers); every current pair gets a
-        heap entry computed from them, as the pair's valid entry was.
+        heap entry computed from them, as the pair's valid entry was. The other engine
+        has no predicate constraints (the kernel takes none).
         """
         self = cls.__new__(cls)
         self.n, self.criterion = other.n, other.criterion
@@ -84,8 +85,7 @@ class PythonEngine:
         self.key, self.sid = key.tolist(), sid.tolist()
         self._n_clusters = other.n_clusters
         self.labels = [[None if x < 0 else x for x in row] for row in np.asarray(other.labels).tolist()]
-        self.predicates = list(predicates)
-        self.members = None
+        self.predicates, self.members = [], None
         self.merge_list = list(merge_list)
         self.merge_mass = [tuple(m) for m in other.merge_masses().tolist()]
         self.stamp = other.stamps().tolist()

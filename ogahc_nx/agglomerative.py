@@ -343,8 +343,7 @@ class Agglomeration:
                     "this Agglomeration has run with the Python engine (steps() or "
                     "engine='python'), and the compiled engine cannot take over a run in "
                     "progress: start a new Agglomeration for engine='numba'")
-            self._engine = PythonEngine.from_engine(self._engine, self.merges, self._predicates,
-                                                    self.leaves)
+            self._engine = PythonEngine.from_engine(self._engine, self.merges)
         return self.engine_
 
     @property
@@ -516,14 +515,14 @@ class Agglomeration:
         if self._engine is None:
             self._start("python")
         slots, sizes, volumes, ids = self._slots()
-        sid = self._engine.slots()[4]
+        sid = dict(zip(slots, ids))
         I, J, W = self._engine.masses()
         succ = {}
         for i, j, m in zip(I.tolist(), J.tolist(), W.tolist()):
             succ.setdefault(i, []).append((j, m))
         H = nx.DiGraph()
         H.add_nodes_from((c, {"size": z, "volume": v}) for c, z, v in zip(ids, sizes, volumes))
-        H.add_edges_from((int(sid[u]), int(sid[v]), {"mass": m}) for u in slots
+        H.add_edges_from((sid[u], sid[v], {"mass": m}) for u in slots
                          for v, m in succ.get(u, ()))
         return H
 

@@ -154,3 +154,12 @@ def test_clustering_an_ingested_graph_equals_clustering_its_copy(engine):
         b = ox.Agglomeration(G.copy(), criterion=criterion)
         assert a.run(psi=psi, engine=engine) == b.run(psi=psi, engine=engine)
         assert a.merges == b.merges
+
+
+def test_refining_an_ingested_graph_equals_refining_its_copy():
+    rng = np.random.default_rng(5)
+    T = np.array(random_transitions(rng, 200, n_transitions=2000), dtype=np.int64)
+    G = ox.transition_graph(T)
+    P = ox.agglomerative_clustering(G, psi=-0.3)
+    assert counts_of(G) is not None  # the refinement reads the count model, the copy its dicts
+    assert ox.refine_partition(G, P) == ox.refine_partition(G.copy(), P)
