@@ -3,11 +3,12 @@ r"""SMOOTH(G, ρ)'s edge weights as arrays, for OGAHC's compiled path.
 :func:`smoothed_edge_arrays` returns what
 :func:`ogahc_nx.smoothing.smoothed_weighted_edges` yields — the same edges with the same
 weights, bit for bit — as arrays of canonical ranks, ready for
-:class:`ogahc_nx.Agglomeration`'s kernel. It reads the counts from a
-:class:`ogahc_nx._counts.CountArrays` kept in step with the graph instead of from
-the dicts of dicts, finds ``"hops"`` neighbours with a compiled breadth-first search
-(euclidean and callable neighbours use the finders of :mod:`ogahc_nx.smoothing`), and
-forms counts and weights in :mod:`ogahc_nx._smooth_kernel`.
+:class:`ogahc_nx.Agglomeration`'s kernel. It reads the counts from the count model of a
+:class:`ogahc_nx._counts.CountArrays` kept in step with the graph
+(:meth:`~ogahc_nx._counts.CountArrays.model`: canonical ranks, rows sorted by
+:math:`(s, s', a)`) instead of from the dicts of dicts, finds ``"hops"`` neighbours with a
+compiled breadth-first search (euclidean and callable neighbours use the finders of
+:mod:`ogahc_nx.smoothing`), and forms counts and weights in :mod:`ogahc_nx._smooth_kernel`.
 
 The rules are those of :func:`ogahc_nx.smoothing.pseudo_counts`: a state is smoothed when
 some action of ``actions`` has :math:`N(s, a) < \rho` and the state has a neighbour; its
@@ -59,16 +60,15 @@ def smoothed_edge_arrays(G, counts, rho, scheme, *, neighbors="auto", actions=No
     """
     from . import _smooth_kernel as K
 
-    n = len(counts.states)
-    rank = counts.rank()
     acts = canonical_order(G.graph.get("actions", ()) if actions is None else actions)
-    cols = np.array(counts.action_ids(acts), dtype=np.int64)
-    node = counts.node
-    order = np.argsort(counts.s * max(n, 1) + counts.t, kind="stable")
-    s_rows = counts.s[order]
-    rt, ra, rn = counts.t[order], counts.a[order], counts.n[order]
-    ptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(s_rows, minlength=n), out=ptr[1:])
+    counts.action_ids(acts)  # actions not seen yet get columns of zeros
+    model = counts.model()  # states and actions as canonical ranks, rows sorted by (s, s', a)
+    position = dict(zip(model.actions, range(len(model.actions))))
+    cols = np.array([position[a] for a in acts], dtype=np.int64)
+    n = model.n_states
+    node = counts.node_table()
+    rt, ra, rn = model.T, model.A, np.asarray(model.C, dtype=np.float64)
+    ptr = np.searchsorted(model.S, np.arange(n + 1))
 
     deficit = np.zeros(node.shape)
     smoothed = np.zeros(n, dtype=np.bool_)
@@ -84,9 +84,9 @@ def smoothed_edge_arrays(G, counts, rho, scheme, *, neighbors="auto", actions=No
             by_head = np.argsort(rt, kind="stable")
             in_ptr = np.zeros(n + 1, dtype=np.int64)
             np.cumsum(np.bincount(rt, minlength=n), out=in_ptr[1:])
-            p, idx = K.hop_neighbors(ptr, rt, in_ptr, s_rows[by_head], rank, cand, k, False)
+            p, idx = K.hop_neighbors(ptr, rt, in_ptr, model.S[by_head], np.arange(n), cand, k, False)
         else:
-            p, idx = _finder_neighbors(G, counts, metric, cand, k, near_cache)
+            p, idx = _finder_neighbors(G, model.states, metric, cand, k, near_cache)
         sizes = np.diff(p)
         keep = cand[sizes > 0]
         smoothed[keep] = True
@@ -98,17 +98,18 @@ def smoothed_edge_arrays(G, counts, rho, scheme, *, neighbors="auto", actions=No
         deficit[keep[:, None], cols[None, :]] = gap
     I, J, W = K.smoothed_edges(ptr, rt, ra, rn, node, deficit, smoothed, near_ptr, near_idx,
                                float(rho), K.SCHEME_CODES[scheme])
-    return counts.order(), rank[I], rank[J], W
+    return model.states, I, J, W
 
 
-def _finder_neighbors(G, counts, metric, cand, k, near_cache):
-    """Neighbour lists of the ``cand`` ids from :mod:`ogahc_nx.smoothing`'s finders, as CSR."""
-    states, ids = counts.states, counts.state_id
+def _finder_neighbors(G, states, metric, cand, k, near_cache):
+    """Neighbour lists of the ``cand`` ranks (in ``states``) from :mod:`ogahc_nx.smoothing`'s
+    finders, as CSR of ranks."""
     near_cache = {} if near_cache is None else near_cache
     todo = [states[i] for i in cand.tolist() if states[i] not in near_cache]
     if todo:
         near_cache.update(neighbor_finder(G, metric, k, False).many(todo))
-    lists = [[ids[t] for t in near_cache[states[i]]] for i in cand.tolist()]
+    rank = dict(zip(states, range(len(states))))
+    lists = [[rank[t] for t in near_cache[states[i]]] for i in cand.tolist()]
     ptr = np.zeros(len(lists) + 1, dtype=np.int64)
     np.cumsum([len(x) for x in lists], out=ptr[1:])
     idx = np.fromiter((i for x in lists for i in x), dtype=np.int64, count=int(ptr[-1]))

@@ -163,3 +163,35 @@ def test_refining_an_ingested_graph_equals_refining_its_copy():
     P = ox.agglomerative_clustering(G, psi=-0.3)
     assert counts_of(G) is not None  # the refinement reads the count model, the copy its dicts
     assert ox.refine_partition(G, P) == ox.refine_partition(G.copy(), P)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 5), st.integers(1, 6))
+def test_the_growing_counts_give_the_model_of_all_batches_at_once(seed, n_actions, n_batches):
+    """OGAHC's CountArrays, fed batch by batch, form the count model of the whole log."""
+    from ogahc_nx._counts import CountArrays
+    from ogahc_nx.sample_graph import count_transitions
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 30))
+    T = np.array(random_transitions(rng, n, n_actions=n_actions,
+                                    n_transitions=int(rng.integers(1, 8 * n))), dtype=np.int64)
+    grown = CountArrays()
+    for batch in np.array_split(T, n_batches):
+        grown.add(count_transitions([tuple(map(int, row)) for row in batch]))
+        m = grown.model()
+    whole = TransitionCounts.from_array(T)
+    assert m.states == whole.states
+    assert m.actions == whole.actions
+    assert m.S.tolist() == whole.S.tolist() and m.T.tolist() == whole.T.tolist()
+    assert m.A.tolist() == whole.A.tolist()
+    assert m.C.tolist() == whole.C.tolist()
+    assert [p.tolist() for p in m.out_csr()] == [p.tolist() for p in whole.out_csr()]
+    # N(s, a) in the model's state order, as the literal sums of the log
+    table = grown.node_table()
+    for s, a in {(int(r[0]), int(r[1])) for r in T}:
+        literal = int(((T[:, 0] == s) & (T[:, 1] == a)).sum())
+        assert table[m.states.index(s), m.actions.index(a)] == literal
+    for scheme in SCHEMES:
+        for x, y in zip(m.weight_arrays(scheme), whole.weight_arrays(scheme)):
+            assert x.tolist() == y.tolist()

@@ -1,4 +1,4 @@
-r"""The counts of a growing sample transition graph as arrays, kept in step with it.
+r"""The count model of a growing sample transition graph, updated batch by batch.
 
 :class:`ogahc_nx.OGAHC` adds every batch of transitions to its ``nx.DiGraph`` (what users
 see) and, for the compiled path, to a :class:`CountArrays` as well: integer ids for states
@@ -7,12 +7,17 @@ count :math:`N(s, a, s')`, and a dense table of :math:`N(s, a)`. Keeping the arr
 step costs O(batch) per update; reading the same numbers out of the dicts of dicts would
 cost a Python loop over all edges and actions at every update.
 
-The arrays hold exactly the graph's counts (as float64, exact below :math:`2^{53}`), so the
-weights computed from them (:mod:`ogahc_nx._smooth_arrays`) are those of the graph path.
+What the clustering reads is the one count model, :class:`~ogahc_nx._counts.TransitionCounts`
+(states in canonical order, rows sorted by :math:`(s, s', a)`, CSR in both directions):
+:meth:`CountArrays.model` forms it from the rows (one sort, kept until the next batch), and
+:meth:`CountArrays.node_table` gives :math:`N(s, a)` in the model's state order. The arrays
+hold exactly the graph's counts (as float64, exact below :math:`2^{53}`), so the weights
+computed from them (:mod:`ogahc_nx._smooth_arrays`) are those of the graph path.
 """
 import numpy as np
 
 from ..partitions import canonical_order
+from .model import TransitionCounts
 
 __all__ = ["CountArrays", "MAX_TABLE_CELLS"]
 
@@ -53,6 +58,9 @@ class CountArrays:
     >>> C.add({(1, "l", 2): 1})
     >>> C.states, C.t.tolist(), C.n_edges
     ([0, 1, 2], [1, 0, 2], 3)
+    >>> m = C.model()  # the count model: canonical ranks, rows sorted by (s, s', a)
+    >>> m.states, m.S.tolist(), m.T.tolist(), m.C.tolist()
+    ([0, 1, 2], [0, 1, 1], [1, 0, 2], [2.0, 1.0, 1.0])
     """
 
     def __init__(self):
@@ -65,6 +73,7 @@ class CountArrays:
         self.node = np.zeros((0, 0))
         self.n_transitions = 0
         self._rank = None
+        self._model = None
 
     @classmethod
     def from_graph(cls, G, n_transitions):
@@ -117,6 +126,7 @@ class CountArrays:
     def _grow_node(self):
         rows, cols = self.node.shape
         if rows < len(self.states) or cols < len(self.actions):
+            self._model = None
             node = np.zeros((len(self.states), len(self.actions)))
             node[:rows, :cols] = self.node
             self.node = node
@@ -126,6 +136,7 @@ class CountArrays:
         when building from a graph whose node counts are given separately."""
         if not counts and node_counts is None:
             return
+        self._model = None
         keys = list(counts)
         ss = self._ids(k[0] for k in keys)
         tt = self._ids(k[2] for k in keys)
@@ -174,6 +185,39 @@ class CountArrays:
         """The states in canonical order (rank 0 first)."""
         self.rank()
         return self._order
+
+    def model(self):
+        """The counts as the count model (:class:`~ogahc_nx._counts.TransitionCounts`).
+
+        States and actions in canonical order (:meth:`order`), the rows sorted by
+        ``(s, s', a)`` of their ranks; formed by one sort of the rows and kept until the
+        next batch.
+        """
+        if self._model is None:
+            rank, a_rank, actions = self.rank(), *self._action_ranks()
+            S, T, A = rank[self.s], rank[self.t], a_rank[self.a]
+            n, n_a = max(len(self.states), 1), max(len(actions), 1)
+            order = np.lexsort((A, T, S)) if n * n * n_a >= 2**62 else np.argsort(
+                (S * n + T) * n_a + A, kind="stable")
+            self._model = TransitionCounts(self.order(), actions, S[order], T[order], A[order],
+                                           self.n[order])
+        return self._model
+
+    def node_table(self):
+        """:math:`N(s, a)` in the model's order: states and actions as canonical ranks."""
+        by_rank = np.empty(len(self.states), dtype=np.int64)
+        by_rank[self.rank()] = np.arange(len(self.states))
+        a_rank = self._action_ranks()[0]
+        by_a_rank = np.empty(len(a_rank), dtype=np.int64)
+        by_a_rank[a_rank] = np.arange(len(a_rank))
+        return self.node[np.ix_(by_rank, by_a_rank)]
+
+    def _action_ranks(self):
+        """``(rank of every action id, the actions in canonical order)``."""
+        actions = canonical_order(self.actions)
+        rank = np.empty(len(actions), dtype=np.int64)
+        rank[[self.action_id[a] for a in actions]] = np.arange(len(actions))
+        return rank, actions
 
 
 def _intern(values, ids, items):
