@@ -70,10 +70,8 @@ def draw_profile(agg, *, ax=None, choice=None, psi=None, title=None):
                                gridspec_kw={"height_ratios": [3, 2]})
     ax = np.asarray(ax)
     top, bottom = ax[0], ax[1]
-    for a, b, y in zip(lo, hi, k):
-        top.hlines(y, a, b, color="C0", lw=2)
-    for a, b, y in zip(lo, hi, ratio):
-        bottom.hlines(y, a, b, color="C1", lw=2)
+    top.hlines(k, lo, hi, color="C0", lw=2)  # one collection per panel, not one per level
+    bottom.hlines(ratio, lo, hi, color="C1", lw=2)
     top.set_yscale("log")
     top.set_ylabel("clusters")
     bottom.set_ylabel("door ratio")
