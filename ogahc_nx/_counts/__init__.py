@@ -4,9 +4,10 @@
 routine of the vectorised paths), :mod:`~ogahc_nx._counts.model` holds the counts as
 sorted arrays (:class:`TransitionCounts`: states in canonical order, the triples and
 their counts, N(s, a), CSR in both directions, the weight schemes in array form) and
-keeps it with the graph it came from, :mod:`~ogahc_nx._counts.growing` is its form that
-grows batch by batch with OGAHC's graph (:class:`CountArrays`, ids in order of first
-appearance, O(batch) per update), and :mod:`~ogahc_nx._counts.export` fills an
+keeps it with the graph it came from, :mod:`~ogahc_nx._counts.growing` updates it batch by
+batch with OGAHC's graph (:class:`CountArrays`: rows under ids in order of first appearance,
+O(batch) per update, forming the :class:`TransitionCounts` that OGAHC's compiled SMOOTH
+reads), and :mod:`~ogahc_nx._counts.export` fills an
 ``nx.DiGraph``'s storage dicts from counted triples. The ``nx.DiGraph`` stays the public
 model.
 """
