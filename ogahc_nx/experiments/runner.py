@@ -54,6 +54,7 @@ __all__ = [
     "mean_sem",
     "ttest_pvalue",
     "SINGLE_THREAD_ENV",
+    "POOL_PRELOAD",
 ]
 
 #: Environment of process-pool workers: one BLAS/OpenMP thread each. With one thread per
@@ -131,6 +132,21 @@ def _key_int(key):
 
 
 # -- executors ------------------------------------------------------------------------------
+#: What the fork server of the local pools imports once, before it forks any worker.
+POOL_PRELOAD = ("numpy", "scipy.sparse", "networkx", "ogahc_nx", "ogahc_nx.experiments.figure1",
+                "ogahc_nx.experiments.figure2", "ogahc_nx.experiments.figure4",
+                "ogahc_nx.experiments.skill_kinds")
+
+
+def _pool_context():
+    """The start method of the pool workers: a preloaded fork server, else spawn."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["__main__", *POOL_PRELOAD])  # (read when the server starts)
+    return ctx
+
+
 def _default_workers():
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -180,10 +196,16 @@ def make_executor(*, workers=None, scheduler=None):
 
     Notes
     -----
-    Pool workers are *spawned* (fresh interpreters, no fork of a possibly multi-threaded
-    parent) with :data:`SINGLE_THREAD_ENV` in their environment, so every worker runs
-    single-threaded BLAS from its first NumPy import on. The parent's environment is
-    restored when the pool shuts down.
+    Pool workers never fork the (possibly multi-threaded) parent. Where the platform has
+    one (Linux, macOS), they are forked from a *fork server*: a fresh single-threaded
+    interpreter started with the first pool, with :data:`SINGLE_THREAD_ENV` in its
+    environment, that imports NumPy, SciPy, NetworkX, the package and its experiments once
+    (:data:`POOL_PRELOAD`, and the main script) and is reused by every later pool of the
+    process. A worker then starts in milliseconds instead of paying these imports (about
+    0.7 s each). Elsewhere (Windows) the workers are spawned, each a fresh interpreter with
+    :data:`SINGLE_THREAD_ENV`. Either way every worker runs single-threaded BLAS from its
+    first NumPy import on; the parent's environment is restored when the pool shuts down
+    (the fork server keeps the environment it started with).
     """
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler:
@@ -210,7 +232,7 @@ def make_executor(*, workers=None, scheduler=None):
         yield None
         return
     with _environment(SINGLE_THREAD_ENV):
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context())
         try:
             yield pool
         finally:
