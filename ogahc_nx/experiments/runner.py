@@ -205,7 +205,8 @@ def make_executor(*, workers=None, scheduler=None):
     0.7 s each). Elsewhere (Windows) the workers are spawned, each a fresh interpreter with
     :data:`SINGLE_THREAD_ENV`. Either way every worker runs single-threaded BLAS from its
     first NumPy import on; the parent's environment is restored when the pool shuts down
-    (the fork server keeps the environment it started with).
+    (the fork server keeps the environment it started with; one that other code of the
+    process started before is reused as it is).
     """
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler:
