@@ -2,6 +2,7 @@
 import csv
 import json
 import math
+import multiprocessing
 import os
 
 import numpy as np
@@ -338,3 +339,21 @@ def test_damaged_task_result_is_a_clear_error(tmp_path):
         run_tasks(abs, [-1, -2], workers=1, progress=False, store=TaskStore(tmp_path, {"sweep": 1}, resume=True))
     # without resume the old results are discarded and the sweep starts afresh
     assert run_tasks(abs, [-1, -2], workers=1, progress=False, store=TaskStore(tmp_path, {"sweep": 1})) == [1, 2]
+
+
+def test_pools_fork_from_a_preloaded_server_where_there_is_one(monkeypatch):
+    from ogahc_nx.experiments import runner
+
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        assert runner._pool_context().get_start_method() == "forkserver"
+        # the workers come from the server: the package is imported before their first task
+        got = run_tasks(_modules_loaded, [0, 1], workers=2, progress=False)
+        assert all(got)
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    assert runner._pool_context().get_start_method() == "spawn"
+
+
+def _modules_loaded(_):
+    import sys
+
+    return all(m in sys.modules for m in ("numpy", "networkx", "ogahc_nx.experiments.figure1"))
