@@ -173,18 +173,8 @@ class PythonEngine:
         out, inn = succ[a], pred[a]
         c_ab = out.pop(b, 0.0)
         c_ba = inn.pop(b, 0.0)
-        for y, m in succ[b].items():
-            if y != a:
-                py = pred[y]
-                del py[b]
-                m += out.get(y, 0.0)
-                out[y] = py[a] = m
-        for y, m in pred[b].items():
-            if y != a:
-                sy = succ[y]
-                del sy[b]
-                m += inn.get(y, 0.0)
-                inn[y] = sy[a] = m
+        _move_edges(succ[b], pred, out, a, b)
+        _move_edges(pred[b], succ, inn, a, b)
         succ[b] = pred[b] = None
         self.alive[b] = False
         self._n_clusters -= 1
@@ -311,3 +301,14 @@ class PythonEngine:
         I, J, W = zip(*edges) if edges else ((), (), ())
         return (np.array(I, dtype=np.int64), np.array(J, dtype=np.int64),
                 np.array(W, dtype=np.float64))
+
+
+def _move_edges(edges_b, back, own, a, b):
+    """Move b's edges ``edges_b`` (one direction) to a: ``own`` is a's dict of that
+    direction, ``back`` the other direction's dicts; masses add up where both had an edge."""
+    for y, m in edges_b.items():
+        if y != a:
+            by = back[y]
+            del by[b]
+            m += own.get(y, 0.0)
+            own[y] = by[a] = m

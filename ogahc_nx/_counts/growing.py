@@ -193,24 +193,23 @@ class CountArrays:
         ``(s, s', a)`` of their ranks; formed by one sort of the rows and kept until the
         next batch.
         """
-        if self._model is None:
-            rank, a_rank, actions = self.rank(), *self._action_ranks()
-            S, T, A = rank[self.s], rank[self.t], a_rank[self.a]
-            n, n_a = max(len(self.states), 1), max(len(actions), 1)
-            order = np.lexsort((A, T, S)) if n * n * n_a >= 2**62 else np.argsort(
-                (S * n + T) * n_a + A, kind="stable")
-            self._model = TransitionCounts(self.order(), actions, S[order], T[order], A[order],
-                                           self.n[order])
-        return self._model
+        return self._model_and_table()[0]
 
     def node_table(self):
         """:math:`N(s, a)` in the model's order: states and actions as canonical ranks."""
-        by_rank = np.empty(len(self.states), dtype=np.int64)
-        by_rank[self.rank()] = np.arange(len(self.states))
-        a_rank = self._action_ranks()[0]
-        by_a_rank = np.empty(len(a_rank), dtype=np.int64)
-        by_a_rank[a_rank] = np.arange(len(a_rank))
-        return self.node[np.ix_(by_rank, by_a_rank)]
+        return self._model_and_table()[1]
+
+    def _model_and_table(self):
+        if self._model is None:
+            rank, (a_rank, actions) = self.rank(), self._action_ranks()
+            model = TransitionCounts.from_ranked(self.order(), actions, rank[self.s],
+                                                 rank[self.t], a_rank[self.a], self.n)
+            by_rank = np.empty(len(rank), dtype=np.int64)
+            by_rank[rank] = np.arange(len(rank))
+            by_a_rank = np.empty(len(a_rank), dtype=np.int64)
+            by_a_rank[a_rank] = np.arange(len(a_rank))
+            self._model = model, self.node[np.ix_(by_rank, by_a_rank)]
+        return self._model
 
     def _action_ranks(self):
         """``(rank of every action id, the actions in canonical order)``."""

@@ -126,6 +126,16 @@ class TransitionCounts:
                                    len(a_codes), np.asarray(counts, dtype=np.int64))
         return cls(states, dec_a(a_codes), S, T, A, C)
 
+    @classmethod
+    def from_ranked(cls, states, actions, S, T, A, C):
+        """The count model of triples given as ranks (``S``, ``T`` into ``states``, ``A``
+        into ``actions``, both in canonical order) with their counts ``C``, in any order;
+        repeated triples are summed."""
+        S, T, A, C = _count_ranked(np.asarray(S, dtype=np.int64), np.asarray(T, dtype=np.int64),
+                                   np.asarray(A, dtype=np.int64), len(states), len(actions),
+                                   np.asarray(C))
+        return cls(states, actions, S, T, A, C)
+
     # -- derived arrays ------------------------------------------------------------------
     def node_action_counts(self):
         """:math:`N(s, a)` of each row's ``(S, A)`` (float64, exact below 2**53)."""
