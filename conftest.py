@@ -1,6 +1,10 @@
 import gc
 import os
+import shutil
+import socket
+import subprocess
 import sys
+import tempfile
 
 import matplotlib
 
@@ -14,6 +18,45 @@ def pytest_collection_finish(session):
     # collection the tests trigger (the collector's time in the suite: a quarter less).
     gc.collect()
     gc.freeze()
+    _fork_notebook_kernels(session)
+
+
+def _fork_notebook_kernels(session):
+    """Run this process's notebooks on kernels forked from a preloaded server.
+
+    See tests/forked_kernels.py. Skipped where nothing here runs notebooks (the xdist
+    controller, runs without them), where a kernel was chosen with ``--nbmake-kernel``,
+    and where Unix sockets cannot pass file descriptors.
+    """
+    config = session.config
+    option = config.option
+    if (not getattr(option, "nbmake", False) or getattr(option, "nbmake_kernel", None)
+            or not hasattr(socket, "send_fds") or not hasattr(os, "fork")):
+        return
+    if getattr(option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        return  # the xdist controller: its workers run the notebooks
+    if not any(getattr(item, "nbmake", False) for item in session.items):
+        return
+    import forked_kernels
+
+    directory = tempfile.mkdtemp(prefix="ogahc-nx-kernels-")
+    address = os.path.join(directory, "server")
+    server = subprocess.Popen([sys.executable, forked_kernels.__file__, "serve", address],
+                              stdin=subprocess.PIPE)
+    forked_kernels.write_kernel_spec(directory, address)
+    os.environ["JUPYTER_PATH"] = os.pathsep.join(
+        [directory] + [p for p in os.environ.get("JUPYTER_PATH", "").split(os.pathsep) if p])
+    option.nbmake_kernel = forked_kernels.KERNEL_NAME
+
+    def stop():
+        server.stdin.close()  # the server exits when its standard input closes
+        try:
+            server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.kill()
+        shutil.rmtree(directory, ignore_errors=True)
+
+    config.add_cleanup(stop)
 
 
 try:
