@@ -7,11 +7,13 @@ bit for bit the same results. Finding out whether Numba is installed does not im
 import contextlib
 import importlib
 import importlib.util
+import sys
 
 from .errors import ParameterError
 
-__all__ = ["ENGINES", "ENGINE_METHODS", "AUTO_KERNEL_MIN_STATES", "KERNEL_MAX_STATES", "KERNEL_COMPILE_SECONDS",
-           "resolve_engine", "numba_available", "kernel_cache_is_cold", "compile_notice"]
+__all__ = ["ENGINES", "ENGINE_METHODS", "AUTO_KERNEL_MIN_STATES", "AUTO_SWITCH_SECONDS", "KERNEL_MAX_STATES",
+           "KERNEL_COMPILE_SECONDS", "resolve_engine", "numba_available", "kernel_cache_is_cold",
+           "kernels_loaded", "kernels_load_without_compiling", "compile_notice"]
 
 ENGINES = ("auto", "python", "numba")
 
@@ -27,6 +29,13 @@ ENGINE_METHODS = ("run", "step", "n_merges", "n_clusters", "merges", "merge_tupl
 #: faster than loading the compiled kernel from Numba's cache (about 0.3-0.5 s here; the
 #: very first call, which compiles it, about 20 s), so a small graph never pays that.
 AUTO_KERNEL_MIN_STATES = 20_000
+
+#: :class:`ogahc_nx.OGAHC` with ``"auto"`` moves the updates of a smaller graph to the
+#: compiled kernels once its re-clusterings with the Python engine have taken this many
+#: seconds in all, if the kernels then load from Numba's cache without compiling (about
+#: 0.7 s for both, here): a clusterer that keeps re-clustering pays the load once and
+#: gains on every later update, while a short run never pays it.
+AUTO_SWITCH_SECONDS = 1.0
 
 #: The kernel orders pairs by ``min key * n + max key`` in float64, exact while n**2 is
 #: below 2**53: up to this many states (``"auto"`` uses the Python engine beyond).
@@ -116,6 +125,28 @@ def kernel_cache_is_cold(kernel="cluster"):
         except Exception:  # a Numba whose cache is laid out otherwise
             return False
     return False
+
+
+def kernels_loaded(kernels=("cluster", "smooth")):
+    """True if every one of ``kernels`` is compiled or loaded in this process already.
+
+    Checked without importing Numba: a kernel whose module was never imported is not
+    loaded. Keys of :data:`KERNEL_ENTRY_POINTS`.
+    """
+    for kernel in kernels:
+        module, names = KERNEL_ENTRY_POINTS[kernel]
+        module = sys.modules.get(module)
+        if module is None or not all(getattr(module, name).overloads for name in names):
+            return False
+    return True
+
+
+def kernels_load_without_compiling(kernels=("cluster", "smooth")):
+    """True if Numba is installed and none of ``kernels`` would compile on its next call.
+
+    Imports Numba and the kernel modules where needed (see :func:`kernel_cache_is_cold`).
+    """
+    return numba_available() and not any(kernel_cache_is_cold(kernel) for kernel in kernels)
 
 
 @contextlib.contextmanager

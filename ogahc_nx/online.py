@@ -19,7 +19,8 @@ from itertools import islice
 
 import networkx as nx
 
-from ._engine import resolve_engine
+from ._engine import (AUTO_SWITCH_SECONDS, KERNEL_MAX_STATES, kernels_load_without_compiling,
+                      kernels_loaded, resolve_engine)
 from .agglomerative import Agglomeration, agglomerative_clustering
 from .constraints import PartitionConstraint
 from .errors import ParameterError
@@ -84,6 +85,12 @@ class OGAHC:
         kernel the clusterer also keeps the graph's counts as arrays (updated with each
         batch) and computes SMOOTH's neighbours and weights in compiled code, without a
         Python loop over the edges. Same partitions either way, bit for bit.
+        ``"auto"`` uses the compiled kernels on graphs of 20,000 states and more, and on
+        smaller ones when they are loaded in this process already, or once the Python
+        engine's re-clusterings have taken ``ogahc_nx._engine.AUTO_SWITCH_SECONDS``
+        (1 s) in all and the kernels load from Numba's cache without compiling. A long
+        online run thus pays the load once (about 0.7 s), and a short one never; nothing
+        is ever compiled for a small graph. :attr:`engine_` tells which engine ran last.
 
     Attributes
     ----------
@@ -93,6 +100,8 @@ class OGAHC:
         The latest partition (empty before the first update).
     history : list of UpdateRecord
         One record per update (the last ``history`` of them when bounded).
+    engine_ : {"python", "numba"} or None
+        The engine of the last update (None before the first).
     n_updates : int
         Updates made so far (also those whose records were dropped).
     n_transitions : int
@@ -143,6 +152,9 @@ class OGAHC:
         self._metric, self._metric_key = None, None  # what neighbors="auto" resolved to
         self._counts = None  # the graph's counts as arrays, for the compiled path
         self.stop_ = None  # with psi="auto": the last update's StopChoice
+        self.engine_ = None
+        self._python_seconds = 0.0  # re-clustering time of the Python engine under "auto"
+        self._kernels_warm = None  # whether the kernels load without compiling (asked once)
 
     @property
     def psi(self):
@@ -237,7 +249,8 @@ class OGAHC:
         metric = self._neighbor_metric()
         scheme = resolve_weights(self.criterion, self.weights)
         constraints = PartitionConstraint(self.partition) if self.partition else None
-        engine = resolve_engine(self.engine, n_states=self.graph.number_of_nodes())
+        start = time.perf_counter()
+        engine = self._resolve_engine(self.graph.number_of_nodes())
         counts = self._count_arrays(n_transitions) if engine == "numba" else None
         if counts is None or metric != "hops":  # the compiled path finds hops itself
             key = (self.graph.number_of_nodes(),
@@ -260,6 +273,23 @@ class OGAHC:
                 self.graph, edges, criterion=self.criterion, constraints=constraints)
         self.partition = agg.run(psi=self.psi, engine=engine)
         self.stop_ = getattr(agg, "stop_", None)
+        self.engine_ = engine
+        if engine == "python":
+            self._python_seconds += time.perf_counter() - start
+
+    def _resolve_engine(self, n_states):
+        """The engine of the next update: ``engine``, with ``"auto"``'s switch (class docstring)."""
+        engine = resolve_engine(self.engine, n_states=n_states)
+        if engine == "numba" or self.engine != "auto" or n_states > KERNEL_MAX_STATES:
+            return engine
+        if kernels_loaded():
+            return "numba"
+        if self._python_seconds >= AUTO_SWITCH_SECONDS:
+            if self._kernels_warm is None:
+                self._kernels_warm = kernels_load_without_compiling()
+            if self._kernels_warm:
+                return "numba"
+        return engine
 
     def _count_arrays(self, n_transitions):
         """The count arrays of :attr:`graph` (built from it if not in step), or None.

@@ -245,10 +245,12 @@ class OGAHCDiscovery(_GraphStrategy):
         unchanged graph only re-applies the constraints of its own partition; skipping
         it keeps the cost of a run proportional to the novelty it sees.
     engine : {"auto", "python", "numba"}, default "auto"
-        Passed to :class:`ogahc_nx.OGAHC`. ``"auto"`` keeps the Python engine on graphs
-        below 20,000 states; an agent that re-clusters hundreds of times per run gains
-        from ``"numba"`` even on small graphs (loading the kernel costs about 0.5 s once
-        per process). Same skills either way.
+        Passed to :class:`ogahc_nx.OGAHC`. On graphs below 20,000 states ``"auto"``
+        starts with the Python engine and moves to the compiled kernels once its
+        re-clusterings have taken 1 s in all, if the kernels load from Numba's cache
+        without compiling (about 0.7 s, once per process): an agent that re-clusters
+        hundreds of times per run then gains without asking for ``"numba"``. Same skills
+        either way.
 
     Attributes
     ----------
