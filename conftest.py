@@ -2,7 +2,6 @@ import gc
 import os
 import shutil
 import socket
-import subprocess
 import sys
 import tempfile
 
@@ -31,7 +30,7 @@ def _fork_notebook_kernels(session):
     config = session.config
     option = config.option
     if (not getattr(option, "nbmake", False) or getattr(option, "nbmake_kernel", None)
-            or not hasattr(socket, "send_fds") or not hasattr(os, "fork")):
+            or option.collectonly or not hasattr(socket, "send_fds") or not hasattr(os, "fork")):
         return
     if getattr(option, "numprocesses", None) and not hasattr(config, "workerinput"):
         return  # the xdist controller: its workers run the notebooks
@@ -40,23 +39,12 @@ def _fork_notebook_kernels(session):
     import forked_kernels
 
     directory = tempfile.mkdtemp(prefix="ogahc-nx-kernels-")
-    address = os.path.join(directory, "server")
-    server = subprocess.Popen([sys.executable, forked_kernels.__file__, "serve", address],
-                              stdin=subprocess.PIPE)
-    forked_kernels.write_kernel_spec(directory, address)
+    stop = forked_kernels.start_server(directory)
     os.environ["JUPYTER_PATH"] = os.pathsep.join(
         [directory] + [p for p in os.environ.get("JUPYTER_PATH", "").split(os.pathsep) if p])
     option.nbmake_kernel = forked_kernels.KERNEL_NAME
-
-    def stop():
-        server.stdin.close()  # the server exits when its standard input closes
-        try:
-            server.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            server.kill()
-        shutil.rmtree(directory, ignore_errors=True)
-
-    config.add_cleanup(stop)
+    forked_kernels.session_kernel_path = directory
+    config.add_cleanup(lambda: (stop(), shutil.rmtree(directory, ignore_errors=True)))
 
 
 try:

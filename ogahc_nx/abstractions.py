@@ -469,15 +469,15 @@ def abstract_transitions(transitions, *, abstraction=None, actions=None, self_lo
     label = action_abstraction("auto" if actions is None else actions)
     transitions = list(transitions)
     try:
-        states = _state_map([x for s, _, t in transitions for x in (s, t)], abstraction)
+        states = _states_in_order([x for s, _, t in transitions for x in (s, t)], abstraction)
     except _CellRangeError as err:  # the rows were the states of the transitions
         i = err.row
         raise ParameterError(f"transition {i // 2}, its {'state' if i % 2 == 0 else 'next state'}"
                              f"{err.detail}") from None
     out = []
-    for s, a, t in transitions:
-        s, t = states[_key(s)], states[_key(t)]
-        if self_loops == "drop" and s == t:
+    drop = self_loops == "drop"
+    for (_, a, _), s, t in zip(transitions, states[0::2], states[1::2]):
+        if drop and s == t:
             continue
         out.append((s, label(a), t))
     return out
@@ -513,8 +513,8 @@ def abstract_counts(counts, *, abstraction=None, actions=None, self_loops=None):
 
 def _key(x):
     """A dict key for an observation (numpy arrays are not hashable)."""
-    if isinstance(x, np.ndarray):
-        return x.tobytes() + str(x.shape).encode()
+    if isinstance(x, np.ndarray):  # the dtype too: int64 1 and float64 5e-324 have one byte string
+        return x.tobytes() + str(x.shape).encode() + x.dtype.str.encode()
     return hashable(x)
 
 
@@ -528,13 +528,33 @@ def _state_map(observations, abstraction):
         return {}
     if not hasattr(abstraction, "transform"):
         return {_key(o): abstraction(o) for o in observations}
+    return dict(zip(map(_key, observations), _transformed(observations, abstraction)))
+
+
+def _states_in_order(observations, abstraction):
+    """The state of each observation, in their order.
+
+    A grid or k-means abstraction (one with ``transform``) maps all rows at once, and no
+    observation is turned into a dict key; a plain callable is still called once per
+    distinct observation (:func:`_state_map`).
+    """
+    if abstraction is None:
+        return [hashable(o) for o in observations]
+    if callable(abstraction) and hasattr(abstraction, "transform"):
+        return _transformed(observations, abstraction) if observations else []
+    states = _state_map(observations, abstraction)
+    return [states[_key(o)] for o in observations]
+
+
+def _transformed(observations, abstraction):
+    """``abstraction.transform`` of the observations as a list of states (fitting it if needed)."""
     X = np.array([_as_vector(o) for o in observations])
     if _needs_fit(abstraction):
         abstraction.fit(X)
     Y = abstraction.transform(X).tolist()
     if Y and isinstance(Y[0], list):
         Y = [tuple(y) for y in Y]
-    return {_key(o): y for o, y in zip(observations, Y)}
+    return Y
 
 
 def describe(abstraction):

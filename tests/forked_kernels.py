@@ -21,11 +21,13 @@ it.
 If the server cannot be reached, the relay starts the kernel the usual way
 (``python -m ipykernel_launcher``), so a notebook never fails because of this module.
 """
+import atexit
 import json
 import os
 import select
 import signal
 import socket
+import subprocess
 import sys
 
 #: Modules the server imports once for all its kernels.
@@ -33,6 +35,9 @@ PRELOAD = ("ipykernel.kernelapp", "numpy", "scipy.sparse", "scipy.sparse.linalg"
            "matplotlib", "matplotlib.pyplot", "matplotlib_inline.backend_inline", "ogahc_nx",
            "ogahc_nx.envs", "ogahc_nx.agents", "ogahc_nx.draw", "ogahc_nx.exercises")
 KERNEL_NAME = "ogahc-nx-forked"
+
+#: The JUPYTER_PATH entry of this pytest process's running server, if it has one.
+session_kernel_path = None
 
 
 # -- the relay: what jupyter_client starts ----------------------------------------------
@@ -147,7 +152,37 @@ def run_kernel(request, fds):
         argv.append(f"--IPKernelApp.parent_handle={os.environ['JPY_PARENT_PID']}")
     sys.argv = [sys.argv[0], *argv]
     from ipykernel import kernelapp
-    kernelapp.launch_new_instance()
+    code = 0
+    try:
+        kernelapp.launch_new_instance()
+    except SystemExit as exit:
+        code = exit.code if isinstance(exit.code, int) else (exit.code is not None)
+    # The exit handlers run, as at the end of any process; the interpreter's teardown of
+    # the modules the server preloaded (about 0.2 s) is skipped.
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
+
+
+def start_server(directory):
+    """Start a server and write its kernel spec under ``directory``; return its stop function."""
+    address = os.path.join(directory, "server")
+    server = subprocess.Popen([sys.executable, os.path.abspath(__file__), "serve", address],
+                              stdin=subprocess.PIPE)
+    write_kernel_spec(directory, address)
+
+    def stop():
+        server.stdin.close()  # the server exits when its standard input closes
+        try:
+            server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
+    return stop
 
 
 # -- the kernel spec ------------------------------------------------------------------------

@@ -186,3 +186,12 @@ def test_cli_grid_out_of_range_is_one_line_exit_2(tmp_path, capsys):
     code, _, err = run_cli(["analyse", str(path), "--state", "x", "--next-state", "next_x",
                             "--cell-size", "1", "--out", str(tmp_path / "o"), "--no-plot"], capsys)
     assert code == 2 and err.count("\n") == 1 and "transition 0, its state ([1e+20])" in err, err
+
+
+@pytest.mark.parametrize("abstraction", [None, lambda x: float(x[0])])
+def test_arrays_with_the_same_bytes_keep_their_own_states(abstraction):
+    # int64 1 and float64 5e-324 (the smallest subnormal) are the same eight bytes
+    a, b = np.array([1]), np.array([5e-324])
+    out = abstract_transitions([(a, 0, b), (b, 0, a)], abstraction=abstraction, self_loops="keep")
+    s, t = ((1,), (5e-324,)) if abstraction is None else (1.0, 5e-324)
+    assert out == [(s, 0, t), (t, 0, s)]

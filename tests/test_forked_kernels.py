@@ -1,7 +1,5 @@
 """The test run's notebook kernels, forked from a preloaded server, behave as fresh ones."""
 import os
-import subprocess
-import sys
 import time
 
 import pytest
@@ -15,15 +13,18 @@ pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="forked kernels 
 
 @pytest.fixture(scope="module")
 def kernel_path(tmp_path_factory):
-    """A JUPYTER_PATH entry with the forked kernel spec, its server running."""
+    """A JUPYTER_PATH entry with the forked kernel spec, its server running.
+
+    The server of this pytest process's notebooks where there is one (started by the
+    root conftest.py), else one of this module's own.
+    """
+    if forked_kernels.session_kernel_path is not None:
+        yield forked_kernels.session_kernel_path
+        return
     directory = tmp_path_factory.mktemp("kernels")
-    address = str(directory / "server")
-    server = subprocess.Popen([sys.executable, forked_kernels.__file__, "serve", address],
-                              stdin=subprocess.PIPE)
-    forked_kernels.write_kernel_spec(str(directory), address)
+    stop = forked_kernels.start_server(str(directory))
     yield str(directory)
-    server.stdin.close()
-    server.wait(timeout=10)
+    stop()
 
 
 def run(cells, kernel_path, monkeypatch, tmp_path, kernel=forked_kernels.KERNEL_NAME, **kwargs):
