@@ -22,6 +22,7 @@ If the server cannot be reached, the relay starts the kernel the usual way
 (``python -m ipykernel_launcher``), so a notebook never fails because of this module.
 """
 import atexit
+import gc
 import json
 import os
 import select
@@ -74,6 +75,10 @@ def serve(address):
             __import__(name)
         except ImportError:
             pass
+    # What the server imported lives as long as its kernels: out of the collector's
+    # generations, a full collection in a kernel does not traverse it again.
+    gc.collect()
+    gc.freeze()
     signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # supervisors are reaped by the system
     while True:
         ready, _, _ = select.select([listener, sys.stdin], [], [])
