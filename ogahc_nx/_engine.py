@@ -115,7 +115,7 @@ def kernel_cache_is_cold(kernel="cluster"):
     module = importlib.import_module(module)
     for name in names:
         dispatcher = getattr(module, name)
-        if dispatcher.overloads:
+        if getattr(dispatcher, "overloads", None):
             continue  # compiled or loaded in this process already
         try:
             magic = dispatcher.targetctx.codegen().magic_tuple()
@@ -136,7 +136,9 @@ def kernels_loaded(kernels=("cluster", "smooth")):
     for kernel in kernels:
         module, names = KERNEL_ENTRY_POINTS[kernel]
         module = sys.modules.get(module)
-        if module is None or not all(getattr(module, name).overloads for name in names):
+        # (under NUMBA_DISABLE_JIT the entry points are plain functions: not loaded)
+        if module is None or not all(getattr(getattr(module, name), "overloads", None)
+                                     for name in names):
             return False
     return True
 
@@ -144,9 +146,20 @@ def kernels_loaded(kernels=("cluster", "smooth")):
 def kernels_load_without_compiling(kernels=("cluster", "smooth")):
     """True if Numba is installed and none of ``kernels`` would compile on its next call.
 
-    Imports Numba and the kernel modules where needed (see :func:`kernel_cache_is_cold`).
+    Imports Numba and the kernel modules where needed (see :func:`kernel_cache_is_cold`);
+    False where they cannot be imported or are not compiled kernels (``NUMBA_DISABLE_JIT``).
     """
-    return numba_available() and not any(kernel_cache_is_cold(kernel) for kernel in kernels)
+    if not numba_available():
+        return False
+    try:
+        for kernel in kernels:
+            module, names = KERNEL_ENTRY_POINTS[kernel]
+            module = importlib.import_module(module)
+            if not all(hasattr(getattr(module, name), "overloads") for name in names):
+                return False  # NUMBA_DISABLE_JIT: the "kernels" would run as Python
+        return not any(kernel_cache_is_cold(kernel) for kernel in kernels)
+    except ImportError:  # a Numba that does not import
+        return False
 
 
 @contextlib.contextmanager

@@ -362,6 +362,7 @@ class OGAHC:
                 "criterion": self.criterion, "weights": self.weights, "psi": self.psi,
                 "rho": self.rho, "every": self.every, "history": self.history_limit,
                 "neighbors": None if callable(self.neighbors) else self.neighbors,
+                "engine": self.engine,
                 "actions": None if self.actions is None else [encode_value(a, what="action") for a in self.actions],
             },
             "graph": graph_to_json(self.graph),
@@ -402,7 +403,8 @@ class OGAHC:
         actions = None if p["actions"] is None else [decode_value(a) for a in p["actions"]]
         self = cls(criterion=p["criterion"], weights=p["weights"], psi=p["psi"], rho=p["rho"],
                    neighbors=neighbors if neighbors is not None else p["neighbors"],
-                   actions=actions, every=p["every"], history=p.get("history"))
+                   actions=actions, every=p["every"], history=p.get("history"),
+                   engine=p.get("engine", "auto"))  # older state files have none
         self.graph = graph_from_json(payload["graph"])
         n = payload["n_transitions"]
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:

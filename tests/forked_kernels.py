@@ -30,10 +30,11 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 
 #: Modules the server imports once for all its kernels.
 PRELOAD = ("ipykernel.kernelapp", "numpy", "scipy.sparse", "scipy.sparse.linalg", "networkx",
-           "matplotlib", "matplotlib.pyplot", "matplotlib_inline.backend_inline", "ogahc_nx",
+           "matplotlib", "matplotlib.pyplot", "ogahc_nx",
            "ogahc_nx.envs", "ogahc_nx.agents", "ogahc_nx.draw", "ogahc_nx.exercises")
 KERNEL_NAME = "ogahc-nx-forked"
 
@@ -43,22 +44,39 @@ session_kernel_path = None
 
 # -- the relay: what jupyter_client starts ----------------------------------------------
 def relay(address, argv):
-    """Have the server fork a kernel for ``argv``; stand for it until it exits."""
+    """Have the server fork a kernel for ``argv``; stand for it until it exits.
+
+    Exits with the kernel's exit code; exits (and so has the supervisor kill the kernel)
+    when its own parent, the process that started the kernel, is gone. Starts the kernel
+    itself if no server answers.
+    """
+    parent = os.getppid()
     conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         conn.connect(address)
-    except OSError:
+        request = json.dumps({"argv": argv, "cwd": os.getcwd(), "env": dict(os.environ)}).encode()
+        socket.send_fds(conn, [b"K"], [0, 1, 2])
+        conn.sendall(len(request).to_bytes(8, "big") + request)
+        reader = conn.makefile("r")
+        pid = int(reader.readline())  # no kernel was forked before this line arrives
+    except (OSError, ValueError):
         conn.close()
         os.execv(sys.executable, [sys.executable, "-m", "ipykernel_launcher", *argv])
-    request = json.dumps({"argv": argv, "cwd": os.getcwd(), "env": dict(os.environ)}).encode()
-    socket.send_fds(conn, [b"K"], [0, 1, 2])
-    conn.sendall(len(request).to_bytes(8, "big") + request)
-    reader = conn.makefile("r")
-    pid = int(reader.readline())
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT):
-        signal.signal(signum, lambda sig, _frame: os.kill(pid, sig))
+        signal.signal(signum, lambda sig, _frame: _signal_group(pid, sig))
+    while not select.select([conn], [], [], 1.0)[0]:
+        if os.getppid() != parent:
+            sys.exit(1)  # closing the socket makes the supervisor kill the kernel
     status = reader.readline()
     sys.exit(int(status) if status.strip() else 1)
+
+
+def _signal_group(pid, signum):
+    """Signal the kernel's process group (its own session), as jupyter_client does a kernel's."""
+    try:
+        os.killpg(pid, signum)
+    except ProcessLookupError:
+        pass
 
 
 # -- the server: imports once, forks one supervisor per kernel ---------------------------
@@ -80,6 +98,7 @@ def serve(address):
     gc.collect()
     gc.freeze()
     signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # supervisors are reaped by the system
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # it ends when the test run closes its input
     while True:
         ready, _, _ = select.select([listener, sys.stdin], [], [])
         if sys.stdin in ready and not os.read(sys.stdin.fileno(), 1024):
@@ -105,7 +124,13 @@ def _receive_exactly(conn, n):
 
 
 def supervise(conn):
-    """Fork the kernel of one relay; report its exit code. Returns only in the kernel."""
+    """Fork the kernel of one relay; report its exit code. Returns only in the kernel.
+
+    The kernel gets a session of its own, as jupyter_client starts kernels; when the
+    relay is gone (killed, or its parent died), the kernel's whole process group is
+    killed, with what the notebook started.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C of the test run is the kernel's
     try:
         _, fds, _, _ = socket.recv_fds(conn, 1, 3)
         request = json.loads(_receive_exactly(conn, int.from_bytes(_receive_exactly(conn, 8), "big")))
@@ -114,10 +139,17 @@ def supervise(conn):
     pid = os.fork()
     if pid == 0:
         conn.close()
+        os.setsid()
         return request, fds
     for fd in fds:
         os.close(fd)
-    conn.sendall(f"{pid}\n".encode())
+    devnull = os.open(os.devnull, os.O_RDWR)  # hold none of the test run's streams open
+    for fd in (0, 1, 2):
+        os.dup2(devnull, fd)
+    try:
+        conn.sendall(f"{pid}\n".encode())
+    except OSError:
+        _kill_group(pid)
     exited = os.pidfd_open(pid) if hasattr(os, "pidfd_open") else None
     while True:
         ready, _, _ = select.select([conn] + ([exited] if exited is not None else []), [], [],
@@ -129,10 +161,21 @@ def supervise(conn):
             except OSError:
                 pass
             os._exit(0)
-        if conn in ready and not conn.recv(1):  # the relay was killed: so is its kernel
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
-            os._exit(0)
+        if conn in ready and not conn.recv(1):  # the relay is gone: so is its kernel
+            _kill_group(pid)
+
+
+def _kill_group(pid):
+    """Kill the kernel's process group (as jupyter_client kills a kernel); end the supervisor."""
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:
+        pass
+    os._exit(0)
 
 
 def run_kernel(request, fds):
@@ -162,8 +205,9 @@ def run_kernel(request, fds):
         kernelapp.launch_new_instance()
     except SystemExit as exit:
         code = exit.code if isinstance(exit.code, int) else (exit.code is not None)
-    # The exit handlers run, as at the end of any process; the interpreter's teardown of
-    # the modules the server preloaded (about 0.2 s) is skipped.
+    # Threads are joined and the exit handlers run, as at the end of any process; the
+    # interpreter's teardown of the modules the server preloaded (about 0.2 s) is skipped.
+    threading._shutdown()
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:

@@ -1,5 +1,7 @@
 """The test run's notebook kernels, forked from a preloaded server, behave as fresh ones."""
 import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -39,22 +41,29 @@ def text(cell):
     return "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
 
 
-PROBE = ["import os, sys\nprint(os.getcwd())\nprint(os.environ.get('OGAHC_NX_PROBE'))",
+PROBE = ["import os, sys\nprint(os.getcwd())\nprint(os.environ.get('OGAHC_NX_PROBE'))\n"
+         "print('ogahc_nx' in sys.modules)",  # preloaded: in a forked kernel only
          "%matplotlib inline\nimport matplotlib.pyplot as plt\nplt.plot([1, 2])\nplt.show()",
          "import numpy as np\nprint(np.random.random())",
          "print('x' in dir())\nx = 1"]
+# Matplotlib as the kernel sets it up before any magic: interactive or not, with the backend
+# that the environment (MPLBACKEND) or else ipykernel chooses.
+BACKEND = ["import matplotlib, matplotlib.pyplot as plt\nprint(plt.isinteractive(), matplotlib.get_backend())"]
 
 
 def test_a_forked_kernel_starts_where_and_as_a_fresh_one(kernel_path, monkeypatch, tmp_path):
     monkeypatch.setenv("OGAHC_NX_PROBE", "seen")
     first, second = (run(PROBE, kernel_path, monkeypatch, tmp_path) for _ in range(2))
     fresh = run(PROBE, kernel_path, monkeypatch, tmp_path, kernel="python3")
-    for nb in (first, second, fresh):
-        assert text(nb.cells[0]).split() == [str(tmp_path), "seen"]
+    for nb, forked in ((first, True), (second, True), (fresh, False)):
+        assert text(nb.cells[0]).split() == [str(tmp_path), "seen", str(forked)]
         # the figure is drawn by the inline backend, as a PNG
         assert [sorted(o.get("data", {})) for o in nb.cells[1].outputs] == [["image/png", "text/plain"]]
         assert text(nb.cells[3]) == "False\n"  # nothing of an earlier kernel is defined
     assert text(first.cells[2]) != text(second.cells[2])  # NumPy's global generator reseeded
+    backend = [text(run(BACKEND, kernel_path, monkeypatch, tmp_path, kernel=k).cells[0])
+               for k in (forked_kernels.KERNEL_NAME, "python3")]
+    assert backend[0] == backend[1]
 
 
 def test_a_failing_cell_fails_its_notebook(kernel_path, monkeypatch, tmp_path):
@@ -73,18 +82,53 @@ def test_a_killed_relay_takes_its_kernel_with_it(kernel_path, monkeypatch):
     outputs = []
     try:
         kc.wait_for_ready(timeout=60)
-        reply = kc.execute_interactive("import os; print(os.getpid())", timeout=30,
-                                       output_hook=lambda msg: outputs.append(msg))
+        reply = kc.execute_interactive(
+            "import os, subprocess; child = subprocess.Popen(['sleep', '60']); "
+            "print(os.getpid(), child.pid)", timeout=30, output_hook=outputs.append)
         assert reply["content"]["status"] == "ok"
+        pid, child = map(int, next(m["content"]["text"] for m in outputs
+                                   if m["msg_type"] == "stream").split())
+        assert _alive(pid) and _alive(child)
     finally:
         kc.stop_channels()
-    pid = int(next(m["content"]["text"] for m in outputs if m["msg_type"] == "stream"))
-    assert _alive(pid)
-    km.shutdown_kernel(now=True)  # SIGKILL to the relay, which cannot forward it
-    km.context.destroy()
+        km.shutdown_kernel(now=True)  # SIGKILL to the relay, which cannot forward it
+        km.context.destroy()
     deadline = time.monotonic() + 10
-    while _alive(pid) and time.monotonic() < deadline:
+    while (_alive(pid) or _alive(child)) and time.monotonic() < deadline:
         time.sleep(0.05)
+    assert not _alive(pid)
+    assert not _alive(child)  # the kernel's process group went with it, as on a fresh kernel
+
+
+PARENT = """
+import sys, time
+from jupyter_client.manager import KernelManager
+km = KernelManager(kernel_name=sys.argv[1])
+km.start_kernel()
+kc = km.client()
+kc.start_channels()
+kc.wait_for_ready(timeout=60)
+kc.execute_interactive("import os; print(os.getpid(), flush=True)", timeout=30,
+                       output_hook=lambda m: m["msg_type"] == "stream" and print(m["content"]["text"],
+                                                                                 end="", flush=True))
+time.sleep(600)
+"""
+
+
+def test_a_kernel_ends_when_the_process_that_started_it_dies(kernel_path, monkeypatch):
+    monkeypatch.setenv("JUPYTER_PATH", kernel_path)
+    parent = subprocess.Popen([sys.executable, "-c", PARENT, forked_kernels.KERNEL_NAME],
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        pid = int(parent.stdout.readline())
+        assert _alive(pid)
+    finally:
+        parent.kill()  # no shutdown: the relay notices that its parent is gone
+        parent.wait()
+        parent.stdout.close()
+    deadline = time.monotonic() + 15
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
     assert not _alive(pid)
 
 

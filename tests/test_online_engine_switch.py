@@ -1,4 +1,6 @@
 """OGAHC's ``engine="auto"`` moves a long run to the compiled kernels, with the same partitions."""
+import os
+import subprocess
 import sys
 
 import pytest
@@ -88,3 +90,23 @@ def test_a_saved_and_loaded_clusterer_switches_as_a_new_one(kernels, tmp_path):
     d.update(parts[1])
     d.update(parts[2])
     assert d.engine_ == "numba" and d.partition
+
+
+def test_with_numbas_jit_disabled_auto_stays_in_python():
+    code = ("import ogahc_nx as ox, ogahc_nx._kernel\n"
+            "from ogahc_nx import _engine, online\n"
+            "online.AUTO_SWITCH_SECONDS = 0.0\n"
+            "c = ox.OGAHC()\n"
+            "c.update([(0, 0, 1), (1, 0, 0), (1, 1, 2)]); c.update([(2, 0, 1)])\n"
+            "print(_engine.kernels_loaded(), _engine.kernels_load_without_compiling(), c.engine_)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
+    assert out.stdout.split() == ["False", "False", "python"]
+
+
+@pytest.mark.parametrize("engine", ["python", "numba", "auto"])
+def test_save_and_load_keep_the_engine(engine, tmp_path):
+    c = ox.OGAHC(engine=engine)
+    c.update([(0, 0, 1), (1, 0, 0)])
+    c.save(tmp_path / "c.json")
+    assert ox.OGAHC.load(tmp_path / "c.json").engine == engine
