@@ -37,6 +37,10 @@ def run(cells, kernel_path, monkeypatch, tmp_path, kernel=forked_kernels.KERNEL_
     return nb
 
 
+def outputs(cell):
+    return [(o.output_type, sorted(o.get("data", {}))) for o in cell.outputs]
+
+
 def text(cell):
     return "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
 
@@ -48,22 +52,25 @@ PROBE = ["import os, sys\nprint(os.getcwd())\nprint(os.environ.get('OGAHC_NX_PRO
          "print('x' in dir())\nx = 1"]
 # Matplotlib as the kernel sets it up before any magic: interactive or not, with the backend
 # that the environment (MPLBACKEND) or else ipykernel chooses.
-BACKEND = ["import matplotlib, matplotlib.pyplot as plt\nprint(plt.isinteractive(), matplotlib.get_backend())"]
+BACKEND = ("import matplotlib, matplotlib.pyplot as plt\nplt.plot([1, 2])\n"
+           "print(plt.isinteractive(), matplotlib.get_backend())")
 
 
 def test_a_forked_kernel_starts_where_and_as_a_fresh_one(kernel_path, monkeypatch, tmp_path):
     monkeypatch.setenv("OGAHC_NX_PROBE", "seen")
     first, second = (run(PROBE, kernel_path, monkeypatch, tmp_path) for _ in range(2))
-    fresh = run(PROBE, kernel_path, monkeypatch, tmp_path, kernel="python3")
+    # the backend cell first, before the magic of the probe's cell 1
+    fresh = run([BACKEND] + PROBE, kernel_path, monkeypatch, tmp_path, kernel="python3")
+    forked_backend = run([BACKEND], kernel_path, monkeypatch, tmp_path)
+    assert text(forked_backend.cells[0]) == text(fresh.cells[0])
+    assert outputs(forked_backend.cells[0]) == outputs(fresh.cells[0])  # a figure shown or not
+    fresh.cells = fresh.cells[1:]
     for nb, forked in ((first, True), (second, True), (fresh, False)):
         assert text(nb.cells[0]).split() == [str(tmp_path), "seen", str(forked)]
         # the figure is drawn by the inline backend, as a PNG
         assert [sorted(o.get("data", {})) for o in nb.cells[1].outputs] == [["image/png", "text/plain"]]
         assert text(nb.cells[3]) == "False\n"  # nothing of an earlier kernel is defined
     assert text(first.cells[2]) != text(second.cells[2])  # NumPy's global generator reseeded
-    backend = [text(run(BACKEND, kernel_path, monkeypatch, tmp_path, kernel=k).cells[0])
-               for k in (forked_kernels.KERNEL_NAME, "python3")]
-    assert backend[0] == backend[1]
 
 
 def test_a_failing_cell_fails_its_notebook(kernel_path, monkeypatch, tmp_path):
