@@ -2,6 +2,7 @@ import gc
 import os
 import shutil
 import socket
+import subprocess
 import sys
 import tempfile
 
@@ -9,6 +10,26 @@ import matplotlib
 
 matplotlib.use("Agg")
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "tests"))
+
+
+def pytest_sessionstart(session):
+    config = session.config
+    if (hasattr(config, "workerinput")
+            or config.args_source is not config.ArgsSource.TESTPATHS):
+        return  # an xdist worker, or a run of chosen tests: nothing to warm up for
+    # A full run: the kernels compile into Numba's cache in the background while the
+    # notebooks run (tests/warm_kernels.py), instead of in each test worker on first use.
+    warm = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "tests",
+                                                          "warm_kernels.py")])
+
+    def wait():
+        try:
+            warm.wait(timeout=120)
+        except subprocess.TimeoutExpired:
+            warm.kill()
+            warm.wait()
+
+    config.add_cleanup(wait)
 
 
 def pytest_collection_finish(session):
