@@ -21,15 +21,7 @@ def pytest_sessionstart(session):
     # notebooks run (tests/warm_kernels.py), instead of in each test worker on first use.
     warm = subprocess.Popen([sys.executable, os.path.join(os.path.dirname(__file__), "tests",
                                                           "warm_kernels.py")])
-
-    def wait():
-        try:
-            warm.wait(timeout=120)
-        except subprocess.TimeoutExpired:
-            warm.kill()
-            warm.wait()
-
-    config.add_cleanup(wait)
+    config.add_cleanup(lambda: (warm.kill(), warm.wait()))  # long done, unless interrupted
 
 
 def pytest_collection_finish(session):

@@ -98,7 +98,9 @@ def serve(address):
     gc.collect()
     gc.freeze()
     signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # supervisors are reaped by the system
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # it ends when the test run closes its input
+    # It ends when the test run closes its input; its supervisors inherit this, so a
+    # Ctrl-C of the test run reaches only the kernels (each in a session of its own).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     while True:
         ready, _, _ = select.select([listener, sys.stdin], [], [])
         if sys.stdin in ready and not os.read(sys.stdin.fileno(), 1024):
@@ -130,7 +132,6 @@ def supervise(conn):
     relay is gone (killed, or its parent died), the kernel's whole process group is
     killed, with what the notebook started.
     """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C of the test run is the kernel's
     try:
         _, fds, _, _ = socket.recv_fds(conn, 1, 3)
         request = json.loads(_receive_exactly(conn, int.from_bytes(_receive_exactly(conn, 8), "big")))
